@@ -1,0 +1,36 @@
+cmake_minimum_required(VERSION 3.18)
+project(ttgen CXX C)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(GINAC REQUIRED IMPORTED_TARGET ginac)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(OpenSSL REQUIRED)
+
+# derive/: the symbolic pipeline, one file per stage.
+add_library(ttgen_derive STATIC
+  derive/model.cpp derive/kinematics.cpp derive/energies.cpp derive/rules.cpp
+  derive/equations.cpp derive/checks.cpp derive/derivation.cpp derive/program.cpp derive/emit.cpp
+  derive/mjcf.cpp)
+target_include_directories(ttgen_derive PUBLIC derive)
+target_link_libraries(ttgen_derive PUBLIC PkgConfig::GINAC Eigen3::Eigen yaml-cpp OpenSSL::Crypto)
+target_compile_definitions(ttgen_derive PUBLIC TTGEN_TEMPLATE_DIR="${CMAKE_SOURCE_DIR}/templates")
+target_compile_options(ttgen_derive PRIVATE -Wall -Wextra)
+
+add_executable(ttgen derive/main.cpp)
+target_link_libraries(ttgen PRIVATE ttgen_derive)
+
+# runtime/: header-only, compiles against generated/.
+add_library(ttgen_runtime INTERFACE)
+target_include_directories(ttgen_runtime INTERFACE runtime generated)
+target_link_libraries(ttgen_runtime INTERFACE Eigen3::Eigen)
+
+enable_testing()
+add_subdirectory(tests)

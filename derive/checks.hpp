@@ -1,0 +1,40 @@
+// Stage 5: structural checks of the derived equations.
+//   M symmetric (exactly) and positive definite (smallest eigenvalue at sample states);
+//   Mdot - 2C skew-symmetric: proved symbolically (trigonometric canonical form) for small
+//   models, otherwise by evaluating the symmetric part at sample states. Where it is not skew,
+//   the residual is compared with what gyro-dominant-coupling dropped, which is its origin.
+#pragma once
+
+#include "equations.hpp"
+
+#include <random>
+
+namespace ttgen {
+
+struct State {
+  std::vector<double> q, qd;
+};
+
+// Deterministic sample states: angles in [-pi, pi] (pitch-like base angles within +-1.2 rad,
+// away from the Tait-Bryan singularity), slow speeds in [-2, 2] rad/s, propeller speeds of
+// 200-400 rad/s in their nominal spin direction, translations in [-1, 1].
+std::vector<State> sample_states(const Model& model, int count, unsigned seed);
+
+// Symbol name -> value for a state (q, qd, s_q, c_q).
+std::map<std::string, double> state_inputs(const Model& model, const State& s);
+
+struct CheckReport {
+  bool M_symmetric = false;
+  bool M_positive_definite = false;
+  double M_min_eigenvalue = 0;       // smallest over the samples
+  bool skew = false;
+  std::string skew_method;           // "symbolic" or "numeric, N states"
+  double skew_residual = 0;          // max |(N + N^T)_ij| / max |Mdot_ij| over samples, N = Mdot - 2C
+  std::string skew_worst_entry;      // coordinates of the largest residual entry
+  bool residual_from_dropped_terms = false;  // residual == 2 (C_dropped + C_dropped^T)
+  int samples = 0;
+};
+
+CheckReport run_checks(const Model& model, const Equations& eq, int samples = 20);
+
+}  // namespace ttgen

@@ -1,0 +1,29 @@
+// Stage 4: Euler-Lagrange. From the (rule-rewritten) energies:
+//   M = sum_b m J_v^T J_v + J_w^T I J_w          (= d^2 T / dqd dqd, assembled body by body)
+//   C_ij = sum_k c_ijk qd_k,  c_ijk = 1/2 (dM_ij/dq_k + dM_ik/dq_j - dM_jk/dq_i)   (Christoffel)
+//        + C_gyro for spin-only propellers (skew, gyroscopic terms in the slow speed's column)
+//   g = dU/dq,  f = -J_hub^T F_thrust,  d = -J_w^T tau_drag   (virtual work)
+// so that M qdd + C qd + f + d + g = tau.
+#pragma once
+
+#include "rules.hpp"
+
+namespace ttgen {
+
+using ExMatrix = std::vector<std::vector<ex>>;
+using ExVector = std::vector<ex>;
+
+struct Equations {
+  ExMatrix M, C;
+  ExVector Cqd, f, d, g;
+  std::vector<ExMatrix> dM_dq;  // dM/dq_k (empty matrix where M does not depend on q_k)
+  ExMatrix C_dropped;           // terms gyro-dominant-coupling removed from C (zero otherwise)
+};
+
+Equations euler_lagrange(const Model& model, const Kinematics& kin, const std::vector<BodyEnergy>& energies,
+                         const RuleSet& rules);
+
+// Mdot = sum_k dM/dq_k qd_k.
+ExMatrix mass_matrix_derivative(const Model& model, const Equations& eq);
+
+}  // namespace ttgen

@@ -1,0 +1,116 @@
+#include "kinematics.hpp"
+
+namespace ttgen {
+
+ex d_dq(const ex& e, const Coordinate& k) {
+  if (k.type == JointType::Prismatic) return e.diff(k.q);
+  return e.diff(k.s) * k.c - e.diff(k.c) * k.s;
+}
+
+ex trig_canonical(const ex& e, const Model& model) {
+  GiNaC::exmap rewrite;
+  for (const auto& k : model.coordinates)
+    if (k.type == JointType::Revolute) rewrite[GiNaC::pow(k.c, 2)] = 1 - GiNaC::pow(k.s, 2);
+  ex r = e.expand();
+  for (int pass = 0; pass < 64; ++pass) {
+    const ex next = r.subs(rewrite, GiNaC::subs_options::algebraic).expand();
+    if (next.is_equal(r)) break;
+    r = next;
+  }
+  return r;
+}
+
+namespace {
+
+long tree_size(const ex& e) {
+  long n = 1;
+  for (size_t i = 0; i < e.nops(); ++i) n += tree_size(e.op(i));
+  return n;
+}
+
+}  // namespace
+
+ex simplest_form(const ex& e, const Model& model) {
+  if (e.is_zero() || GiNaC::is_a<GiNaC::numeric>(e) || GiNaC::is_a<GiNaC::symbol>(e)) return e;
+  const ex canonical = trig_canonical(e, model);
+  (void)tree_size;
+  return canonical;
+}
+
+namespace {
+
+// Rotation by the joint angle about a unit axis a: R = c E + s [a]x + (1 - c) a a^T.
+Mat3 joint_rotation(const std::array<double, 3>& axis, const Coordinate& k) {
+  Mat3 R;
+  const ex a[3] = {GiNaC::numeric(static_cast<long>(axis[0])), GiNaC::numeric(static_cast<long>(axis[1])),
+                   GiNaC::numeric(static_cast<long>(axis[2]))};
+  ex ax[3];
+  for (int i = 0; i < 3; ++i)
+    ax[i] = (axis[i] == static_cast<long>(axis[i])) ? a[i] : exact_decimal(axis[i]);
+  const ex skew[3][3] = {{0, -ax[2], ax[1]}, {ax[2], 0, -ax[0]}, {-ax[1], ax[0], 0}};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      R[i][j] = (i == j ? k.c : ex(0)) + k.s * skew[i][j] + (1 - k.c) * ax[i] * ax[j];
+  return R;
+}
+
+Vec3 axis_vector(const std::array<double, 3>& axis) {
+  Vec3 v;
+  for (int i = 0; i < 3; ++i)
+    v[i] = (axis[i] == static_cast<long>(axis[i])) ? ex(static_cast<long>(axis[i])) : exact_decimal(axis[i]);
+  return v;
+}
+
+}  // namespace
+
+Kinematics compute_kinematics(const Model& model) {
+  const int n = model.size();
+  Kinematics kin;
+  kin.inertial_axis_N.assign(n, zero3());
+  std::vector<bool> below_revolute(model.bodies.size(), false);
+  for (size_t b = 0; b < model.bodies.size(); ++b) {
+    const Body& body = model.bodies[b];
+    BodyKinematics bk;
+    const bool has_parent = body.parent >= 0;
+    const BodyKinematics* parent = has_parent ? &kin.bodies[body.parent] : nullptr;
+    const Mat3 R_NP = has_parent ? parent->R_NB : identity3();
+    const Vec3 p_NP = has_parent ? parent->p_NB : zero3();
+
+    // Pivot position in parent axes; a prismatic joint slides it along the mounted axis.
+    Vec3 r_PB_P = body.origin;
+    Mat3 R_joint = identity3();
+    const Vec3 a = axis_vector(body.axis);
+    if (body.coordinate >= 0) {
+      const Coordinate& k = model.coordinates[body.coordinate];
+      if (body.joint == JointType::Revolute) R_joint = joint_rotation(body.axis, k);
+      else r_PB_P = r_PB_P + k.q * (body.R_parent_mount * a);
+    }
+    bk.R_PB = body.R_parent_mount * R_joint;
+    bk.R_NB = R_NP * bk.R_PB;
+    bk.p_NB = p_NP + R_NP * r_PB_P;
+    below_revolute[b] = (has_parent && below_revolute[body.parent]) || body.joint == JointType::Revolute;
+
+    // Jacobians: carried from the parent and rotated into B axes, plus this joint's column.
+    bk.J_omega.assign(n, zero3());
+    bk.J_v.assign(n, zero3());
+    for (int j = 0; j < n && has_parent; ++j) {
+      if (!is_zero(parent->J_omega[j])) bk.J_omega[j] = transpose_times(bk.R_PB, parent->J_omega[j]);
+      const Vec3 v_P = parent->J_v[j] + cross(parent->J_omega[j], r_PB_P);
+      if (!is_zero(v_P)) bk.J_v[j] = transpose_times(bk.R_PB, v_P);
+    }
+    if (body.coordinate >= 0) {
+      const int k = body.coordinate;
+      if (body.joint == JointType::Revolute) {
+        bk.J_omega[k] = a;
+      } else if (!below_revolute[b]) {
+        kin.inertial_axis_N[k] = R_NP * (body.R_parent_mount * a);  // constant: no angle above it
+      } else {
+        bk.J_v[k] = a;
+      }
+    }
+    kin.bodies.push_back(std::move(bk));
+  }
+  return kin;
+}
+
+}  // namespace ttgen

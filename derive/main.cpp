@@ -1,0 +1,188 @@
+// ttgen: derives the twist-tilt copter's equations of motion and emits C++ (see README.md).
+#include "emit.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+#include <sys/stat.h>
+
+namespace {
+
+using namespace ttgen;
+
+struct ModelFlags {
+  std::string model = "models/twist_tilt.yaml";
+  std::string variant = "quarter";
+  std::string rules = "exact";
+  std::string params = "ideal";
+};
+
+void add_model_flags(CLI::App* cmd, ModelFlags& f) {
+  cmd->add_option("--model", f.model, "model file")->capture_default_str();
+  cmd->add_option("--variant", f.variant, "variant defined in the model file (quarter, spherical, full)")->capture_default_str();
+  cmd->add_option("--rules", f.rules, "exact | thesis-ch3 | thesis | RULE[,RULE...]")->capture_default_str();
+  cmd->add_option("--params", f.params, "parameter set defined in the model file (ideal, cad)")->capture_default_str();
+}
+
+std::string template_dir_for(const std::string& flag) {
+  if (!flag.empty()) return flag;
+  return TTGEN_TEMPLATE_DIR;  // the source tree's templates/, fixed at build time
+}
+
+// "1, 2,3" -> numbers; the error names the flag and the expected length.
+std::vector<double> parse_list(const std::string& flag, const std::string& text, int expected,
+                               const Model& model) {
+  std::vector<double> v;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      size_t used = 0;
+      v.push_back(std::stod(item, &used));
+      while (used < item.size() && std::isspace(static_cast<unsigned char>(item[used]))) ++used;
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      throw InputError(flag + ": '" + item + "' is not a number");
+    }
+    if (!std::isfinite(v.back())) throw InputError(flag + ": '" + item + "' is not finite");
+  }
+  if (static_cast<int>(v.size()) != expected) {
+    std::string names;
+    for (const auto& c : model.coordinates) names += (names.empty() ? "" : ",") + c.name;
+    throw InputError(flag + ": expected " + std::to_string(expected) + " comma-separated values (" + names +
+                     "), got " + std::to_string(v.size()));
+  }
+  return v;
+}
+
+std::string json_number(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+void print_checks(const Derivation& d) {
+  const CheckReport& c = d.checks;
+  std::printf("checks (%d sample states):\n", c.samples);
+  std::printf("  M symmetric                  %s\n", c.M_symmetric ? "yes (exact)" : "NO");
+  std::printf("  M positive definite          %s (min eigenvalue %.3e)\n", c.M_positive_definite ? "yes" : "NO",
+              c.M_min_eigenvalue);
+  std::printf("  Mdot - 2C skew-symmetric     %s (%s; max |sym part|/max |Mdot| = %.2e)\n", c.skew ? "yes" : "NO",
+              c.skew_method.c_str(), c.skew_residual);
+  if (!c.skew)
+    std::printf("    largest residual at (%s); %s\n", c.skew_worst_entry.c_str(),
+                c.residual_from_dropped_terms ? "it equals 2 (C_dropped + C_dropped^T): the velocity products "
+                                                "gyro-dominant-coupling dropped"
+                                              : "origin not attributed to dropped terms");
+}
+
+int run_derive(const ModelFlags& f, const std::string& out_dir, bool runtime, const std::string& template_dir,
+               const std::string& command) {
+  using clock = std::chrono::steady_clock;
+  const Model model = load_model(f.model, f.variant, f.params);
+  const RuleSet rules = parse_rule_set(f.rules);
+  const Derivation d = derive(model, rules);
+  const auto t0 = clock::now();
+  EmitOptions opts{runtime, template_dir_for(template_dir), command};
+  const EmitResult r = render(d, opts);
+  struct stat st{};
+  if (stat(out_dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
+    throw InputError("--out: '" + out_dir + "' is not a directory");
+  write_atomically(out_dir + "/" + r.file_name, r.text);
+  const double emit_s = std::chrono::duration<double>(clock::now() - t0).count();
+
+  std::printf("model        %s (variant %s, parameters %s)\n", f.model.c_str(), model.variant.c_str(),
+              model.parameter_set.name.c_str());
+  std::printf("coordinates  ");
+  for (const auto& c : model.coordinates) std::printf("%s%s ", c.name.c_str(), c.fast ? "*" : "");
+  std::printf("(%d; * = fast)\n", model.size());
+  std::printf("rules        %s\n", rules.rules.empty() ? "none (exact)" : rules.name.c_str());
+  for (const auto& info : all_rules())
+    if (rules.has(info.rule)) std::printf("  %-28s eq. %s\n", info.name, info.cites);
+  print_checks(d);
+  std::printf("emitted      %s/%s\n", out_dir.c_str(), r.file_name.c_str());
+  for (const auto& fn : r.functions)
+    std::printf("  %-20s %7ld ops (%ld add, %ld mul, %ld div), %d sin/cos, %d temporaries\n", fn.name.c_str(),
+                fn.ops.total(), fn.ops.adds, fn.ops.muls, fn.ops.divs, fn.trig, fn.temporaries);
+  std::printf("time         derive %.3f s, checks %.3f s, emit %.3f s, total %.3f s\n", d.derive_seconds,
+              d.check_seconds, emit_s, d.derive_seconds + d.check_seconds + emit_s);
+  return 0;
+}
+
+int run_eval(const ModelFlags& f, const std::string& q_text, const std::string& qd_text) {
+  const Model model = load_model(f.model, f.variant, f.params);
+  const RuleSet rules = parse_rule_set(f.rules);
+  const int n = model.size();
+  State st{parse_list("--q", q_text, n, model), parse_list("--qd", qd_text, n, model)};
+  const Derivation d = derive(model, rules, /*run_checks=*/false);
+  const auto in = state_inputs(model, st);
+  const GiNaC::exmap values = model.parameter_values();
+  std::ostringstream js;
+  js << "{\"coordinates\": [";
+  for (int k = 0; k < n; ++k) js << (k ? ", " : "") << "\"" << model.coordinates[k].name << "\"";
+  js << "]";
+  const std::map<std::string, std::string> keys = {{"mass_matrix", "M"}, {"coriolis_matrix", "C"},
+                                                   {"coriolis_times_qd", "Cqd"}, {"thrust", "f"},
+                                                   {"drag", "d"}, {"gravity", "g"}};
+  for (const auto& out : equation_outputs(d)) {
+    std::vector<std::pair<int, ex>> entries;
+    for (size_t k = 0; k < out.entries.size(); ++k) entries.emplace_back(static_cast<int>(k), out.entries[k].subs(values));
+    const Program p(entries);
+    std::vector<double> v(out.entries.size(), 0.0);
+    const auto vals = p.evaluate(in);
+    for (size_t k = 0; k < vals.size(); ++k) v[p.outputs()[k].index] = vals[k];
+    js << ", \"" << keys.at(out.name) << "\": [";
+    for (int i = 0; i < out.rows; ++i) {
+      if (out.cols > 1) js << (i ? ", " : "") << "[";
+      for (int j = 0; j < out.cols; ++j) js << ((out.cols > 1 ? j : i) ? ", " : "") << json_number(v[i * out.cols + j]);
+      if (out.cols > 1) js << "]";
+    }
+    js << "]";
+  }
+  js << "}";
+  std::cout << js.str() << std::endl;
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"ttgen: equations of motion of the twist-tilt copter, derived symbolically and emitted as C++"};
+  app.require_subcommand(1);
+  ModelFlags f;
+  std::string out_dir = "generated", template_dir, q_text, qd_text;
+  bool runtime = false;
+
+  CLI::App* derive_cmd = app.add_subcommand("derive", "derive, check and emit C++ into --out; print a summary");
+  add_model_flags(derive_cmd, f);
+  derive_cmd->add_option("--out", out_dir, "output directory")->capture_default_str();
+  derive_cmd->add_flag("--runtime-params", runtime, "take parameters at run time (Params struct) instead of baking them in");
+  derive_cmd->add_option("--templates", template_dir, "template directory (default: the source tree's templates/)");
+
+  CLI::App* eval_cmd = app.add_subcommand("eval", "evaluate M, C, Cqd, f, d, g at one state; print JSON");
+  add_model_flags(eval_cmd, f);
+  eval_cmd->add_option("--q", q_text, "coordinates, comma-separated, model order")->required();
+  eval_cmd->add_option("--qd", qd_text, "speeds, comma-separated, model order")->required();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    if (*derive_cmd) {
+      std::string command = "ttgen derive --model " + f.model + " --variant " + f.variant + " --rules " + f.rules +
+                            " --params " + f.params + (runtime ? " --runtime-params" : "");
+      return run_derive(f, out_dir, runtime, template_dir, command);
+    }
+    if (*eval_cmd) return run_eval(f, q_text, qd_text);
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "ttgen: error: %s\n", e.what());
+    return 2;
+  }
+  return 1;
+}

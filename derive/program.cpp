@@ -1,0 +1,334 @@
+#include "program.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <functional>
+#include <tuple>
+#include <set>
+#include <stdexcept>
+
+namespace ttgen {
+
+using namespace GiNaC;
+
+namespace {
+
+uint64_t mix(uint64_t h, uint64_t v) {  // splitmix64-style combination
+  h ^= v + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2);
+  h ^= h >> 31;
+  h *= 0xbf58476d1ce4e5b9ULL;
+  return h ^ (h >> 29);
+}
+
+uint64_t text_hash(const std::string& s) {
+  uint64_t h = 1469598103934665603ULL;
+  for (unsigned char c : s) h = (h ^ c) * 1099511628211ULL;
+  return h;
+}
+
+}  // namespace
+
+Program::Program(const std::vector<std::pair<int, ex>>& outputs) {
+  std::vector<ProgramOutput> raw_outputs;
+  for (const auto& [index, e] : outputs)
+    if (!e.is_zero()) raw_outputs.push_back({index, polynomial_node(e), 1});
+  const std::vector<ProgramNode> raw = std::move(nodes_);
+  nodes_.clear();
+
+  // GiNaC orders the operands of sums and products by hash values that change from run to run
+  // (they start from type_info addresses), and with the order it picks which sign a sum
+  // carries ((a - b) or -(b - a)). Normalize both with a structural hash of our own: operands
+  // sorted by it, every sum's first operand positive, all signs moved into the sums and outputs.
+  // The same input then gives the same program byte for byte, and (a - b), (b - a) share a node.
+  std::vector<int> norm(raw.size()), sign(raw.size());
+  std::vector<uint64_t> hash;
+  std::map<std::tuple<int, uint64_t, std::string, int, std::vector<int>, std::vector<int>>, int> unique;
+  const auto intern = [&](ProgramNode n) {
+    uint64_t bits;
+    std::memcpy(&bits, &n.value, sizeof bits);
+    auto key = std::make_tuple(static_cast<int>(n.op), bits, n.name, n.exponent, n.args, n.signs);
+    if (const auto it = unique.find(key); it != unique.end()) return it->second;
+    uint64_t h = mix(mix(static_cast<uint64_t>(n.op) + 1, static_cast<uint64_t>(n.exponent)), bits);
+    h = mix(h, text_hash(n.name));
+    for (size_t k = 0; k < n.args.size(); ++k) h = mix(mix(h, hash[n.args[k]]), n.signs.empty() ? 0 : n.signs[k] + 2);
+    nodes_.push_back(std::move(n));
+    hash.push_back(h);
+    const int id = static_cast<int>(nodes_.size()) - 1;
+    unique.emplace(std::move(key), id);
+    return id;
+  };
+  const auto by_hash = [&](std::vector<std::pair<int, int>>& operands) {  // (node, sign)
+    std::sort(operands.begin(), operands.end(), [&](const auto& a, const auto& b) {
+      const auto ka = std::make_tuple(nodes_[a.first].op != ProgramNode::Op::Input, nodes_[a.first].name, hash[a.first], a.second);
+      const auto kb = std::make_tuple(nodes_[b.first].op != ProgramNode::Op::Input, nodes_[b.first].name, hash[b.first], b.second);
+      return ka < kb;
+    });
+  };
+  for (size_t i = 0; i < raw.size(); ++i) {
+    ProgramNode n = raw[i];
+    int s = 1;
+    std::vector<std::pair<int, int>> operands;
+    for (int a : n.args) operands.emplace_back(norm[a], sign[a]);
+    switch (n.op) {
+      case ProgramNode::Op::Const:
+        s = n.value < 0 ? -1 : 1;
+        n.value = std::abs(n.value);
+        break;
+      case ProgramNode::Op::Input: break;
+      case ProgramNode::Op::Mul:
+        for (const auto& o : operands) s *= o.second;
+        if (n.value < 0) s = -s;
+        n.value = std::abs(n.value);
+        by_hash(operands);
+        n.args.clear();
+        for (const auto& o : operands) n.args.push_back(o.first);
+        break;
+      case ProgramNode::Op::Pow:
+        s = (operands[0].second < 0 && (n.exponent % 2 != 0)) ? -1 : 1;
+        n.args = {operands[0].first};
+        break;
+      case ProgramNode::Op::Abs: n.args = {operands[0].first}; break;
+      case ProgramNode::Op::Add:
+        by_hash(operands);
+        if (operands[0].second < 0) {
+          s = -1;
+          for (auto& o : operands) o.second = -o.second;
+        }
+        n.args.clear();
+        n.signs.clear();
+        for (const auto& o : operands) {
+          n.args.push_back(o.first);
+          n.signs.push_back(o.second);
+        }
+        break;
+    }
+    norm[i] = intern(std::move(n));
+    sign[i] = s;
+  }
+
+  // Renumber depth-first from the outputs (operands before their users): deterministic ids.
+  std::vector<int> new_id(nodes_.size(), -1);
+  std::vector<ProgramNode> ordered;
+  std::function<int(int)> visit = [&](int i) {
+    if (new_id[i] >= 0) return new_id[i];
+    ProgramNode n = nodes_[i];
+    for (int& a : n.args) a = visit(a);
+    n.uses = 0;
+    ordered.push_back(n);
+    return new_id[i] = static_cast<int>(ordered.size()) - 1;
+  };
+  for (const auto& o : raw_outputs) outputs_.push_back({o.index, visit(norm[o.node]), sign[o.node]});
+  nodes_ = std::move(ordered);
+  for (const auto& n : nodes_)
+    for (int a : n.args) ++nodes_[a].uses;
+  for (const auto& o : outputs_) ++nodes_[o.node].uses;
+}
+
+int Program::add_node(ProgramNode n) {
+  nodes_.push_back(std::move(n));
+  return static_cast<int>(nodes_.size()) - 1;
+}
+
+namespace {
+
+std::string atom_of(const ex& e) {
+  if (is_a<symbol>(e)) return ex_to<symbol>(e).get_name();
+  if (is_a<function>(e) && ex_to<function>(e).get_name() == "abs" && is_a<symbol>(e.op(0)))
+    return "abs:" + ex_to<symbol>(e.op(0)).get_name();
+  throw std::logic_error("unsupported factor in an equation (expected a polynomial in symbols and |symbols|)");
+}
+
+void collect_atoms(const ex& e, std::set<std::string>& atoms) {
+  if (is_a<add>(e) || is_a<mul>(e)) {
+    for (size_t i = 0; i < e.nops(); ++i) collect_atoms(e.op(i), atoms);
+  } else if (is_a<power>(e)) {
+    collect_atoms(e.op(0), atoms);
+  } else if (!is_a<numeric>(e)) {
+    atoms.insert(atom_of(e));
+  }
+}
+
+}  // namespace
+
+int Program::polynomial_node(const ex& expression) {
+  const ex e = expression.expand();
+  std::set<std::string> atom_set;
+  collect_atoms(e, atom_set);
+  // The expanded polynomial: atoms are symbols ("x") and their absolute values ("abs:x").
+  struct {
+    std::vector<std::string> atoms;
+    std::vector<Term> terms;
+  } poly;
+  poly.atoms.assign(atom_set.begin(), atom_set.end());
+  std::map<std::string, int> id;
+  for (size_t i = 0; i < poly.atoms.size(); ++i) id[poly.atoms[i]] = static_cast<int>(i);
+  const auto read_term = [&](const ex& t) {
+    Term term{numeric(1), {}};
+    std::map<int, int> powers;
+    const auto factor = [&](const ex& f) {
+      if (is_a<numeric>(f)) {
+        term.coefficient *= ex_to<numeric>(f);
+      } else if (is_a<power>(f)) {
+        const ex expo = f.op(1);
+        // Only exact integer exponents: an inexact one (-1.0) is GiNaC's C-printer trap.
+        if (!is_a<numeric>(expo) || !ex_to<numeric>(expo).is_integer())
+          throw std::logic_error("non-integer exponent in an equation");
+        powers[id.at(atom_of(f.op(0)))] += ex_to<numeric>(expo).to_int();
+      } else {
+        powers[id.at(atom_of(f))] += 1;
+      }
+    };
+    if (is_a<mul>(t))
+      for (size_t i = 0; i < t.nops(); ++i) factor(t.op(i));
+    else
+      factor(t);
+    term.powers.assign(powers.begin(), powers.end());
+    poly.terms.push_back(term);
+  };
+  if (is_a<add>(e))
+    for (size_t i = 0; i < e.nops(); ++i) read_term(e.op(i));
+  else
+    read_term(e);
+  std::vector<int> atom_nodes;
+  for (const auto& a : poly.atoms) {
+    ProgramNode in{ProgramNode::Op::Input};
+    in.name = a.rfind("abs:", 0) == 0 ? a.substr(4) : a;
+    int node = add_node(in);
+    if (a.rfind("abs:", 0) == 0) {
+      ProgramNode abs{ProgramNode::Op::Abs};
+      abs.args = {node};
+      node = add_node(abs);
+    }
+    atom_nodes.push_back(node);
+  }
+  return horner(poly.terms, atom_nodes);
+}
+
+// Multivariate Horner: factor out the atom that occurs in most terms, recurse on the quotient
+// and the remainder. Deterministic (ties go to the first atom by name) and it turns an expanded
+// polynomial into nested products that share their common factors.
+int Program::horner(std::vector<Term> terms, const std::vector<int>& atom_nodes) {
+  std::map<int, int> occurrences;
+  for (const auto& t : terms)
+    for (const auto& [a, k] : t.powers) ++occurrences[a];
+  int best = -1, best_count = 1;
+  for (const auto& [a, count] : occurrences)
+    if (count > best_count) best = a, best_count = count;
+  if (best < 0) {
+    // No atom shared by two terms: a plain sum of monomials.
+    std::vector<int> monomials;
+    for (const auto& t : terms) {
+      ProgramNode m{ProgramNode::Op::Mul};
+      m.value = t.coefficient.to_double();
+      for (const auto& [a, k] : t.powers) {
+        if (k == 1) {
+          m.args.push_back(atom_nodes[a]);
+        } else {
+          ProgramNode p{ProgramNode::Op::Pow};
+          p.exponent = k;
+          p.args = {atom_nodes[a]};
+          m.args.push_back(add_node(p));
+        }
+      }
+      if (m.args.empty()) {
+        ProgramNode c{ProgramNode::Op::Const};
+        c.value = m.value;
+        monomials.push_back(add_node(c));
+      } else if (m.args.size() == 1 && m.value == 1.0) {
+        monomials.push_back(m.args[0]);
+      } else {
+        monomials.push_back(add_node(m));
+      }
+    }
+    if (monomials.size() == 1) return monomials[0];
+    ProgramNode sum{ProgramNode::Op::Add};
+    sum.args = monomials;
+    return add_node(sum);
+  }
+  std::vector<Term> quotient, rest;
+  for (auto& t : terms) {
+    auto it = std::find_if(t.powers.begin(), t.powers.end(), [&](const auto& p) { return p.first == best; });
+    if (it == t.powers.end()) {
+      rest.push_back(t);
+      continue;
+    }
+    if (--it->second == 0) t.powers.erase(it);
+    quotient.push_back(t);
+  }
+  ProgramNode product{ProgramNode::Op::Mul};
+  product.value = 1;
+  product.args = {atom_nodes[best], horner(quotient, atom_nodes)};
+  const int factored = add_node(product);
+  if (rest.empty()) return factored;
+  ProgramNode sum{ProgramNode::Op::Add};
+  sum.args = {factored, horner(rest, atom_nodes)};
+  return add_node(sum);
+}
+
+std::vector<std::string> Program::inputs() const {
+  std::set<std::string> names;
+  for (const auto& n : nodes_)
+    if (n.op == ProgramNode::Op::Input) names.insert(n.name);
+  return {names.begin(), names.end()};
+}
+
+bool Program::is_temporary(int node) const {
+  const auto& n = nodes_[node];
+  return n.uses > 1 && n.op != ProgramNode::Op::Const && n.op != ProgramNode::Op::Input;
+}
+
+OpCount Program::op_count() const {
+  OpCount c;
+  for (const auto& n : nodes_) {
+    switch (n.op) {
+      case ProgramNode::Op::Add: c.adds += static_cast<long>(n.args.size()) - 1; break;
+      case ProgramNode::Op::Mul:
+        c.muls += static_cast<long>(n.args.size()) - 1 + (std::abs(n.value) != 1.0 ? 1 : 0);
+        break;
+      case ProgramNode::Op::Pow:
+        c.muls += std::abs(n.exponent) - 1;
+        if (n.exponent < 0) ++c.divs;
+        break;
+      case ProgramNode::Op::Abs: ++c.other; break;
+      default: break;
+    }
+  }
+  return c;
+}
+
+std::vector<double> Program::evaluate(const std::map<std::string, double>& inputs) const {
+  std::vector<double> v(nodes_.size());
+  for (size_t i = 0; i < nodes_.size(); ++i) {
+    const auto& n = nodes_[i];
+    switch (n.op) {
+      case ProgramNode::Op::Const: v[i] = n.value; break;
+      case ProgramNode::Op::Input: {
+        const auto it = inputs.find(n.name);
+        if (it == inputs.end()) throw std::logic_error("no value for input " + n.name);
+        v[i] = it->second;
+        break;
+      }
+      case ProgramNode::Op::Add: {
+        double s = 0;
+        for (size_t k = 0; k < n.args.size(); ++k) s += n.signs[k] * v[n.args[k]];
+        v[i] = s;
+        break;
+      }
+      case ProgramNode::Op::Mul: {
+        double p = n.value;
+        for (int a : n.args) p *= v[a];
+        v[i] = p;
+        break;
+      }
+      case ProgramNode::Op::Pow: v[i] = std::pow(v[n.args[0]], n.exponent); break;
+      case ProgramNode::Op::Abs: v[i] = std::abs(v[n.args[0]]); break;
+    }
+  }
+  std::vector<double> out;
+  for (const auto& o : outputs_) out.push_back(o.sign * v[o.node]);
+  return out;
+}
+
+}  // namespace ttgen

@@ -1,0 +1,129 @@
+#include "rules.hpp"
+
+#include <algorithm>
+#include <sstream>
+
+namespace ttgen {
+
+const std::vector<RuleInfo>& all_rules() {
+  static const std::vector<RuleInfo> rules = {
+      {Rule::SpinDominantPropeller, "spin-dominant-propeller", "3.38, 3.47-3.52, 4.51, 4.60",
+       "propeller rotational energy 1/2 I_P^z gd^2; its gyroscopic torque on the slow joints kept as "
+       "C_gyro = -J_S^T [h]x J_S with h = gd I_P p3 (alpha_dot/gamma_dot, beta_dot/gamma_dot << 1)"},
+      {Rule::GyroDominantCoupling, "gyro-dominant-coupling", "4.10-4.12, sec. 4.2, 4.4, 4.5.1",
+       "drop velocity products that contain no propeller speed (Coriolis, centrifugal, and the arc "
+       "and shaft gyroscopic torques)"},
+      {Rule::SymmetricShaft, "symmetric-shaft", "3.30, 4.33", "shaft inertia I_S^z := I_S^x"},
+      {Rule::DropPropellerTranslation, "drop-propeller-translation", "3.38, sec. 3.2.5, 4.3.3, 5.1.1",
+       "propeller translational energy and parallel-axis terms dropped; its mass still moves with "
+       "the base's translation (5.17)"},
+      {Rule::AveragedRotor, "averaged-rotor", "(beyond the thesis)",
+       "propeller mass distribution averaged over a revolution about its spin axis (I_P^x, I_P^y -> "
+       "their mean, products of inertia and CoM offset across the axis -> 0): removes gamma"},
+  };
+  return rules;
+}
+
+bool RuleSet::has(Rule r) const { return std::find(rules.begin(), rules.end(), r) != rules.end(); }
+
+std::string RuleSet::identifier() const {
+  std::string id = name;
+  std::replace(id.begin(), id.end(), '-', '_');
+  std::replace(id.begin(), id.end(), ',', '_');
+  return id;
+}
+
+namespace {
+
+// The named rule sets. Returns false for a name that is not one.
+bool named_set(const std::string& name, std::vector<Rule>& rules) {
+  if (name == "exact") rules = {};
+  else if (name == "thesis-ch3") rules = {Rule::SpinDominantPropeller, Rule::SymmetricShaft};
+  else if (name == "thesis")
+    rules = {Rule::SpinDominantPropeller, Rule::GyroDominantCoupling, Rule::SymmetricShaft,
+             Rule::DropPropellerTranslation};
+  else return false;
+  return true;
+}
+
+}  // namespace
+
+RuleSet parse_rule_set(const std::string& text) {
+  std::vector<Rule> chosen;
+  if (!named_set(text, chosen)) {
+    std::stringstream ss(text);
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+      const auto& rules = all_rules();
+      const auto it = std::find_if(rules.begin(), rules.end(), [&](const RuleInfo& r) { return item == r.name; });
+      if (it == rules.end()) {
+        std::string list = "exact, thesis-ch3, thesis";
+        for (const auto& r : rules) list += std::string(", ") + r.name;
+        throw InputError("--rules: unknown rule or rule set '" + item + "' (expected one of: " + list +
+                         ", or rules joined by ',')");
+      }
+      if (std::find(chosen.begin(), chosen.end(), it->rule) != chosen.end())
+        throw InputError("--rules: rule '" + item + "' given twice");
+      chosen.push_back(it->rule);
+    }
+  }
+  // Canonical order; a list equal to a named set takes the set's name.
+  RuleSet set;
+  for (const auto& r : all_rules())
+    if (std::find(chosen.begin(), chosen.end(), r.rule) != chosen.end()) set.rules.push_back(r.rule);
+  for (const char* name : {"exact", "thesis-ch3", "thesis"}) {
+    std::vector<Rule> named;
+    named_set(name, named);
+    if (named == set.rules) {
+      set.name = name;
+      return set;
+    }
+  }
+  for (const auto& r : all_rules())
+    if (set.has(r.rule)) set.name += (set.name.empty() ? "" : ",") + std::string(r.name);
+  return set;
+}
+
+namespace {
+
+bool carries_propeller(const Model& model, int body) {
+  for (const auto& b : model.bodies)
+    if (b.parent == body && b.propeller) return true;
+  return false;
+}
+
+// The propeller's mass distribution averaged over a revolution about its (body z) spin axis.
+// Averaging is done on the inertia about the hub (a point on the axis), then moved back to the
+// averaged centre of mass, so the parallel-axis part of an off-axis CoM is kept exactly.
+void average_about_spin_axis(BodyEnergy& e, const std::array<double, 3>& axis) {
+  if (!(axis[0] == 0 && axis[1] == 0 && axis[2] == 1))
+    throw InputError("averaged-rotor: propeller axis must be the body z axis");
+  const ex m = e.mass;
+  const Vec3& c = e.com;
+  Mat3 I_hub;  // I_O = I_c + m (|c|^2 E - c c^T)
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) I_hub[i][j] = e.inertia[i][j] + m * ((i == j ? dot(c, c) : ex(0)) - c[i] * c[j]);
+  const ex transverse = (I_hub[0][0] + I_hub[1][1]) / 2;
+  const Vec3 c_avg = {0, 0, c[2]};
+  Mat3 I_avg_hub = {Vec3{transverse, 0, 0}, Vec3{0, transverse, 0}, Vec3{0, 0, I_hub[2][2]}};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      e.inertia[i][j] = I_avg_hub[i][j] - m * ((i == j ? dot(c_avg, c_avg) : ex(0)) - c_avg[i] * c_avg[j]);
+  e.com = c_avg;
+}
+
+}  // namespace
+
+std::vector<BodyEnergy> apply_rules(const RuleSet& rules, const Model& model, std::vector<BodyEnergy> energies) {
+  for (auto& e : energies) {
+    const Body& body = model.bodies[e.body];
+    const bool propeller = body.propeller.has_value();
+    if (rules.has(Rule::SymmetricShaft) && carries_propeller(model, e.body)) e.inertia[2][2] = e.inertia[0][0];
+    if (rules.has(Rule::AveragedRotor) && propeller) average_about_spin_axis(e, body.axis);
+    if (rules.has(Rule::SpinDominantPropeller) && propeller) e.rotation = BodyEnergy::Rotation::SpinOnly;
+    if (rules.has(Rule::DropPropellerTranslation) && propeller) e.translation = BodyEnergy::Translation::BaseOnly;
+  }
+  return energies;
+}
+
+}  // namespace ttgen

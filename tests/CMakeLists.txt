@@ -1,0 +1,30 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test binary per stage or concern; each links the derive library.
+function(ttgen_test name)
+  add_executable(${name} ${name}.cpp ${ARGN})
+  target_link_libraries(${name} PRIVATE ttgen_derive ttgen_runtime GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE TTGEN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+ttgen_test(test_independent)
+ttgen_test(test_lqr)
+ttgen_test(test_mujoco)
+target_link_libraries(test_mujoco PRIVATE mujoco)
+ttgen_test(reference_dynamics_selftest)
+ttgen_test(test_thesis_ch3)
+ttgen_test(test_generated)
+
+# Command-line contract: bad input fails clearly and writes nothing; generated/ is current.
+add_test(NAME bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.sh $<TARGET_FILE:ttgen> ${CMAKE_SOURCE_DIR})
+add_test(NAME generated_is_current COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/generated_is_current.sh $<TARGET_FILE:ttgen> ${CMAKE_SOURCE_DIR})
+set_tests_properties(bad_input generated_is_current PROPERTIES TIMEOUT 900)
+
+# The generated code as firmware compiles it: float, no exceptions, no RTTI, no double promotion.
+add_executable(firmware_float firmware_float.cpp)
+target_include_directories(firmware_float PRIVATE ${CMAKE_SOURCE_DIR}/generated)
+target_compile_options(firmware_float PRIVATE -fno-exceptions -fno-rtti -Wall -Wextra -Wdouble-promotion -Wfloat-conversion -Werror)
+add_test(NAME firmware_float COMMAND firmware_float)

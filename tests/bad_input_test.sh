@@ -1,0 +1,280 @@
+#!/usr/bin/env bash
+# Bad input gets a clear error, a nonzero exit code, and writes nothing.
+#
+#   bash tests/bad_input_test.sh <path-to-ttgen> <source-dir>
+#
+# Every case gets its own temp dir holding a modified copy of models/twist_tilt.yaml and an output
+# dir with one sentinel file. ttgen runs with that output dir as its working directory (so a stray
+# relative write would be seen too). For a bad input the case asserts: exit code nonzero (and not a
+# crash by signal); stderr starts "ttgen: error:" and names the file (or the flag), the key path and
+# what was expected; nothing on stdout; the output dir holds exactly the sentinel, unchanged.
+# Two positive controls (derive and eval on the unmodified model) show the harness itself works.
+# Prints "ok <case>" / "FAIL <case>: <why>" per case, then "N passed, M failed".
+
+set -u
+
+if [ $# -ne 2 ]; then
+  echo "usage: $0 <path-to-ttgen> <source-dir>" >&2
+  exit 2
+fi
+abspath() { (cd "$(dirname "$1")" && printf '%s/%s\n' "$(pwd)" "$(basename "$1")"); }
+TTGEN=$(abspath "$1")
+SRC=$(cd "$2" && pwd)
+MODEL_SRC=$SRC/models/twist_tilt.yaml
+if [ ! -x "$TTGEN" ]; then echo "FAIL setup: '$TTGEN' is not an executable"; echo "0 passed, 1 failed"; exit 1; fi
+if [ ! -f "$MODEL_SRC" ]; then echo "FAIL setup: '$MODEL_SRC' not found"; echo "0 passed, 1 failed"; exit 1; fi
+
+WORK=$(mktemp -d "${TMPDIR:-/tmp}/ttgen_bad_input.XXXXXX")
+trap 'rm -rf "$WORK"' EXIT
+
+passed=0
+failed=0
+ok() { echo "ok $1"; passed=$((passed + 1)); }
+fail() { echo "FAIL $1: $2"; failed=$((failed + 1)); }
+
+# --- per-case state --------------------------------------------------------------------------
+CASE= CASE_DIR= OUT= MODEL= SENTINEL_SUM= RC= SETUP_ERR=
+BASE_ARGS=(--variant quarter --rules exact --params ideal)
+
+new_case() {
+  CASE=$1
+  CASE_DIR=$(mktemp -d "$WORK/case.XXXXXX")
+  OUT=$CASE_DIR/out
+  mkdir "$OUT"
+  printf 'sentinel for %s\n' "$CASE" >"$OUT/sentinel.txt"
+  SENTINEL_SUM=$(sha256sum <"$OUT/sentinel.txt")
+  MODEL=$CASE_DIR/twist_tilt.yaml
+  cp "$MODEL_SRC" "$MODEL"
+  SETUP_ERR=
+}
+
+# replace OLD NEW: replaces the text OLD in the case's model copy; OLD must occur exactly once
+# (so a change to the model file turns into a clear setup failure, not a silently weaker test).
+replace() {
+  local err
+  if ! err=$(python3 - "$MODEL" "$1" "$2" 2>&1 <<'EOF'
+import sys
+path, old, new = sys.argv[1:4]
+text = open(path).read()
+n = text.count(old)
+if n != 1:
+    sys.exit("setup: expected exactly one occurrence of %r in the model, found %d" % (old, n))
+open(path, "w").write(text.replace(old, new))
+EOF
+  ); then
+    SETUP_ERR=${SETUP_ERR:-$err}
+  fi
+}
+
+# append TEXT: appends TEXT to the model copy.
+append() { printf '%s' "$1" >>"$MODEL"; }
+
+run() {
+  (cd "$OUT" && "$TTGEN" "$@") >"$CASE_DIR/stdout" 2>"$CASE_DIR/stderr"
+  RC=$?
+}
+
+# The output dir must hold exactly sentinel.txt, unchanged. Prints the problem, if any.
+out_dir_problem() {
+  local listing
+  listing=$(cd "$OUT" && ls -A)
+  if [ "$listing" != "sentinel.txt" ]; then
+    echo "output dir changed: holds [$(echo "$listing" | tr '\n' ' ' | sed 's/ $//')]"
+  elif [ "$(sha256sum <"$OUT/sentinel.txt")" != "$SENTINEL_SUM" ]; then
+    echo "sentinel file modified"
+  fi
+}
+
+# expect_error NEEDLE...: the last run failed cleanly and its stderr contains every NEEDLE
+# (fixed strings). A NEEDLE starting with "re:" is an extended regular expression instead.
+expect_error() {
+  local why=() stderr_text first n
+  if [ -n "$SETUP_ERR" ]; then fail "$CASE" "$SETUP_ERR"; return; fi
+  stderr_text=$(cat "$CASE_DIR/stderr")
+  first=$(head -n 3 "$CASE_DIR/stderr" | tr '\n' ' ' | sed 's/ $//')
+  if [ "$RC" -eq 0 ]; then why+=("exit code 0"); fi
+  if [ "$RC" -ge 128 ]; then why+=("killed by signal (exit code $RC)"); fi
+  if ! grep -q '^ttgen: error: ' "$CASE_DIR/stderr"; then why+=("stderr has no 'ttgen: error: ' line"); fi
+  for n in "$@"; do
+    if [[ $n == re:* ]]; then
+      grep -Eq -- "${n#re:}" "$CASE_DIR/stderr" || why+=("stderr does not match /${n#re:}/")
+    else
+      grep -Fq -- "$n" "$CASE_DIR/stderr" || why+=("stderr lacks '$n'")
+    fi
+  done
+  if [ -s "$CASE_DIR/stdout" ]; then why+=("printed to stdout: $(head -c 200 "$CASE_DIR/stdout" | tr '\n' ' ')"); fi
+  local p
+  p=$(out_dir_problem)
+  if [ -n "$p" ]; then why+=("$p"); fi
+  if [ ${#why[@]} -eq 0 ]; then
+    ok "$CASE"
+  else
+    fail "$CASE" "$(printf '%s; ' "${why[@]}")exit code $RC; stderr: ${first:-<empty>}"
+  fi
+}
+
+derive_bad() { run derive --model "$MODEL" "$@" --out "$OUT"; }
+
+# --- positive controls -----------------------------------------------------------------------
+new_case control_derive
+run derive --model "$MODEL" "${BASE_ARGS[@]}" --out "$OUT"
+why=()
+[ "$RC" -eq 0 ] || why+=("exit code $RC, stderr: $(head -n 3 "$CASE_DIR/stderr" | tr '\n' ' ')")
+new_files=$(cd "$OUT" && ls -A | grep -vx 'sentinel.txt')
+hpp_count=$(printf '%s\n' "$new_files" | grep -c '\.hpp$')
+other=$(printf '%s\n' "$new_files" | grep -v '\.hpp$' | grep -v '^$')
+[ "$hpp_count" -eq 1 ] || why+=("expected exactly 1 new .hpp, found $hpp_count")
+[ -z "$other" ] || why+=("unexpected files: $(echo "$other" | tr '\n' ' ')")
+[ "$(sha256sum <"$OUT/sentinel.txt")" = "$SENTINEL_SUM" ] || why+=("sentinel modified")
+if [ ${#why[@]} -eq 0 ]; then ok "$CASE"; else fail "$CASE" "$(printf '%s; ' "${why[@]}")"; fi
+
+new_case control_eval
+run eval --model "$MODEL" "${BASE_ARGS[@]}" --q 0.1,0.2,0.3 --qd 0.4,0.5,60
+why=()
+[ "$RC" -eq 0 ] || why+=("exit code $RC, stderr: $(head -n 3 "$CASE_DIR/stderr" | tr '\n' ' ')")
+python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); assert isinstance(d, dict) and "M" in d' \
+  "$CASE_DIR/stdout" 2>/dev/null || why+=("stdout is not one JSON object with key M")
+p=$(out_dir_problem)
+[ -z "$p" ] || why+=("$p")
+if [ ${#why[@]} -eq 0 ]; then ok "$CASE"; else fail "$CASE" "$(printf '%s; ' "${why[@]}")"; fi
+
+# --- bad model files -------------------------------------------------------------------------
+new_case malformed_yaml
+replace '    com: [0, 0, 0]' '    com: [0, 0, 0'        # unclosed bracket (base body)
+line=$(grep -n '^    com: \[0, 0, 0$' "$MODEL" | cut -d: -f1)
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "malformed YAML at line" "re:line ($line|$((line + 1)))\b" "found"
+
+new_case missing_required_key
+replace '    joint: {type: revolute, axis: [1, 0, 0], coordinate: phi}
+' ''                                                 # the base body loses its joint
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "bodies[5].joint" "missing key"
+
+new_case unknown_key
+replace '  - name: base
+' '  - name: base
+    colour: red
+'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "bodies[5].colour" "unknown key" "expected one of"
+
+new_case negative_mass_cad
+replace '    m_A: 0.33921' '    m_A: -0.3'
+derive_bad --variant quarter --rules exact --params cad
+expect_error "$MODEL" "instances[0] (templates.arm[0]).mass" "expected a positive mass" "'cad'" "-0.3"
+
+new_case zero_mass
+replace '    m_B: 0.31843' '    m_B: 0'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "bodies[5].mass" "expected a positive mass" "'ideal'"
+
+new_case inertia_not_positive_definite
+replace '    I_B_xx: 0.143700546' '    I_B_xx: -0.1'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "bodies[5].inertia" "positive definite"
+
+new_case inertia_triangle_inequality
+replace '    I_B_zz: 0.272965226' '    I_B_zz: 1.0'       # > I_B_xx + I_B_yy = 0.287, still positive definite
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "bodies[5].inertia" "triangle inequality"
+
+new_case body_name_with_dash
+replace '    - name: arc{i}' '    - name: arc-{i}'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "instances[0] (templates.arm[0]).name" "expected a C++ identifier" "'arc-1'"
+
+new_case body_name_leading_digit
+replace '{name: base_x, ' '{name: 1arc, '
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "bodies[0].name" "expected a C++ identifier" "'1arc'"
+
+new_case coordinate_cpp_keyword
+replace 'coordinate: x}' 'coordinate: int}'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "bodies[0].joint.coordinate" "expected a C++ identifier" "'int'"
+
+new_case coordinate_generated_temporary
+replace 'coordinate: psi}' 'coordinate: t3}'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "bodies[3].joint.coordinate" "expected a C++ identifier" "'t3'"
+
+new_case coordinate_generated_sine
+replace 'coordinate: y}' 'coordinate: s_x}'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "bodies[1].joint.coordinate" "expected a C++ identifier" "'s_x'"
+
+new_case parameter_not_a_number
+replace '    l_S: 0.41477' '    l_S: 0.4m'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "parameter_sets.cad.l_S" "expected a finite number" "'0.4m'"
+
+# A third set NAME: a copy of cad without m_P. It must be reported as the set missing m_P whatever
+# its name, i.e. also when NAME sorts before "cad".
+missing_parameter_case() {
+  new_case "$1"
+  python3 - "$MODEL" "$2" <<'EOF' || SETUP_ERR="setup: could not add the parameter set $2"
+import sys, re
+path, name = sys.argv[1:3]
+text = open(path).read()
+m = re.search(r"^  cad:[^\n]*\n((?:    [^\n]*\n)+)", text, re.M)
+body = "".join(l + "\n" for l in m.group(1).splitlines() if not l.startswith("    m_P:"))
+assert body.count("\n") == m.group(1).count("\n") - 1
+assert text.endswith("\n")
+open(path, "a").write("  %s:\n" % name + body)
+EOF
+  derive_bad --variant quarter --rules exact --params "$2"
+  expect_error "$MODEL" "parameter_sets.$2.m_P" "missing value"
+}
+missing_parameter_case parameter_set_missing_parameter spare
+missing_parameter_case parameter_set_missing_parameter_name_sorts_first bench
+
+new_case undeclared_parameter_in_expression
+replace '    com: [0, 0, 0]' '    com: [l_Q, 0, 0]'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "bodies[5].com[0]" "declared parameters" "l_Q"
+
+new_case nonexistent_model_file
+MODEL=$CASE_DIR/no_such_model.yaml
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "cannot open"
+
+# --- bad flags -------------------------------------------------------------------------------
+new_case unknown_rule
+derive_bad --variant quarter --rules spin-dominant-propeller,foo --params ideal
+expect_error "--rules" "unknown rule" "'foo'" "expected one of"
+
+new_case unknown_rule_abbreviated
+derive_bad --variant quarter --rules spin-dominant,foo --params ideal
+expect_error "--rules" "unknown rule" "'spin-dominant'" "expected one of"
+
+new_case unknown_rule_set
+derive_bad --variant quarter --rules thesis-ch9 --params ideal
+expect_error "--rules" "unknown rule or rule set" "'thesis-ch9'" "expected one of"
+
+new_case unknown_variant
+derive_bad --variant half --rules exact --params ideal
+expect_error "$MODEL" "--variant" "'half'" "expects one of"
+
+new_case unknown_parameter_set
+derive_bad --variant quarter --rules exact --params nominal
+expect_error "$MODEL" "--params" "'nominal'" "expects one of"
+
+new_case out_is_a_file
+run derive --model "$MODEL" "${BASE_ARGS[@]}" --out "$OUT/sentinel.txt"
+expect_error "--out" "$OUT/sentinel.txt" "not a directory"
+
+new_case out_does_not_exist
+run derive --model "$MODEL" "${BASE_ARGS[@]}" --out "$OUT/missing"
+expect_error "--out" "$OUT/missing" "not a directory"
+
+new_case eval_q_wrong_length
+run eval --model "$MODEL" "${BASE_ARGS[@]}" --q 0.1,0.2 --qd 0,0,0
+expect_error "--q:" "expected 3" "alpha1,beta1,gamma1" "got 2"
+
+new_case eval_qd_not_a_number
+run eval --model "$MODEL" "${BASE_ARGS[@]}" --q 0,0,0 --qd 0,abc,0
+expect_error "--qd:" "'abc'" "not a number"
+
+echo "$passed passed, $failed failed"
+[ "$failed" -eq 0 ]

@@ -1,0 +1,250 @@
+// Equivalence of the exact derived equations with MuJoCo (libmujoco 2.2.2), an independent
+// recursive rigid-body engine, through the MJCF export (derive/mjcf.hpp). For each variant and
+// parameter set, at random states:
+//   (1) M(q)            vs MuJoCo's joint-space inertia (mj_fullM of qM after mj_forward),
+//   (2) C(q, qd) qd + g vs qfrc_bias (RNE with zero acceleration),
+//   (3) f + d           vs minus the generalized force of the propeller wrenches: thrust
+//       c_p gd^2 along the propeller joint axis applied at the hub site, drag torque
+//       -c_t gd |gd| about it (mj_applyFT; xfrc_applied would act at the CoM, not the hub),
+// plus the body frames (our R_NB, p_NB against MuJoCo's xmat, xpos).
+// Errors are relative to the largest absolute entry of our matrix/vector at that state.
+#include "derivation.hpp"
+#include "mjcf.hpp"
+#include "program.hpp"
+
+#include <gtest/gtest.h>
+#include <mujoco/mujoco.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+namespace {
+
+constexpr double kTolerance = 1e-9;
+constexpr int kStates = 60;
+constexpr unsigned kSeed = 20210611u;
+
+struct Case {
+  const char* variant;
+  const char* set;
+};
+
+std::string case_name(const testing::TestParamInfo<Case>& info) {
+  return std::string(info.param.variant) + "_" + info.param.set;
+}
+
+double numeric_value(const GiNaC::ex& e, const GiNaC::exmap& values) {
+  const GiNaC::ex v = e.subs(values).evalf();
+  if (!GiNaC::is_a<GiNaC::numeric>(v)) throw std::runtime_error("not numeric");
+  return GiNaC::ex_to<GiNaC::numeric>(v).to_double();
+}
+
+// A numeric evaluator for a list of expressions (parameters substituted), flat index -> value.
+class Evaluator {
+ public:
+  Evaluator(const std::vector<GiNaC::ex>& entries, const GiNaC::exmap& values)
+      : size_(entries.size()), program_(pairs(entries, values)) {}
+  Eigen::VectorXd operator()(const std::map<std::string, double>& in) const {
+    Eigen::VectorXd out = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(size_));
+    const std::vector<double> v = program_.evaluate(in);
+    for (size_t k = 0; k < v.size(); ++k) out(program_.outputs()[k].index) = v[k];
+    return out;
+  }
+
+ private:
+  static std::vector<std::pair<int, GiNaC::ex>> pairs(const std::vector<GiNaC::ex>& entries,
+                                                      const GiNaC::exmap& values) {
+    std::vector<std::pair<int, GiNaC::ex>> out;
+    for (size_t k = 0; k < entries.size(); ++k) out.emplace_back(static_cast<int>(k), entries[k].subs(values));
+    return out;
+  }
+  size_t size_;
+  ttgen::Program program_;
+};
+
+double relative_error(const Eigen::VectorXd& ours, const Eigen::VectorXd& theirs) {
+  const double scale = ours.cwiseAbs().maxCoeff();
+  const double diff = (ours - theirs).cwiseAbs().maxCoeff();
+  return scale > 0 ? diff / scale : diff;
+}
+
+class MujocoEquivalence : public testing::TestWithParam<Case> {};
+
+TEST_P(MujocoEquivalence, MatchesDerivedEquations) {
+  const Case c = GetParam();
+  const ttgen::Model model = ttgen::load_model(TTGEN_SOURCE_DIR "/models/twist_tilt.yaml", c.variant, c.set);
+  // The structural checks are not what this test is about; skip them to keep it fast.
+  const ttgen::Derivation der = ttgen::derive(model, ttgen::parse_rule_set("exact"), /*run_checks=*/false);
+  const ttgen::Equations& eq = der.equations;
+  const int n = model.size();
+  const GiNaC::exmap values = model.parameter_values();
+
+  // MJCF -> temp file -> MuJoCo.
+  const std::string xml = ttgen::to_mjcf(model);
+  const std::string path = testing::TempDir() + "ttgen_" + c.variant + "_" + c.set + "_" +
+                           std::to_string(::getpid()) + ".xml";
+  { std::ofstream(path) << xml; }
+  char error[1000] = "";
+  mjModel* m = mj_loadXML(path.c_str(), nullptr, error, sizeof error);
+  ASSERT_NE(m, nullptr) << "mj_loadXML: " << error << "\n" << xml;
+  std::remove(path.c_str());
+  mjData* d = mj_makeData(m);
+  ASSERT_EQ(m->nq, n);
+  ASSERT_EQ(m->nv, n);
+  ASSERT_EQ(m->njnt, n);
+
+  // Our coordinate order must be MuJoCo's.
+  for (int i = 0; i < n; ++i) {
+    const auto& k = model.coordinates[i];
+    const int j = mj_name2id(m, mjOBJ_JOINT, k.name.c_str());
+    ASSERT_GE(j, 0) << k.name;
+    EXPECT_EQ(m->jnt_qposadr[j], i) << k.name;
+    EXPECT_EQ(m->jnt_dofadr[j], i) << k.name;
+    EXPECT_EQ(m->jnt_type[j], k.type == ttgen::JointType::Prismatic ? mjJNT_SLIDE : mjJNT_HINGE) << k.name;
+    EXPECT_EQ(m->dof_damping[i], 0);
+    EXPECT_EQ(m->dof_armature[i], 0);
+    EXPECT_EQ(m->dof_frictionloss[i], 0);
+  }
+
+  // Symbolic quantities to evaluate.
+  std::vector<GiNaC::ex> M_flat, bias, forces;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) M_flat.push_back(eq.M[i][j]);
+    bias.push_back(eq.Cqd[i] + eq.g[i]);
+    forces.push_back(eq.f[i] + eq.d[i]);
+  }
+  const Evaluator M_of(M_flat, values), bias_of(bias, values), forces_of(forces, values);
+
+  // Body frames present in MuJoCo (merged massless frames are not): R_NB and p_NB.
+  struct Frame {
+    int mj_body;
+    Evaluator pose;  // 9 entries of R_NB (row-major), then 3 of p_NB
+  };
+  std::vector<Frame> frames;
+  for (size_t b = 0; b < model.bodies.size(); ++b) {
+    const int id = mj_name2id(m, mjOBJ_BODY, model.bodies[b].name.c_str());
+    if (id < 0) {
+      EXPECT_TRUE(model.bodies[b].massless) << model.bodies[b].name << " missing in the MJCF";
+      continue;
+    }
+    const auto& bk = der.kinematics.bodies[b];
+    std::vector<GiNaC::ex> e;
+    for (int r = 0; r < 3; ++r)
+      for (int s = 0; s < 3; ++s) e.push_back(bk.R_NB[r][s]);
+    for (int r = 0; r < 3; ++r) e.push_back(bk.p_NB[r]);
+    frames.push_back({id, Evaluator(e, values)});
+  }
+
+  // Propellers: MuJoCo body, hub site, joint, coefficients.
+  struct Prop {
+    int body, site, joint, dof;
+    double c_p, c_t;
+  };
+  std::vector<Prop> props;
+  for (const auto& body : model.bodies) {
+    if (!body.propeller || body.coordinate < 0) continue;
+    Prop p;
+    p.body = mj_name2id(m, mjOBJ_BODY, body.name.c_str());
+    p.site = mj_name2id(m, mjOBJ_SITE, ("hub_" + body.name).c_str());
+    p.joint = mj_name2id(m, mjOBJ_JOINT, model.coordinates[body.coordinate].name.c_str());
+    ASSERT_GE(p.body, 0);
+    ASSERT_GE(p.site, 0) << "no site hub_" << body.name;
+    ASSERT_GE(p.joint, 0);
+    p.dof = m->jnt_dofadr[p.joint];
+    p.c_p = numeric_value(body.propeller->thrust, values);
+    p.c_t = numeric_value(body.propeller->drag, values);
+    props.push_back(p);
+  }
+
+  double err_M = 0, err_bias = 0, err_forces = 0, err_frames = 0;
+  std::vector<double> theirs(static_cast<size_t>(n) * n);
+  const auto states = ttgen::sample_states(model, kStates, kSeed);
+  for (size_t s = 0; s < states.size(); ++s) {
+    const auto& st = states[s];
+    const auto in = ttgen::state_inputs(model, st);
+    mj_resetData(m, d);
+    for (int i = 0; i < n; ++i) {
+      d->qpos[i] = st.q[i];
+      d->qvel[i] = st.qd[i];
+    }
+    mj_forward(m, d);
+
+    // (1) mass matrix
+    mj_fullM(m, theirs.data(), d->qM);
+    const Eigen::VectorXd M_ours = M_of(in);
+    const Eigen::VectorXd M_theirs = Eigen::Map<const Eigen::VectorXd>(theirs.data(), n * n);
+    const double eM = relative_error(M_ours, M_theirs);
+    err_M = std::max(err_M, eM);
+    EXPECT_LT(eM, kTolerance) << "M at state " << s;
+
+    // (2) C qd + g
+    const Eigen::VectorXd b_ours = bias_of(in);
+    const Eigen::VectorXd b_theirs = Eigen::Map<const Eigen::VectorXd>(d->qfrc_bias, n);
+    const double eb = relative_error(b_ours, b_theirs);
+    err_bias = std::max(err_bias, eb);
+    EXPECT_LT(eb, kTolerance) << "C qd + g at state " << s << "\nours:   " << b_ours.transpose()
+                              << "\nmujoco: " << b_theirs.transpose();
+
+    // (3) f + d = -(generalized force of thrust at the hub and drag torque)
+    std::vector<mjtNum> qfrc(n, 0.0);
+    for (const Prop& p : props) {
+      const double gd = d->qvel[p.dof];
+      const mjtNum* axis = d->xaxis + 3 * p.joint;
+      mjtNum force[3], torque[3], point[3];
+      for (int r = 0; r < 3; ++r) {
+        force[r] = p.c_p * gd * gd * axis[r];
+        torque[r] = -p.c_t * gd * std::abs(gd) * axis[r];
+        point[r] = d->site_xpos[3 * p.site + r];
+      }
+      mj_applyFT(m, d, force, torque, point, p.body, qfrc.data());
+    }
+    const Eigen::VectorXd f_ours = forces_of(in);
+    const Eigen::VectorXd f_theirs = -Eigen::Map<const Eigen::VectorXd>(qfrc.data(), n);
+    const double ef = relative_error(f_ours, f_theirs);
+    err_forces = std::max(err_forces, ef);
+    EXPECT_LT(ef, kTolerance) << "f + d at state " << s << "\nours:   " << f_ours.transpose()
+                              << "\nmujoco: " << f_theirs.transpose();
+
+    // Frames (absolute: rotations are O(1), positions O(1 m)).
+    for (const Frame& fr : frames) {
+      const Eigen::VectorXd pose = fr.pose(in);
+      double e = 0;
+      for (int r = 0; r < 9; ++r) e = std::max(e, std::abs(pose[r] - d->xmat[9 * fr.mj_body + r]));
+      for (int r = 0; r < 3; ++r) e = std::max(e, std::abs(pose[9 + r] - d->xpos[3 * fr.mj_body + r]));
+      err_frames = std::max(err_frames, e);
+      EXPECT_LT(e, 1e-12) << "frame of body " << mj_id2name(m, mjOBJ_BODY, fr.mj_body) << " at state " << s;
+    }
+  }
+  std::printf("  [%s/%s] %d states, n = %d: max rel. error M %.3e, C qd + g %.3e, f + d %.3e; frames %.3e\n",
+              c.variant, c.set, kStates, n, err_M, err_bias, err_forces, err_frames);
+  RecordProperty("max_rel_error_M", std::to_string(err_M));
+  RecordProperty("max_rel_error_bias", std::to_string(err_bias));
+  RecordProperty("max_rel_error_forces", std::to_string(err_forces));
+
+  mj_deleteData(d);
+  mj_deleteModel(m);
+}
+
+INSTANTIATE_TEST_SUITE_P(Variants, MujocoEquivalence,
+                         testing::Values(Case{"quarter", "ideal"}, Case{"quarter", "cad"}, Case{"spherical", "ideal"},
+                                         Case{"spherical", "cad"}, Case{"full", "ideal"}, Case{"full", "cad"}),
+                         case_name);
+
+// The MJCF itself: principal-axis inertials (no fullinertia), welded fixed joints, hub sites.
+TEST(Mjcf, Structure) {
+  const ttgen::Model model = ttgen::load_model(TTGEN_SOURCE_DIR "/models/twist_tilt.yaml", "quarter", "cad");
+  const std::string xml = ttgen::to_mjcf(model);
+  EXPECT_EQ(xml.find("fullinertia"), std::string::npos);
+  EXPECT_NE(xml.find("<flag contact=\"disable\"/>"), std::string::npos);
+  EXPECT_NE(xml.find("site name=\"hub_propeller1\""), std::string::npos);
+  EXPECT_EQ(xml.find("name=\"x\""), std::string::npos);  // locked in this variant
+  EXPECT_NE(xml.find("<joint name=\"alpha1\" type=\"hinge\""), std::string::npos);
+}
+
+}  // namespace
