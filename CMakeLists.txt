@@ -24,13 +24,19 @@ target_link_libraries(ttgen_derive PUBLIC PkgConfig::GINAC Eigen3::Eigen yaml-cp
 target_compile_definitions(ttgen_derive PUBLIC TTGEN_TEMPLATE_DIR="${CMAKE_SOURCE_DIR}/templates")
 target_compile_options(ttgen_derive PRIVATE -Wall -Wextra)
 
-add_executable(ttgen derive/main.cpp)
-target_link_libraries(ttgen PRIVATE ttgen_derive)
-
 # runtime/: header-only, compiles against generated/.
 add_library(ttgen_runtime INTERFACE)
 target_include_directories(ttgen_runtime INTERFACE runtime generated)
 target_link_libraries(ttgen_runtime INTERFACE Eigen3::Eigen)
+
+# experiments/: subcommands around the pipeline (MJCF export, closed-loop simulation, validation).
+add_library(ttgen_experiments STATIC experiments/mjcf_command.cpp experiments/simulate.cpp experiments/compare.cpp)
+target_include_directories(ttgen_experiments PUBLIC experiments)
+target_link_libraries(ttgen_experiments PUBLIC ttgen_derive ttgen_runtime mujoco)
+target_compile_options(ttgen_experiments PRIVATE -Wall -Wextra)
+
+add_executable(ttgen derive/main.cpp)
+target_link_libraries(ttgen PRIVATE ttgen_derive ttgen_experiments)
 
 enable_testing()
 add_subdirectory(tests)

@@ -1,4 +1,5 @@
 // ttgen: derives the twist-tilt copter's equations of motion and emits C++ (see README.md).
+#include "commands.hpp"
 #include "emit.hpp"
 
 #include <CLI/CLI.hpp>
@@ -168,6 +169,9 @@ int main(int argc, char** argv) {
   eval_cmd->add_option("--q", q_text, "coordinates, comma-separated, model order")->required();
   eval_cmd->add_option("--qd", qd_text, "speeds, comma-separated, model order")->required();
 
+  std::vector<experiments::Command> more = {experiments::add_mjcf_command(app), experiments::add_simulate_command(app),
+                                           experiments::add_compare_command(app)};
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -180,6 +184,8 @@ int main(int argc, char** argv) {
       return run_derive(f, out_dir, runtime, template_dir, command);
     }
     if (*eval_cmd) return run_eval(f, q_text, qd_text);
+    for (const auto& [cmd, run] : more)
+      if (cmd && *cmd) return run();
   } catch (const InputError& e) {
     std::fprintf(stderr, "ttgen: error: %s\n", e.what());
     return 2;
