@@ -4,6 +4,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <complex>
 #include <sstream>
 
 namespace ttgen {
@@ -39,33 +40,24 @@ std::map<std::string, double> state_inputs(const Model& model, const State& s) {
 
 namespace {
 
-// Numeric n x n matrix of a symbolic one with the parameter values substituted.
-class MatrixEvaluator {
- public:
-  MatrixEvaluator(const Model& model, const ExMatrix& m) : n_(model.size()), program_(flatten(model, m)) {}
-  Eigen::MatrixXd operator()(const std::map<std::string, double>& in) const {
-    Eigen::MatrixXd out = Eigen::MatrixXd::Zero(n_, n_);
-    const auto v = program_.evaluate(in);
-    for (size_t k = 0; k < v.size(); ++k) out(program_.outputs()[k].index / n_, program_.outputs()[k].index % n_) = v[k];
-    return out;
+// The n x n matrix of a compiled program at given inputs (mirrored if only the upper triangle).
+template <typename S>
+Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic> matrix_of(const Program& p, int n, const std::map<std::string, S>& in,
+                                                          bool symmetric) {
+  Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic> m = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>::Zero(n, n);
+  const auto v = p.evaluate(in);
+  for (size_t k = 0; k < v.size(); ++k) {
+    const int i = p.outputs()[k].index / n, j = p.outputs()[k].index % n;
+    m(i, j) = v[k];
+    if (symmetric) m(j, i) = v[k];
   }
-
- private:
-  static std::vector<std::pair<int, ex>> flatten(const Model& model, const ExMatrix& m) {
-    const GiNaC::exmap values = model.parameter_values();
-    std::vector<std::pair<int, ex>> out;
-    const int n = model.size();
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j) out.emplace_back(i * n + j, m[i][j].subs(values));
-    return out;
-  }
-  int n_;
-  Program program_;
-};
+  return m;
+}
 
 }  // namespace
 
-CheckReport run_checks(const Model& model, const Equations& eq, int samples) {
+CheckReport run_checks(const Model& model, const Equations& eq, const Program& M_upper, const Program& C_program,
+                       int samples) {
   const int n = model.size();
   CheckReport r;
   r.samples = samples;
@@ -73,37 +65,50 @@ CheckReport run_checks(const Model& model, const Equations& eq, int samples) {
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < i; ++j) r.M_symmetric = r.M_symmetric && (eq.M[i][j] - eq.M[j][i]).is_zero();
 
-  const ExMatrix Mdot = mass_matrix_derivative(model, eq);
-  ExMatrix S(n, ExVector(n)), dropped(n, ExVector(n));  // S = N + N^T, N = Mdot - 2C
+  // N + N^T = 2 Mdot - 2 C - 2 C^T with N = Mdot - 2C, evaluated part by part.
+  std::vector<std::pair<int, ex>> dropped_entries;
+  const GiNaC::exmap values = model.parameter_values();
   for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) {
-      S[i][j] = 2 * Mdot[i][j] - 2 * eq.C[i][j] - 2 * eq.C[j][i];
-      dropped[i][j] = 2 * (eq.C_dropped[i][j] + eq.C_dropped[j][i]);
-    }
-
-  const MatrixEvaluator M_of(model, eq.M), Mdot_of(model, Mdot), S_of(model, S), dropped_of(model, dropped);
+    for (int j = 0; j < n; ++j) dropped_entries.emplace_back(i * n + j, eq.C_dropped[i][j].subs(values));
+  const Program dropped_program(dropped_entries);
+  const double h = 1e-30;  // complex step: no subtraction, so no cancellation error
   r.M_min_eigenvalue = INFINITY;
   double worst = 0, match = 0;
   for (const auto& st : sample_states(model, samples, 12345u)) {
     const auto in = state_inputs(model, st);
-    const Eigen::MatrixXd M = M_of(in);
+    std::map<std::string, std::complex<double>> in_step;
+    for (int k = 0; k < n; ++k) {
+      const auto& c = model.coordinates[k];
+      const std::complex<double> q(st.q[k], h * st.qd[k]);
+      in_step[c.q.get_name()] = q;
+      in_step[c.qd.get_name()] = st.qd[k];
+      in_step[c.s.get_name()] = std::sin(q);
+      in_step[c.c.get_name()] = std::cos(q);
+    }
+    const Eigen::MatrixXd M = matrix_of(M_upper, n, in, true);
+    const Eigen::MatrixXd Md = matrix_of(M_upper, n, in_step, true).imag() / h;
+    const Eigen::MatrixXd C = matrix_of(C_program, n, in, false), Cd = matrix_of(dropped_program, n, in, false);
     r.M_min_eigenvalue = std::min(r.M_min_eigenvalue, Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(M).eigenvalues().minCoeff());
-    const double scale = std::max(Mdot_of(in).cwiseAbs().maxCoeff(), 1e-300);
-    const Eigen::MatrixXd s = S_of(in);
+    const double scale = std::max(Md.cwiseAbs().maxCoeff(), 1e-300);
+    const Eigen::MatrixXd s = 2 * Md - 2 * C - 2 * C.transpose();
     Eigen::Index wi, wj;
     const double res = s.cwiseAbs().maxCoeff(&wi, &wj) / scale;
     if (res > worst) {
       worst = res;
       r.skew_worst_entry = model.coordinates[wi].name + "," + model.coordinates[wj].name;
     }
-    match = std::max(match, (s - dropped_of(in)).cwiseAbs().maxCoeff() / scale);
+    match = std::max(match, (s - 2 * (Cd + Cd.transpose())).cwiseAbs().maxCoeff() / scale);
   }
   r.M_positive_definite = r.M_min_eigenvalue > 0;
   r.skew_residual = worst;
   r.residual_from_dropped_terms = worst > 1e-12 && match < 1e-12;
 
   if (n <= 6) {
-    // Small enough to settle exactly: every entry of S in trigonometric canonical form.
+    // Small enough to settle exactly: every entry of the symmetric part in canonical form.
+    const ExMatrix Mdot = mass_matrix_derivative(model, eq);
+    ExMatrix S(n, ExVector(n));
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) S[i][j] = 2 * Mdot[i][j] - 2 * eq.C[i][j] - 2 * eq.C[j][i];
     bool zero = true;
     for (int i = 0; i < n && zero; ++i)
       for (int j = i; j < n && zero; ++j) zero = trig_canonical(S[i][j], model).is_zero();

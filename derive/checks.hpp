@@ -6,6 +6,7 @@
 #pragma once
 
 #include "equations.hpp"
+#include "program.hpp"
 
 #include <random>
 
@@ -35,6 +36,9 @@ struct CheckReport {
   int samples = 0;
 };
 
-CheckReport run_checks(const Model& model, const Equations& eq, int samples = 20);
+// M_upper and C: the compiled mass matrix (upper triangle) and Coriolis matrix, parameters baked.
+// Mdot is evaluated exactly by a complex step through M_upper: Mdot = Im M(q + i h qd) / h.
+CheckReport run_checks(const Model& model, const Equations& eq, const Program& M_upper, const Program& C,
+                       int samples = 20);
 
 }  // namespace ttgen

@@ -11,9 +11,13 @@ Derivation derive(const Model& model, const RuleSet& rules, bool checks) {
   d.kinematics = compute_kinematics(model);
   d.energies = apply_rules(rules, model, compute_energies(model));
   d.equations = euler_lagrange(model, d.kinematics, d.energies, rules);
+  const auto t_eq = clock::now();
+  const GiNaC::exmap values = model.parameter_values();
+  for (const auto& out : equation_outputs(d)) d.compiled.push_back(compile_output(out, values));
   const auto t1 = clock::now();
-  if (checks) d.checks = run_checks(model, d.equations);
-  d.derive_seconds = std::chrono::duration<double>(t1 - t0).count();
+  if (checks) d.checks = run_checks(model, d.equations, d.compiled[0], d.compiled[1]);
+  d.derive_seconds = std::chrono::duration<double>(t_eq - t0).count();
+  d.compile_seconds = std::chrono::duration<double>(t1 - t_eq).count();
   d.check_seconds = std::chrono::duration<double>(clock::now() - t1).count();
   return d;
 }
@@ -35,6 +39,29 @@ std::vector<EquationOutputs> equation_outputs(const Derivation& d) {
       {"drag", "d(q, qd): minus the generalized force of the propeller drag torques", true, n, 1, false, eq.d},
       {"gravity", "g(q) = dU/dq", false, n, 1, false, eq.g},
   };
+}
+
+Program compile_output(const EquationOutputs& out, const GiNaC::exmap& values) {
+  std::vector<std::pair<int, ex>> entries;
+  for (int i = 0; i < out.rows; ++i)
+    for (int j = out.symmetric ? i : 0; j < out.cols; ++j) {
+      const ex& e = out.entries[i * out.cols + j];
+      entries.emplace_back(i * out.cols + j, values.empty() ? e : e.subs(values));
+    }
+  return Program(entries);
+}
+
+std::vector<double> evaluate_output(const Derivation& d, size_t k, const std::map<std::string, double>& inputs) {
+  const EquationOutputs out = equation_outputs(d)[k];
+  const Program& p = d.compiled[k];
+  std::vector<double> v(out.rows * out.cols, 0.0);
+  const std::vector<double> values = p.evaluate(inputs);
+  for (size_t i = 0; i < values.size(); ++i) {
+    const int index = p.outputs()[i].index;
+    v[index] = values[i];
+    if (out.symmetric) v[(index % out.cols) * out.cols + index / out.cols] = values[i];
+  }
+  return v;
 }
 
 }  // namespace ttgen

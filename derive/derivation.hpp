@@ -1,8 +1,10 @@
 // The whole derivation, one stage after the other: model -> kinematics -> energies -> rules ->
-// Euler-Lagrange -> checks. Each stage reads the model and the previous stage's result.
+// Euler-Lagrange -> compiled programs -> checks. Each stage reads the model and the previous
+// stages' results.
 #pragma once
 
 #include "checks.hpp"
+#include "program.hpp"
 
 namespace ttgen {
 
@@ -12,8 +14,9 @@ struct Derivation {
   Kinematics kinematics;
   std::vector<BodyEnergy> energies;
   Equations equations;
+  std::vector<Program> compiled;  // equation_outputs() with the parameter values baked in
   CheckReport checks;
-  double derive_seconds = 0, check_seconds = 0;
+  double derive_seconds = 0, compile_seconds = 0, check_seconds = 0;
 };
 
 Derivation derive(const Model& model, const RuleSet& rules, bool run_checks = true);
@@ -28,5 +31,11 @@ struct EquationOutputs {
   std::vector<ex> entries;
 };
 std::vector<EquationOutputs> equation_outputs(const Derivation& d);
+
+// The programs of the outputs: entries (flat index, expression), only the upper triangle of a
+// symmetric output; with `values`, the parameters are substituted first.
+Program compile_output(const EquationOutputs& out, const GiNaC::exmap& values);
+// All entries of compiled output k at a state (a symmetric output mirrored), row-major.
+std::vector<double> evaluate_output(const Derivation& d, size_t k, const std::map<std::string, double>& inputs);
 
 }  // namespace ttgen

@@ -120,20 +120,16 @@ EmitResult render(const Derivation& d, const EmitOptions& options) {
   const std::string ns = generated_name(d, options.runtime_parameters);
   result.file_name = ns + ".hpp";
 
-  // Baked: every parameter becomes its exact value. Run time: the free parameters stay symbols.
-  const GiNaC::exmap values = model.parameter_values();
+  // Baked: the derivation's compiled programs (values substituted). Run time: the free
+  // parameters stay symbols.
   const std::vector<std::string> free = model.free_parameters();
   const std::set<std::string> param_names(free.begin(), free.end());
 
   data functions{data::type::list};
-  for (const auto& out : equation_outputs(d)) {
-    std::vector<std::pair<int, ex>> entries;
-    for (int i = 0; i < out.rows; ++i)
-      for (int j = out.symmetric ? i : 0; j < out.cols; ++j) {
-        const ex e = out.entries[i * out.cols + j];
-        entries.emplace_back(i * out.cols + j, options.runtime_parameters ? e : e.subs(values));
-      }
-    const Program program(entries);
+  const std::vector<EquationOutputs> outputs_ref = equation_outputs(d);
+  for (const auto& out : outputs_ref) {
+    const size_t k = static_cast<size_t>(&out - &outputs_ref[0]);
+    const Program program = options.runtime_parameters ? compile_output(out, {}) : d.compiled[k];
     CppPrinter printer(program, options.runtime_parameters, param_names);
 
     // Locals: speeds and sin/cos of the coordinates this function uses, each computed once.

@@ -1,5 +1,8 @@
 #include "kinematics.hpp"
 
+#include <functional>
+#include <map>
+
 namespace ttgen {
 
 ex d_dq(const ex& e, const Coordinate& k) {
@@ -8,16 +11,39 @@ ex d_dq(const ex& e, const Coordinate& k) {
 }
 
 ex trig_canonical(const ex& e, const Model& model) {
-  GiNaC::exmap rewrite;
+  // c^k -> c^(k mod 2) (1 - s^2)^(k div 2) on the expanded form; one more expansion leaves no
+  // power of a cosine above 1, which makes the form canonical. (GiNaC's algebraic subs does
+  // the same but pattern-matches every term, which cost most of the derivation time.)
+  std::map<ex, ex, GiNaC::ex_is_less> sine_of;
   for (const auto& k : model.coordinates)
-    if (k.type == JointType::Revolute) rewrite[GiNaC::pow(k.c, 2)] = 1 - GiNaC::pow(k.s, 2);
-  ex r = e.expand();
-  for (int pass = 0; pass < 64; ++pass) {
-    const ex next = r.subs(rewrite, GiNaC::subs_options::algebraic).expand();
-    if (next.is_equal(r)) break;
-    r = next;
-  }
-  return r;
+    if (k.type == JointType::Revolute) sine_of.emplace(k.c, k.s);
+  bool changed = false;
+  std::function<ex(const ex&)> reduce = [&](const ex& x) -> ex {
+    if (GiNaC::is_a<GiNaC::power>(x)) {
+      const auto it = sine_of.find(x.op(0));
+      if (it != sine_of.end() && GiNaC::is_a<GiNaC::numeric>(x.op(1))) {
+        const int k = GiNaC::ex_to<GiNaC::numeric>(x.op(1)).to_int();
+        if (k >= 2) {
+          changed = true;
+          return GiNaC::pow(x.op(0), k % 2) * GiNaC::pow(1 - GiNaC::pow(it->second, 2), k / 2);
+        }
+      }
+      return x;
+    }
+    if (GiNaC::is_a<GiNaC::add>(x)) {
+      GiNaC::exvector terms;
+      for (size_t i = 0; i < x.nops(); ++i) terms.push_back(reduce(x.op(i)));
+      return GiNaC::add(terms);
+    }
+    if (GiNaC::is_a<GiNaC::mul>(x)) {
+      GiNaC::exvector factors;
+      for (size_t i = 0; i < x.nops(); ++i) factors.push_back(reduce(x.op(i)));
+      return GiNaC::mul(factors);
+    }
+    return x;
+  };
+  const ex reduced = reduce(e.expand());
+  return changed ? reduced.expand() : reduced;
 }
 
 namespace {

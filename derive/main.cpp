@@ -109,8 +109,9 @@ int run_derive(const ModelFlags& f, const std::string& out_dir, bool runtime, co
   for (const auto& fn : r.functions)
     std::printf("  %-20s %7ld ops (%ld add, %ld mul, %ld div), %d sin/cos, %d temporaries\n", fn.name.c_str(),
                 fn.ops.total(), fn.ops.adds, fn.ops.muls, fn.ops.divs, fn.trig, fn.temporaries);
-  std::printf("time         derive %.3f s, checks %.3f s, emit %.3f s, total %.3f s\n", d.derive_seconds,
-              d.check_seconds, emit_s, d.derive_seconds + d.check_seconds + emit_s);
+  std::printf("time         derive %.3f s, compile (expand, Horner, CSE) %.3f s, checks %.3f s, emit %.3f s, total %.3f s\n",
+              d.derive_seconds, d.compile_seconds, d.check_seconds, emit_s,
+              d.derive_seconds + d.compile_seconds + d.check_seconds + emit_s);
   return 0;
 }
 
@@ -121,7 +122,6 @@ int run_eval(const ModelFlags& f, const std::string& q_text, const std::string& 
   State st{parse_list("--q", q_text, n, model), parse_list("--qd", qd_text, n, model)};
   const Derivation d = derive(model, rules, /*run_checks=*/false);
   const auto in = state_inputs(model, st);
-  const GiNaC::exmap values = model.parameter_values();
   std::ostringstream js;
   js << "{\"coordinates\": [";
   for (int k = 0; k < n; ++k) js << (k ? ", " : "") << "\"" << model.coordinates[k].name << "\"";
@@ -129,13 +129,10 @@ int run_eval(const ModelFlags& f, const std::string& q_text, const std::string& 
   const std::map<std::string, std::string> keys = {{"mass_matrix", "M"}, {"coriolis_matrix", "C"},
                                                    {"coriolis_times_qd", "Cqd"}, {"thrust", "f"},
                                                    {"drag", "d"}, {"gravity", "g"}};
-  for (const auto& out : equation_outputs(d)) {
-    std::vector<std::pair<int, ex>> entries;
-    for (size_t k = 0; k < out.entries.size(); ++k) entries.emplace_back(static_cast<int>(k), out.entries[k].subs(values));
-    const Program p(entries);
-    std::vector<double> v(out.entries.size(), 0.0);
-    const auto vals = p.evaluate(in);
-    for (size_t k = 0; k < vals.size(); ++k) v[p.outputs()[k].index] = vals[k];
+  const auto outputs = equation_outputs(d);
+  for (size_t k = 0; k < outputs.size(); ++k) {
+    const EquationOutputs& out = outputs[k];
+    const std::vector<double> v = evaluate_output(d, k, in);
     js << ", \"" << keys.at(out.name) << "\": [";
     for (int i = 0; i < out.rows; ++i) {
       if (out.cols > 1) js << (i ? ", " : "") << "[";

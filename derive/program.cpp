@@ -298,37 +298,4 @@ OpCount Program::op_count() const {
   return c;
 }
 
-std::vector<double> Program::evaluate(const std::map<std::string, double>& inputs) const {
-  std::vector<double> v(nodes_.size());
-  for (size_t i = 0; i < nodes_.size(); ++i) {
-    const auto& n = nodes_[i];
-    switch (n.op) {
-      case ProgramNode::Op::Const: v[i] = n.value; break;
-      case ProgramNode::Op::Input: {
-        const auto it = inputs.find(n.name);
-        if (it == inputs.end()) throw std::logic_error("no value for input " + n.name);
-        v[i] = it->second;
-        break;
-      }
-      case ProgramNode::Op::Add: {
-        double s = 0;
-        for (size_t k = 0; k < n.args.size(); ++k) s += n.signs[k] * v[n.args[k]];
-        v[i] = s;
-        break;
-      }
-      case ProgramNode::Op::Mul: {
-        double p = n.value;
-        for (int a : n.args) p *= v[a];
-        v[i] = p;
-        break;
-      }
-      case ProgramNode::Op::Pow: v[i] = std::pow(v[n.args[0]], n.exponent); break;
-      case ProgramNode::Op::Abs: v[i] = std::abs(v[n.args[0]]); break;
-    }
-  }
-  std::vector<double> out;
-  for (const auto& o : outputs_) out.push_back(o.sign * v[o.node]);
-  return out;
-}
-
 }  // namespace ttgen

@@ -7,7 +7,10 @@
 
 #include <ginac/ginac.h>
 
+#include <cmath>
+#include <complex>
 #include <map>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -47,7 +50,10 @@ class Program {
   OpCount op_count() const;
 
   // Evaluates with the given input values; returns values per output (same order as outputs()).
-  std::vector<double> evaluate(const std::map<std::string, double>& inputs) const;
+  // S is double, or std::complex<double> for complex-step derivatives (|x| continues as
+  // sign(Re x) x there, the analytic continuation away from 0).
+  template <typename S>
+  std::vector<S> evaluate(const std::map<std::string, S>& inputs) const;
 
  private:
   struct Term {  // coefficient * prod atom^exponent
@@ -60,5 +66,48 @@ class Program {
   std::vector<ProgramNode> nodes_;
   std::vector<ProgramOutput> outputs_;
 };
+
+template <typename S>
+std::vector<S> Program::evaluate(const std::map<std::string, S>& inputs) const {
+  std::vector<S> v(nodes_.size());
+  for (size_t i = 0; i < nodes_.size(); ++i) {
+    const auto& n = nodes_[i];
+    switch (n.op) {
+      case ProgramNode::Op::Const: v[i] = S(n.value); break;
+      case ProgramNode::Op::Input: {
+        const auto it = inputs.find(n.name);
+        if (it == inputs.end()) throw std::logic_error("no value for input " + n.name);
+        v[i] = it->second;
+        break;
+      }
+      case ProgramNode::Op::Add: {
+        S s(0);
+        for (size_t k = 0; k < n.args.size(); ++k) s += double(n.signs[k]) * v[n.args[k]];
+        v[i] = s;
+        break;
+      }
+      case ProgramNode::Op::Mul: {
+        S p(n.value);
+        for (int a : n.args) p *= v[a];
+        v[i] = p;
+        break;
+      }
+      case ProgramNode::Op::Pow: {
+        S p(1);
+        for (int k = 0; k < std::abs(n.exponent); ++k) p *= v[n.args[0]];
+        v[i] = n.exponent < 0 ? S(1) / p : p;
+        break;
+      }
+      case ProgramNode::Op::Abs: {
+        const S& x = v[n.args[0]];
+        v[i] = std::real(x) < 0 ? -x : x;
+        break;
+      }
+    }
+  }
+  std::vector<S> out;
+  for (const auto& o : outputs_) out.push_back(double(o.sign) * v[o.node]);
+  return out;
+}
 
 }  // namespace ttgen
