@@ -38,5 +38,11 @@ target_compile_options(ttgen_experiments PRIVATE -Wall -Wextra)
 add_executable(ttgen derive/main.cpp)
 target_link_libraries(ttgen PRIVATE ttgen_derive ttgen_experiments)
 
+# bench/: Google Benchmark (build/bench_dynamics); not part of the test run.
+find_package(benchmark REQUIRED)
+add_executable(bench_dynamics bench/bench_dynamics.cpp)
+target_link_libraries(bench_dynamics PRIVATE ttgen_derive ttgen_runtime mujoco benchmark::benchmark)
+target_compile_definitions(bench_dynamics PRIVATE TTGEN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
 enable_testing()
 add_subdirectory(tests)

@@ -115,6 +115,28 @@ int run_derive(const ModelFlags& f, const std::string& out_dir, bool runtime, co
   return 0;
 }
 
+// The checks for every variant x rule set (exact, thesis, each rule alone), as a markdown table.
+int run_check_table(const std::string& model_file, const std::string& params) {
+  std::vector<std::string> rule_sets = {"exact", "thesis-ch3", "thesis"};
+  for (const auto& info : all_rules()) rule_sets.push_back(info.name);
+  std::printf("| variant | rules | M symmetric | M positive definite (min eigenvalue) | Mdot - 2C skew | residual (max sym part / max Mdot) | origin of the residual | derive + compile + check (s) |\n");
+  std::printf("|---|---|---|---|---|---|---|---|\n");
+  for (const std::string variant : {"quarter", "spherical", "full"}) {
+    const Model model = load_model(model_file, variant, params);
+    for (const auto& rules : rule_sets) {
+      const Derivation d = derive(model, parse_rule_set(rules));
+      const CheckReport& c = d.checks;
+      std::printf("| %s | %s | %s | %s (%.3e) | %s (%s) | %.1e | %s | %.2f |\n", variant.c_str(), rules.c_str(),
+                  c.M_symmetric ? "yes" : "NO", c.M_positive_definite ? "yes" : "NO", c.M_min_eigenvalue,
+                  c.skew ? "yes" : "no", c.skew_method.c_str(), c.skew_residual,
+                  c.skew ? "-" : (c.residual_from_dropped_terms ? ("terms dropped by gyro-dominant-coupling; largest at (" + c.skew_worst_entry + ")").c_str() : ("unattributed; largest at (" + c.skew_worst_entry + ")").c_str()),
+                  d.derive_seconds + d.compile_seconds + d.check_seconds);
+      std::fflush(stdout);
+    }
+  }
+  return 0;
+}
+
 int run_eval(const ModelFlags& f, const std::string& q_text, const std::string& qd_text) {
   const Model model = load_model(f.model, f.variant, f.params);
   const RuleSet rules = parse_rule_set(f.rules);
@@ -166,6 +188,11 @@ int main(int argc, char** argv) {
   eval_cmd->add_option("--q", q_text, "coordinates, comma-separated, model order")->required();
   eval_cmd->add_option("--qd", qd_text, "speeds, comma-separated, model order")->required();
 
+  CLI::App* table_cmd = app.add_subcommand("checks", "print the checks of every variant x rule set as a markdown table");
+  std::string table_model = "models/twist_tilt.yaml", table_params = "ideal";
+  table_cmd->add_option("--model", table_model, "model file")->capture_default_str();
+  table_cmd->add_option("--params", table_params, "parameter set")->capture_default_str();
+
   std::vector<experiments::Command> more = {experiments::add_mjcf_command(app), experiments::add_simulate_command(app),
                                            experiments::add_compare_command(app)};
 
@@ -181,6 +208,7 @@ int main(int argc, char** argv) {
       return run_derive(f, out_dir, runtime, template_dir, command);
     }
     if (*eval_cmd) return run_eval(f, q_text, qd_text);
+    if (*table_cmd) return run_check_table(table_model, table_params);
     for (const auto& [cmd, run] : more)
       if (cmd && *cmd) return run();
   } catch (const InputError& e) {

@@ -2,6 +2,7 @@
 // evaluation (subs + evalf, not the Program the emitter printed) of the same expressions.
 #include "test_support.hpp"
 
+#include "twist_tilt_full_exact_cad.hpp"
 #include "twist_tilt_full_thesis_cad.hpp"
 #include "twist_tilt_full_thesis_ideal.hpp"
 #include "twist_tilt_quarter_exact_cad.hpp"
@@ -61,11 +62,12 @@ double worst_relative(const std::vector<std::vector<double>>& a, const std::vect
 }
 
 template <class G, typename... Extra>
-void check(const std::string& variant, const std::string& rules, const std::string& params, const Extra&... p) {
+void check_at(int states, const std::string& variant, const std::string& rules, const std::string& params,
+              const Extra&... p) {
   const Derived r = derive_model(variant, rules, params);
   ASSERT_EQ(G::kSize, r.model->size());
   double worst_d = 0, worst_f = 0;
-  for (const State& s : sample_states(*r.model, 25, 99u)) {
+  for (const State& s : sample_states(*r.model, states, 99u)) {
     const auto exact = ginac_values(r, s);
     worst_d = std::max(worst_d, worst_relative(generated_values<G, double>(s, p.template as<double>()...), exact));
     worst_f = std::max(worst_f, worst_relative(generated_values<G, float>(s, p.template as<float>()...), exact));
@@ -73,6 +75,11 @@ void check(const std::string& variant, const std::string& rules, const std::stri
   EXPECT_LT(worst_d, 1e-12) << variant << " " << rules << " " << params << " (double)";
   EXPECT_LT(worst_f, 2e-5) << variant << " " << rules << " " << params << " (float)";
   std::printf("%s %s %s: double %.1e, float %.1e\n", variant.c_str(), rules.c_str(), params.c_str(), worst_d, worst_f);
+}
+
+template <class G, typename... Extra>
+void check(const std::string& variant, const std::string& rules, const std::string& params, const Extra&... p) {
+  check_at<G>(25, variant, rules, params, p...);
 }
 
 // The run-time parameters of the _runtime header, in the requested scalar.
@@ -96,6 +103,8 @@ TEST(Generated, SphericalThesisIdeal) {
 }
 TEST(Generated, FullThesisIdeal) { check<gen::twist_tilt_full_thesis_ideal::Equations>("full", "thesis", "ideal"); }
 TEST(Generated, FullThesisCad) { check<gen::twist_tilt_full_thesis_cad::Equations>("full", "thesis", "cad"); }
+// The largest header (about 10k operations): fewer states, GiNaC's own evaluation is slow.
+TEST(Generated, FullExactCad) { check_at<gen::twist_tilt_full_exact_cad::Equations>(3, "full", "exact", "cad"); }
 
 // Run-time parameters: changing a value in the struct changes the result as re-deriving would.
 TEST(Generated, RuntimeParamsFollowTheStruct) {

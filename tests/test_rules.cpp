@@ -1,0 +1,134 @@
+// Each rule does what it says, alone and combined; any subset derives.
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+
+namespace ttgen::test {
+namespace {
+
+bool depends_on_angle(const ExMatrix& m, const Coordinate& k) {
+  for (const auto& row : m)
+    for (const auto& e : row)
+      if (e.has(k.s) || e.has(k.c)) return true;
+  return false;
+}
+bool depends_on_angle(const ExVector& v, const Coordinate& k) { return depends_on_angle(ExMatrix{v}, k); }
+
+TEST(Rules, ParsingNamesAndCanonicalOrder) {
+  EXPECT_EQ(parse_rule_set("symmetric-shaft,spin-dominant-propeller").name, "thesis-ch3");
+  EXPECT_EQ(parse_rule_set("drop-propeller-translation,gyro-dominant-coupling,symmetric-shaft,spin-dominant-propeller").name,
+            "thesis");
+  EXPECT_EQ(parse_rule_set("averaged-rotor,symmetric-shaft").name, "symmetric-shaft,averaged-rotor");
+  EXPECT_EQ(parse_rule_set("thesis-ch3").identifier(), "thesis_ch3");
+  EXPECT_THROW(parse_rule_set("spin-dominant"), InputError);
+  EXPECT_THROW(parse_rule_set("symmetric-shaft,symmetric-shaft"), InputError);
+}
+
+// With averaged-rotor the propeller angles vanish from every equation (gamma cannot be measured
+// on the craft); without it, the two-bladed propeller puts them in M and C.
+TEST(Rules, AveragedRotorRemovesThePropellerAngles) {
+  for (const char* params : {"ideal", "cad"}) {
+    const Derived exact = derive_model("spherical", "exact", params);
+    const Derived averaged = derive_model("spherical", "averaged-rotor", params);
+    for (const auto& k : exact.model->coordinates) {
+      if (!k.fast) continue;
+      EXPECT_TRUE(depends_on_angle(exact.d.equations.M, k)) << k.name << " " << params;
+      const Equations& eq = averaged.d.equations;
+      EXPECT_FALSE(depends_on_angle(eq.M, k) || depends_on_angle(eq.C, k) || depends_on_angle(eq.g, k) ||
+                   depends_on_angle(eq.f, k) || depends_on_angle(eq.d, k))
+          << k.name << " " << params;
+    }
+  }
+}
+
+// The averaged rotor keeps the mean: averaging the exact M over a revolution of gamma1
+// (numerically, at fixed other coordinates) gives the averaged-rotor M.
+TEST(Rules, AveragedRotorIsTheMeanOverARevolution) {
+  const Derived exact = derive_model("quarter", "exact", "cad");
+  const Derived averaged = derive_model("quarter", "averaged-rotor", "cad");
+  const Evaluator e_exact(exact), e_avg(averaged);
+  State s = sample_states(*exact.model, 1, 3u)[0];
+  Eigen::MatrixXd mean = Eigen::MatrixXd::Zero(3, 3);
+  const int steps = 64;  // exact for the 2nd harmonics of gamma that M contains
+  for (int k = 0; k < steps; ++k) {
+    s.q[2] = 2 * M_PI * k / steps;
+    mean += e_exact(s).M / steps;
+  }
+  EXPECT_LT(relative_error(e_avg(s).M, mean), 1e-12);
+}
+
+TEST(Rules, SpinDominantPropellerKeepsOnlyTheSpinEnergyAndAddsTheGyroscope) {
+  const Derived r = derive_model("spherical", "spin-dominant-propeller", "ideal");
+  const Model& m = *r.model;
+  const Equations& eq = r.d.equations;
+  for (int i = 0; i < m.size(); ++i) {
+    if (!m.coordinates[i].fast) continue;
+    EXPECT_TRUE((eq.M[i][i] - m.parameters.at("I_P_zz")).is_zero()) << eq.M[i][i];
+    for (int j = 0; j < m.size(); ++j) {
+      if (j != i) EXPECT_TRUE(eq.M[i][j].is_zero()) << m.coordinates[i].name << "," << m.coordinates[j].name;
+      // The gyroscope acts on the joints above the propeller, never on its own axis.
+      EXPECT_TRUE(eq.C[i][j].is_zero() && eq.C[j][i].is_zero()) << m.coordinates[i].name << "," << m.coordinates[j].name;
+    }
+  }
+  // ...and it is there: the twist row carries I_P^z c_beta gd in the tilt column (eq. 3.55).
+  const int alpha1 = m.coordinate_index("alpha1"), beta1 = m.coordinate_index("beta1");
+  EXPECT_TRUE(eq.C[alpha1][beta1].has(m.coordinates[m.coordinate_index("gamma1")].qd));
+}
+
+// gyro-dominant-coupling: every velocity product left in C qd contains a propeller speed.
+TEST(Rules, GyroDominantCouplingKeepsOnlyProductsWithAPropellerSpeed) {
+  const Derived r = derive_model("spherical", "gyro-dominant-coupling", "ideal");
+  const Model& m = *r.model;
+  GiNaC::exmap slow_only;
+  for (const auto& k : m.coordinates)
+    if (k.fast) slow_only[k.qd] = 0;
+  for (const auto& e : r.d.equations.Cqd) EXPECT_TRUE(trig_canonical(e.subs(slow_only), m).is_zero());
+  // ...while the exact model has such products.
+  const Derived exact = derive_model("spherical", "exact", "ideal");
+  bool any = false;
+  for (const auto& e : exact.d.equations.Cqd) any = any || !trig_canonical(e.subs(slow_only), m).is_zero();
+  EXPECT_TRUE(any);
+}
+
+TEST(Rules, SymmetricShaftRemovesIszz) {
+  const Derived r = derive_model("spherical", "symmetric-shaft", "cad");
+  const GiNaC::realsymbol& I_S_zz = r.model->parameters.at("I_S_zz");
+  for (const auto& row : r.d.equations.M)
+    for (const auto& e : row) EXPECT_FALSE(e.has(I_S_zz));
+}
+
+// drop-propeller-translation: the propellers' mass still moves with the base (eq. 5.17) but
+// their motion relative to it is gone: in the ideal set, M's translational block is m_total E
+// and its translation-rotation coupling vanishes (arcs and shafts cancel in pairs, 5.10-5.12).
+TEST(Rules, DropPropellerTranslationKeepsThePropellerMassInTranslation) {
+  const Derived r = derive_model("full", "drop-propeller-translation", "ideal");
+  const Model& m = *r.model;
+  const auto P = [&](const char* n) -> GiNaC::ex { return m.parameters.at(n); };
+  const GiNaC::ex total = P("m_B") + 4 * (P("m_A") + P("m_S") + P("m_P"));
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < m.size(); ++j)
+      EXPECT_TRUE(trig_canonical(r.d.equations.M[i][j] - (i == j ? total : GiNaC::ex(0)), m).is_zero())
+          << "M(" << i << "," << j << ") = " << r.d.equations.M[i][j];
+  // Exact: the propellers' relative motion couples translation and rotation.
+  const Derived exact = derive_model("full", "exact", "ideal");
+  bool coupled = false;
+  for (int j = 3; j < m.size(); ++j) coupled = coupled || !exact.d.equations.M[0][j].is_zero();
+  EXPECT_TRUE(coupled);
+}
+
+// Every subset of the five rules derives, for the quarter copter, with M positive definite.
+TEST(Rules, EverySubsetDerives) {
+  const auto& rules = all_rules();
+  for (unsigned mask = 1; mask < (1u << rules.size()); ++mask) {
+    std::string list;
+    for (size_t k = 0; k < rules.size(); ++k)
+      if (mask & (1u << k)) list += (list.empty() ? "" : ",") + std::string(rules[k].name);
+    const Derived r = derive_model("quarter", list, "cad", /*checks=*/true);
+    EXPECT_TRUE(r.d.checks.M_positive_definite) << list;
+    // Without gyro-dominant-coupling, every rule set keeps Mdot - 2C skew.
+    if (!parse_rule_set(list).has(Rule::GyroDominantCoupling)) EXPECT_TRUE(r.d.checks.skew) << list;
+  }
+}
+
+}  // namespace
+}  // namespace ttgen::test
