@@ -69,8 +69,8 @@ CheckReport run_checks(const Model& model, const Equations& eq, const Program& M
   std::vector<std::pair<int, ex>> dropped_entries;
   const GiNaC::exmap values = model.parameter_values();
   for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) dropped_entries.emplace_back(i * n + j, eq.C_dropped[i][j].subs(values));
-  const Program dropped_program(dropped_entries);
+    for (int j = 0; j < n; ++j) dropped_entries.emplace_back(i * n + j, eq.C_dropped[i][j]);
+  const Program dropped_program(dropped_entries, values);
   const double h = 1e-30;  // complex step: no subtraction, so no cancellation error
   r.M_min_eigenvalue = INFINITY;
   double worst = 0, match = 0;

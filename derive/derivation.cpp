@@ -46,9 +46,9 @@ Program compile_output(const EquationOutputs& out, const GiNaC::exmap& values) {
   for (int i = 0; i < out.rows; ++i)
     for (int j = out.symmetric ? i : 0; j < out.cols; ++j) {
       const ex& e = out.entries[i * out.cols + j];
-      entries.emplace_back(i * out.cols + j, values.empty() ? e : e.subs(values));
+      entries.emplace_back(i * out.cols + j, e);
     }
-  return Program(entries);
+  return Program(entries, values);
 }
 
 std::vector<double> evaluate_output(const Derivation& d, size_t k, const std::map<std::string, double>& inputs) {

@@ -54,8 +54,10 @@ ExMatrix mass_matrix(const Model& model, const Kinematics& kin, const std::vecto
       }
     }
   }
+  // Canonical form: identities such as I (c^2 + s^2) = I become visible, exact zeros become 0,
+  // and the emitted program no longer depends on GiNaC's run-to-run term order.
   for (int i = 0; i < n; ++i)
-    for (int j = i; j < n; ++j) M[i][j] = simplest_form(M[i][j], model);
+    for (int j = i; j < n; ++j) M[i][j] = trig_canonical(M[i][j], model);
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < i; ++j) M[i][j] = M[j][i];
   return M;
@@ -111,7 +113,7 @@ Equations euler_lagrange(const Model& model, const Kinematics& kin, const std::v
   }
 
   for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) eq.C[i][j] = simplest_form(eq.C[i][j], model);
+    for (int j = 0; j < n; ++j) eq.C[i][j] = trig_canonical(eq.C[i][j], model);
   eq.Cqd.assign(n, ex(0));
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) eq.Cqd[i] += eq.C[i][j] * q[j].qd;
@@ -120,7 +122,7 @@ Equations euler_lagrange(const Model& model, const Kinematics& kin, const std::v
   ex U = 0;
   for (const auto& e : energies) U += potential_energy(e, kin.bodies[e.body], model);
   eq.g.assign(n, ex(0));
-  for (int k = 0; k < n; ++k) eq.g[k] = simplest_form(d_dq(U, q[k]), model);
+  for (int k = 0; k < n; ++k) eq.g[k] = trig_canonical(d_dq(U, q[k]), model);
 
   // Thrust at the hub along the joint axis, drag about it: generalized forces by virtual work.
   const GiNaC::exmap zeros_map = model.structural_zeros();
@@ -141,9 +143,9 @@ Equations euler_lagrange(const Model& model, const Kinematics& kin, const std::v
     }
   }
   for (int j = 0; j < n; ++j) {
-    eq.Cqd[j] = simplest_form(eq.Cqd[j], model);
-    eq.f[j] = simplest_form(eq.f[j], model);
-    eq.d[j] = simplest_form(eq.d[j], model);
+    eq.Cqd[j] = trig_canonical(eq.Cqd[j], model);
+    eq.f[j] = trig_canonical(eq.f[j], model);
+    eq.d[j] = trig_canonical(eq.d[j], model);
   }
   return eq;
 }

@@ -48,43 +48,21 @@ ex trig_canonical(const ex& e, const Model& model) {
 
 namespace {
 
-long tree_size(const ex& e) {
-  long n = 1;
-  for (size_t i = 0; i < e.nops(); ++i) n += tree_size(e.op(i));
-  return n;
-}
-
-}  // namespace
-
-ex simplest_form(const ex& e, const Model& model) {
-  if (e.is_zero() || GiNaC::is_a<GiNaC::numeric>(e) || GiNaC::is_a<GiNaC::symbol>(e)) return e;
-  const ex canonical = trig_canonical(e, model);
-  (void)tree_size;
-  return canonical;
-}
-
-namespace {
-
-// Rotation by the joint angle about a unit axis a: R = c E + s [a]x + (1 - c) a a^T.
-Mat3 joint_rotation(const std::array<double, 3>& axis, const Coordinate& k) {
-  Mat3 R;
-  const ex a[3] = {GiNaC::numeric(static_cast<long>(axis[0])), GiNaC::numeric(static_cast<long>(axis[1])),
-                   GiNaC::numeric(static_cast<long>(axis[2]))};
-  ex ax[3];
-  for (int i = 0; i < 3; ++i)
-    ax[i] = (axis[i] == static_cast<long>(axis[i])) ? a[i] : exact_decimal(axis[i]);
-  const ex skew[3][3] = {{0, -ax[2], ax[1]}, {ax[2], 0, -ax[0]}, {-ax[1], ax[0], 0}};
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      R[i][j] = (i == j ? k.c : ex(0)) + k.s * skew[i][j] + (1 - k.c) * ax[i] * ax[j];
-  return R;
-}
-
+// A unit axis with exact entries (0, +-1 exactly; anything else as its shortest decimal).
 Vec3 axis_vector(const std::array<double, 3>& axis) {
   Vec3 v;
   for (int i = 0; i < 3; ++i)
     v[i] = (axis[i] == static_cast<long>(axis[i])) ? ex(static_cast<long>(axis[i])) : exact_decimal(axis[i]);
   return v;
+}
+
+// Rotation by the joint angle about a unit axis a: R = c E + s [a]x + (1 - c) a a^T.
+Mat3 joint_rotation(const Vec3& a, const Coordinate& k) {
+  const ex skew[3][3] = {{0, -a[2], a[1]}, {a[2], 0, -a[0]}, {-a[1], a[0], 0}};
+  Mat3 R;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) R[i][j] = (i == j ? k.c : ex(0)) + k.s * skew[i][j] + (1 - k.c) * a[i] * a[j];
+  return R;
 }
 
 }  // namespace
@@ -108,7 +86,7 @@ Kinematics compute_kinematics(const Model& model) {
     const Vec3 a = axis_vector(body.axis);
     if (body.coordinate >= 0) {
       const Coordinate& k = model.coordinates[body.coordinate];
-      if (body.joint == JointType::Revolute) R_joint = joint_rotation(body.axis, k);
+      if (body.joint == JointType::Revolute) R_joint = joint_rotation(a, k);
       else r_PB_P = r_PB_P + k.q * (body.R_parent_mount * a);
     }
     bk.R_PB = body.R_parent_mount * R_joint;

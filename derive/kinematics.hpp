@@ -34,8 +34,4 @@ ex d_dq(const ex& e, const Coordinate& k);
 // c_q^2 = 1 - s_q^2 for every angle until nothing changes.
 ex trig_canonical(const ex& e, const Model& model);
 
-// The smaller of e and its canonical form: the canonical form makes identities such as
-// I (c^2 + s^2) = I visible (and exact zeros zero) but can be larger than a factored form.
-ex simplest_form(const ex& e, const Model& model);
-
 }  // namespace ttgen

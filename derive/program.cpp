@@ -30,10 +30,15 @@ uint64_t text_hash(const std::string& s) {
 
 }  // namespace
 
-Program::Program(const std::vector<std::pair<int, ex>>& outputs) {
+Program::Program(const std::vector<std::pair<int, ex>>& outputs, const GiNaC::exmap& constants) {
+  std::map<std::string, numeric> values;
+  for (const auto& [symbol, value] : constants) values.emplace(ex_to<GiNaC::symbol>(symbol).get_name(), ex_to<numeric>(value));
   std::vector<ProgramOutput> raw_outputs;
-  for (const auto& [index, e] : outputs)
-    if (!e.is_zero()) raw_outputs.push_back({index, polynomial_node(e), 1});
+  for (const auto& [index, e] : outputs) {
+    if (e.is_zero()) continue;
+    const int node = polynomial_node(e, values);
+    if (node >= 0) raw_outputs.push_back({index, node, 1});
+  }
   const std::vector<ProgramNode> raw = std::move(nodes_);
   nodes_.clear();
 
@@ -152,47 +157,57 @@ void collect_atoms(const ex& e, std::set<std::string>& atoms) {
 
 }  // namespace
 
-int Program::polynomial_node(const ex& expression) {
+int Program::polynomial_node(const ex& expression, const std::map<std::string, numeric>& constants) {
   const ex e = expression.expand();
   std::set<std::string> atom_set;
   collect_atoms(e, atom_set);
-  // The expanded polynomial: atoms are symbols ("x") and their absolute values ("abs:x").
-  struct {
-    std::vector<std::string> atoms;
-    std::vector<Term> terms;
-  } poly;
-  poly.atoms.assign(atom_set.begin(), atom_set.end());
+  for (const auto& [name, value] : constants) atom_set.erase(name);  // folded into coefficients
+  const std::vector<std::string> atoms(atom_set.begin(), atom_set.end());
   std::map<std::string, int> id;
-  for (size_t i = 0; i < poly.atoms.size(); ++i) id[poly.atoms[i]] = static_cast<int>(i);
+  for (size_t i = 0; i < atoms.size(); ++i) id[atoms[i]] = static_cast<int>(i);
+
+  // The expanded polynomial, monomial by monomial; constants multiply into the coefficients
+  // exactly, and monomials that become equal are merged.
+  std::map<std::vector<std::pair<int, int>>, numeric> monomials;
   const auto read_term = [&](const ex& t) {
-    Term term{numeric(1), {}};
+    numeric coefficient(1);
     std::map<int, int> powers;
     const auto factor = [&](const ex& f) {
       if (is_a<numeric>(f)) {
-        term.coefficient *= ex_to<numeric>(f);
-      } else if (is_a<power>(f)) {
+        coefficient *= ex_to<numeric>(f);
+        return;
+      }
+      ex base = f;
+      int k = 1;
+      if (is_a<power>(f)) {
         const ex expo = f.op(1);
         // Only exact integer exponents: an inexact one (-1.0) is GiNaC's C-printer trap.
         if (!is_a<numeric>(expo) || !ex_to<numeric>(expo).is_integer())
           throw std::logic_error("non-integer exponent in an equation");
-        powers[id.at(atom_of(f.op(0)))] += ex_to<numeric>(expo).to_int();
-      } else {
-        powers[id.at(atom_of(f))] += 1;
+        base = f.op(0);
+        k = ex_to<numeric>(expo).to_int();
       }
+      const std::string atom = atom_of(base);
+      if (const auto c = constants.find(atom); c != constants.end()) coefficient *= c->second.power(numeric(k));
+      else powers[id.at(atom)] += k;
     };
     if (is_a<mul>(t))
       for (size_t i = 0; i < t.nops(); ++i) factor(t.op(i));
     else
       factor(t);
-    term.powers.assign(powers.begin(), powers.end());
-    poly.terms.push_back(term);
+    monomials[{powers.begin(), powers.end()}] += coefficient;
   };
   if (is_a<add>(e))
     for (size_t i = 0; i < e.nops(); ++i) read_term(e.op(i));
   else
     read_term(e);
+  std::vector<Term> terms;
+  for (const auto& [powers, coefficient] : monomials)
+    if (!coefficient.is_zero()) terms.push_back({coefficient, powers});
+  if (terms.empty()) return -1;
+
   std::vector<int> atom_nodes;
-  for (const auto& a : poly.atoms) {
+  for (const auto& a : atoms) {
     ProgramNode in{ProgramNode::Op::Input};
     in.name = a.rfind("abs:", 0) == 0 ? a.substr(4) : a;
     int node = add_node(in);
@@ -203,7 +218,7 @@ int Program::polynomial_node(const ex& expression) {
     }
     atom_nodes.push_back(node);
   }
-  return horner(poly.terms, atom_nodes);
+  return horner(terms, atom_nodes);
 }
 
 // Multivariate Horner: factor out the atom that occurs in most terms, recurse on the quotient

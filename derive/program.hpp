@@ -40,7 +40,9 @@ struct OpCount {
 class Program {
  public:
   // outputs: (flat index, expression); zero expressions are skipped (structural zeros).
-  explicit Program(const std::vector<std::pair<int, GiNaC::ex>>& outputs);
+  // constants: symbols with numeric values, folded exactly into the coefficients (much faster
+  // than substituting them into large expressions first).
+  explicit Program(const std::vector<std::pair<int, GiNaC::ex>>& outputs, const GiNaC::exmap& constants = {});
 
   const std::vector<ProgramNode>& nodes() const { return nodes_; }
   const std::vector<ProgramOutput>& outputs() const { return outputs_; }
@@ -60,7 +62,7 @@ class Program {
     GiNaC::numeric coefficient;
     std::vector<std::pair<int, int>> powers;  // (atom, exponent), by atom
   };
-  int polynomial_node(const GiNaC::ex& e);
+  int polynomial_node(const GiNaC::ex& e, const std::map<std::string, GiNaC::numeric>& constants);
   int horner(std::vector<Term> terms, const std::vector<int>& atom_nodes);
   int add_node(ProgramNode n);
   std::vector<ProgramNode> nodes_;

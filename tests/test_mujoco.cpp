@@ -49,7 +49,7 @@ double numeric_value(const GiNaC::ex& e, const GiNaC::exmap& values) {
 class Evaluator {
  public:
   Evaluator(const std::vector<GiNaC::ex>& entries, const GiNaC::exmap& values)
-      : size_(entries.size()), program_(pairs(entries, values)) {}
+      : size_(entries.size()), program_(pairs(entries), values) {}
   Eigen::VectorXd operator()(const std::map<std::string, double>& in) const {
     Eigen::VectorXd out = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(size_));
     const std::vector<double> v = program_.evaluate(in);
@@ -58,10 +58,9 @@ class Evaluator {
   }
 
  private:
-  static std::vector<std::pair<int, GiNaC::ex>> pairs(const std::vector<GiNaC::ex>& entries,
-                                                      const GiNaC::exmap& values) {
+  static std::vector<std::pair<int, GiNaC::ex>> pairs(const std::vector<GiNaC::ex>& entries) {
     std::vector<std::pair<int, GiNaC::ex>> out;
-    for (size_t k = 0; k < entries.size(); ++k) out.emplace_back(static_cast<int>(k), entries[k].subs(values));
+    for (size_t k = 0; k < entries.size(); ++k) out.emplace_back(static_cast<int>(k), entries[k]);
     return out;
   }
   size_t size_;

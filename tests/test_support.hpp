@@ -38,8 +38,8 @@ class Evaluator {
     const GiNaC::exmap values = model_.parameter_values();
     for (const auto& out : equation_outputs(r.d)) {
       std::vector<std::pair<int, GiNaC::ex>> entries;
-      for (size_t k = 0; k < out.entries.size(); ++k) entries.emplace_back(static_cast<int>(k), out.entries[k].subs(values));
-      programs_.emplace_back(entries);
+      for (size_t k = 0; k < out.entries.size(); ++k) entries.emplace_back(static_cast<int>(k), out.entries[k]);
+      programs_.emplace_back(entries, values);
       sizes_.push_back(static_cast<int>(out.entries.size()));
     }
   }
