@@ -37,14 +37,10 @@ enum Coordinate : int {
   k_gamma4 = 17,
 };
 
-
 // M(q), row-major n x n, symmetric positive definite
 // 1511 operations (610 add, 901 mul, 0 div, 0 abs), 30 sin/cos, 278 temporaries, 113 nonzero entries
 template <typename T>
-inline void mass_matrix(const T* q, const T* qd, T* out) {
-  (void)q;
-  (void)qd;
-
+inline void mass_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T s_psi = std::sin(q[k_psi]);
   const T c_psi = std::cos(q[k_psi]);
   const T s_theta = std::sin(q[k_theta]);
@@ -567,10 +563,7 @@ inline void mass_matrix(const T* q, const T* qd, T* out) {
 // C(q, qd), row-major n x n (Christoffel factorization; gyroscopic terms in the slow speed's column)
 // 13715 operations (5605 add, 8110 mul, 0 div, 0 abs), 30 sin/cos, 2230 temporaries, 157 nonzero entries
 template <typename T>
-inline void coriolis_matrix(const T* q, const T* qd, T* out) {
-  (void)q;
-  (void)qd;
-
+inline void coriolis_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T psi_dot = qd[k_psi];
   const T s_psi = std::sin(q[k_psi]);
   const T c_psi = std::cos(q[k_psi]);
@@ -3009,10 +3002,7 @@ inline void coriolis_matrix(const T* q, const T* qd, T* out) {
 // C(q, qd) qd
 // 7983 operations (3192 add, 4791 mul, 0 div, 0 abs), 30 sin/cos, 1232 temporaries, 18 nonzero entries
 template <typename T>
-inline void coriolis_times_qd(const T* q, const T* qd, T* out) {
-  (void)q;
-  (void)qd;
-
+inline void coriolis_times_qd([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T psi_dot = qd[k_psi];
   const T s_psi = std::sin(q[k_psi]);
   const T c_psi = std::cos(q[k_psi]);
@@ -4314,10 +4304,7 @@ inline void coriolis_times_qd(const T* q, const T* qd, T* out) {
 // f(q, qd): minus the generalized force of the propeller thrusts
 // 101 operations (23 add, 78 mul, 0 div, 0 abs), 22 sin/cos, 13 temporaries, 6 nonzero entries
 template <typename T>
-inline void thrust(const T* q, const T* qd, T* out) {
-  (void)q;
-  (void)qd;
-
+inline void thrust([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T s_psi = std::sin(q[k_psi]);
   const T c_psi = std::cos(q[k_psi]);
   const T s_theta = std::sin(q[k_theta]);
@@ -4369,10 +4356,7 @@ inline void thrust(const T* q, const T* qd, T* out) {
 // d(q, qd): minus the generalized force of the propeller drag torques
 // 74 operations (12 add, 58 mul, 0 div, 4 abs), 20 sin/cos, 11 temporaries, 11 nonzero entries
 template <typename T>
-inline void drag(const T* q, const T* qd, T* out) {
-  (void)q;
-  (void)qd;
-
+inline void drag([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T s_theta = std::sin(q[k_theta]);
   const T c_theta = std::cos(q[k_theta]);
   const T s_phi = std::sin(q[k_phi]);
@@ -4425,10 +4409,7 @@ inline void drag(const T* q, const T* qd, T* out) {
 // g(q) = dU/dq
 // 249 operations (80 add, 169 mul, 0 div, 0 abs), 28 sin/cos, 30 temporaries, 15 nonzero entries
 template <typename T>
-inline void gravity(const T* q, const T* qd, T* out) {
-  (void)q;
-  (void)qd;
-
+inline void gravity([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T s_theta = std::sin(q[k_theta]);
   const T c_theta = std::cos(q[k_theta]);
   const T s_phi = std::sin(q[k_phi]);

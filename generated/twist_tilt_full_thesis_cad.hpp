@@ -37,14 +37,10 @@ enum Coordinate : int {
   k_gamma4 = 17,
 };
 
-
 // M(q), row-major n x n, symmetric positive definite
 // 903 operations (368 add, 535 mul, 0 div, 0 abs), 22 sin/cos, 180 temporaries, 81 nonzero entries
 template <typename T>
-inline void mass_matrix(const T* q, const T* qd, T* out) {
-  (void)q;
-  (void)qd;
-
+inline void mass_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T s_psi = std::sin(q[k_psi]);
   const T c_psi = std::cos(q[k_psi]);
   const T s_theta = std::sin(q[k_theta]);
@@ -397,10 +393,7 @@ inline void mass_matrix(const T* q, const T* qd, T* out) {
 // C(q, qd), row-major n x n (Christoffel factorization; gyroscopic terms in the slow speed's column)
 // 225 operations (54 add, 171 mul, 0 div, 0 abs), 28 sin/cos, 45 temporaries, 58 nonzero entries
 template <typename T>
-inline void coriolis_matrix(const T* q, const T* qd, T* out) {
-  (void)q;
-  (void)qd;
-
+inline void coriolis_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T s_theta = std::sin(q[k_theta]);
   const T c_theta = std::cos(q[k_theta]);
   const T s_phi = std::sin(q[k_phi]);
@@ -542,10 +535,7 @@ inline void coriolis_matrix(const T* q, const T* qd, T* out) {
 // C(q, qd) qd
 // 470 operations (152 add, 318 mul, 0 div, 0 abs), 28 sin/cos, 44 temporaries, 11 nonzero entries
 template <typename T>
-inline void coriolis_times_qd(const T* q, const T* qd, T* out) {
-  (void)q;
-  (void)qd;
-
+inline void coriolis_times_qd([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T psi_dot = qd[k_psi];
   const T theta_dot = qd[k_theta];
   const T s_theta = std::sin(q[k_theta]);
@@ -650,10 +640,7 @@ inline void coriolis_times_qd(const T* q, const T* qd, T* out) {
 // f(q, qd): minus the generalized force of the propeller thrusts
 // 101 operations (23 add, 78 mul, 0 div, 0 abs), 22 sin/cos, 13 temporaries, 6 nonzero entries
 template <typename T>
-inline void thrust(const T* q, const T* qd, T* out) {
-  (void)q;
-  (void)qd;
-
+inline void thrust([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T s_psi = std::sin(q[k_psi]);
   const T c_psi = std::cos(q[k_psi]);
   const T s_theta = std::sin(q[k_theta]);
@@ -705,10 +692,7 @@ inline void thrust(const T* q, const T* qd, T* out) {
 // d(q, qd): minus the generalized force of the propeller drag torques
 // 74 operations (12 add, 58 mul, 0 div, 4 abs), 20 sin/cos, 11 temporaries, 11 nonzero entries
 template <typename T>
-inline void drag(const T* q, const T* qd, T* out) {
-  (void)q;
-  (void)qd;
-
+inline void drag([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T s_theta = std::sin(q[k_theta]);
   const T c_theta = std::cos(q[k_theta]);
   const T s_phi = std::sin(q[k_phi]);
@@ -761,10 +745,7 @@ inline void drag(const T* q, const T* qd, T* out) {
 // g(q) = dU/dq
 // 249 operations (80 add, 169 mul, 0 div, 0 abs), 28 sin/cos, 30 temporaries, 15 nonzero entries
 template <typename T>
-inline void gravity(const T* q, const T* qd, T* out) {
-  (void)q;
-  (void)qd;
-
+inline void gravity([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T s_theta = std::sin(q[k_theta]);
   const T c_theta = std::cos(q[k_theta]);
   const T s_phi = std::sin(q[k_phi]);

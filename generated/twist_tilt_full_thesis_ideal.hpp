@@ -37,14 +37,10 @@ enum Coordinate : int {
   k_gamma4 = 17,
 };
 
-
 // M(q), row-major n x n, symmetric positive definite
 // 133 operations (39 add, 94 mul, 0 div, 0 abs), 12 sin/cos, 16 temporaries, 39 nonzero entries
 template <typename T>
-inline void mass_matrix(const T* q, const T* qd, T* out) {
-  (void)q;
-  (void)qd;
-
+inline void mass_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T s_theta = std::sin(q[k_theta]);
   const T c_theta = std::cos(q[k_theta]);
   const T s_phi = std::sin(q[k_phi]);
@@ -139,10 +135,7 @@ inline void mass_matrix(const T* q, const T* qd, T* out) {
 // C(q, qd), row-major n x n (Christoffel factorization; gyroscopic terms in the slow speed's column)
 // 173 operations (26 add, 147 mul, 0 div, 0 abs), 20 sin/cos, 33 temporaries, 58 nonzero entries
 template <typename T>
-inline void coriolis_matrix(const T* q, const T* qd, T* out) {
-  (void)q;
-  (void)qd;
-
+inline void coriolis_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T s_theta = std::sin(q[k_theta]);
   const T c_theta = std::cos(q[k_theta]);
   const T s_phi = std::sin(q[k_phi]);
@@ -264,10 +257,7 @@ inline void coriolis_matrix(const T* q, const T* qd, T* out) {
 // C(q, qd) qd
 // 285 operations (84 add, 201 mul, 0 div, 0 abs), 20 sin/cos, 25 temporaries, 11 nonzero entries
 template <typename T>
-inline void coriolis_times_qd(const T* q, const T* qd, T* out) {
-  (void)q;
-  (void)qd;
-
+inline void coriolis_times_qd([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T psi_dot = qd[k_psi];
   const T theta_dot = qd[k_theta];
   const T s_theta = std::sin(q[k_theta]);
@@ -345,10 +335,7 @@ inline void coriolis_times_qd(const T* q, const T* qd, T* out) {
 // f(q, qd): minus the generalized force of the propeller thrusts
 // 101 operations (23 add, 78 mul, 0 div, 0 abs), 22 sin/cos, 13 temporaries, 6 nonzero entries
 template <typename T>
-inline void thrust(const T* q, const T* qd, T* out) {
-  (void)q;
-  (void)qd;
-
+inline void thrust([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T s_psi = std::sin(q[k_psi]);
   const T c_psi = std::cos(q[k_psi]);
   const T s_theta = std::sin(q[k_theta]);
@@ -400,10 +387,7 @@ inline void thrust(const T* q, const T* qd, T* out) {
 // d(q, qd): minus the generalized force of the propeller drag torques
 // 74 operations (12 add, 58 mul, 0 div, 4 abs), 20 sin/cos, 11 temporaries, 11 nonzero entries
 template <typename T>
-inline void drag(const T* q, const T* qd, T* out) {
-  (void)q;
-  (void)qd;
-
+inline void drag([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T s_theta = std::sin(q[k_theta]);
   const T c_theta = std::cos(q[k_theta]);
   const T s_phi = std::sin(q[k_phi]);
@@ -456,10 +440,7 @@ inline void drag(const T* q, const T* qd, T* out) {
 // g(q) = dU/dq
 // 109 operations (24 add, 85 mul, 0 div, 0 abs), 20 sin/cos, 2 temporaries, 11 nonzero entries
 template <typename T>
-inline void gravity(const T* q, const T* qd, T* out) {
-  (void)q;
-  (void)qd;
-
+inline void gravity([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T s_theta = std::sin(q[k_theta]);
   const T c_theta = std::cos(q[k_theta]);
   const T s_phi = std::sin(q[k_phi]);

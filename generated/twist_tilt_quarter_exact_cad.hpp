@@ -22,14 +22,10 @@ enum Coordinate : int {
   k_gamma1 = 2,
 };
 
-
 // M(q), row-major n x n, symmetric positive definite
 // 24 operations (10 add, 14 mul, 0 div, 0 abs), 4 sin/cos, 2 temporaries, 6 nonzero entries
 template <typename T>
-inline void mass_matrix(const T* q, const T* qd, T* out) {
-  (void)q;
-  (void)qd;
-
+inline void mass_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T s_beta1 = std::sin(q[k_beta1]);
   const T c_beta1 = std::cos(q[k_beta1]);
   const T s_gamma1 = std::sin(q[k_gamma1]);
@@ -51,10 +47,7 @@ inline void mass_matrix(const T* q, const T* qd, T* out) {
 // C(q, qd), row-major n x n (Christoffel factorization; gyroscopic terms in the slow speed's column)
 // 75 operations (25 add, 50 mul, 0 div, 0 abs), 4 sin/cos, 9 temporaries, 8 nonzero entries
 template <typename T>
-inline void coriolis_matrix(const T* q, const T* qd, T* out) {
-  (void)q;
-  (void)qd;
-
+inline void coriolis_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T alpha1_dot = qd[k_alpha1];
   const T beta1_dot = qd[k_beta1];
   const T s_beta1 = std::sin(q[k_beta1]);
@@ -85,10 +78,7 @@ inline void coriolis_matrix(const T* q, const T* qd, T* out) {
 // C(q, qd) qd
 // 89 operations (30 add, 59 mul, 0 div, 0 abs), 4 sin/cos, 5 temporaries, 3 nonzero entries
 template <typename T>
-inline void coriolis_times_qd(const T* q, const T* qd, T* out) {
-  (void)q;
-  (void)qd;
-
+inline void coriolis_times_qd([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T alpha1_dot = qd[k_alpha1];
   const T beta1_dot = qd[k_beta1];
   const T s_beta1 = std::sin(q[k_beta1]);
@@ -110,23 +100,14 @@ inline void coriolis_times_qd(const T* q, const T* qd, T* out) {
 // f(q, qd): minus the generalized force of the propeller thrusts
 // 0 operations (0 add, 0 mul, 0 div, 0 abs), 0 sin/cos, 0 temporaries, 0 nonzero entries
 template <typename T>
-inline void thrust(const T* q, const T* qd, T* out) {
-  (void)q;
-  (void)qd;
-
-
+inline void thrust([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   for (int k = 0; k < 3; ++k) out[k] = T(0);
-
-
 }
 
 // d(q, qd): minus the generalized force of the propeller drag torques
 // 6 operations (0 add, 5 mul, 0 div, 1 abs), 1 sin/cos, 1 temporaries, 2 nonzero entries
 template <typename T>
-inline void drag(const T* q, const T* qd, T* out) {
-  (void)q;
-  (void)qd;
-
+inline void drag([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T s_beta1 = std::sin(q[k_beta1]);
   const T gamma1_dot = qd[k_gamma1];
   for (int k = 0; k < 3; ++k) out[k] = T(0);
@@ -138,10 +119,7 @@ inline void drag(const T* q, const T* qd, T* out) {
 // g(q) = dU/dq
 // 21 operations (6 add, 15 mul, 0 div, 0 abs), 6 sin/cos, 0 temporaries, 3 nonzero entries
 template <typename T>
-inline void gravity(const T* q, const T* qd, T* out) {
-  (void)q;
-  (void)qd;
-
+inline void gravity([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T s_alpha1 = std::sin(q[k_alpha1]);
   const T c_alpha1 = std::cos(q[k_alpha1]);
   const T s_beta1 = std::sin(q[k_beta1]);
@@ -149,7 +127,6 @@ inline void gravity(const T* q, const T* qd, T* out) {
   const T s_gamma1 = std::sin(q[k_gamma1]);
   const T c_gamma1 = std::cos(q[k_gamma1]);
   for (int k = 0; k < 3; ++k) out[k] = T(0);
-
   out[0] = c_alpha1*(T(0.186969816281745) + T(4.8052585e-06)*s_gamma1) + s_alpha1*(T(4.8052585e-06)*c_gamma1*s_beta1 - T(0.016484065650885)*c_beta1 + T(3.3265137465e-05));
   out[1] = -c_alpha1*(T(0.016484065650885)*s_beta1 + T(4.8052585e-06)*c_beta1*c_gamma1);
   out[2] = T(4.8052585e-06)*c_gamma1*s_alpha1 + T(4.8052585e-06)*c_alpha1*s_beta1*s_gamma1;

@@ -22,17 +22,12 @@ enum Coordinate : int {
   k_gamma1 = 2,
 };
 
-
 // M(q), row-major n x n, symmetric positive definite
 // 3 operations (1 add, 2 mul, 0 div, 0 abs), 1 sin/cos, 0 temporaries, 3 nonzero entries
 template <typename T>
-inline void mass_matrix(const T* q, const T* qd, T* out) {
-  (void)q;
-  (void)qd;
-
+inline void mass_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T s_beta1 = std::sin(q[k_beta1]);
   for (int k = 0; k < 9; ++k) out[k] = T(0);
-
   out[0] = T(1.5666352930169) - T(4.00520169e-05)*s_beta1*s_beta1;
   out[4] = T(0.0039739990169);
   out[8] = T(0.000519918);
@@ -41,10 +36,7 @@ inline void mass_matrix(const T* q, const T* qd, T* out) {
 // C(q, qd), row-major n x n (Christoffel factorization; gyroscopic terms in the slow speed's column)
 // 8 operations (1 add, 7 mul, 0 div, 0 abs), 2 sin/cos, 1 temporaries, 3 nonzero entries
 template <typename T>
-inline void coriolis_matrix(const T* q, const T* qd, T* out) {
-  (void)q;
-  (void)qd;
-
+inline void coriolis_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T alpha1_dot = qd[k_alpha1];
   const T beta1_dot = qd[k_beta1];
   const T s_beta1 = std::sin(q[k_beta1]);
@@ -60,10 +52,7 @@ inline void coriolis_matrix(const T* q, const T* qd, T* out) {
 // C(q, qd) qd
 // 11 operations (2 add, 9 mul, 0 div, 0 abs), 2 sin/cos, 1 temporaries, 2 nonzero entries
 template <typename T>
-inline void coriolis_times_qd(const T* q, const T* qd, T* out) {
-  (void)q;
-  (void)qd;
-
+inline void coriolis_times_qd([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T alpha1_dot = qd[k_alpha1];
   const T beta1_dot = qd[k_beta1];
   const T s_beta1 = std::sin(q[k_beta1]);
@@ -78,23 +67,14 @@ inline void coriolis_times_qd(const T* q, const T* qd, T* out) {
 // f(q, qd): minus the generalized force of the propeller thrusts
 // 0 operations (0 add, 0 mul, 0 div, 0 abs), 0 sin/cos, 0 temporaries, 0 nonzero entries
 template <typename T>
-inline void thrust(const T* q, const T* qd, T* out) {
-  (void)q;
-  (void)qd;
-
-
+inline void thrust([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   for (int k = 0; k < 3; ++k) out[k] = T(0);
-
-
 }
 
 // d(q, qd): minus the generalized force of the propeller drag torques
 // 6 operations (0 add, 5 mul, 0 div, 1 abs), 1 sin/cos, 1 temporaries, 2 nonzero entries
 template <typename T>
-inline void drag(const T* q, const T* qd, T* out) {
-  (void)q;
-  (void)qd;
-
+inline void drag([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T s_beta1 = std::sin(q[k_beta1]);
   const T gamma1_dot = qd[k_gamma1];
   for (int k = 0; k < 3; ++k) out[k] = T(0);
@@ -106,16 +86,12 @@ inline void drag(const T* q, const T* qd, T* out) {
 // g(q) = dU/dq
 // 4 operations (0 add, 4 mul, 0 div, 0 abs), 4 sin/cos, 0 temporaries, 2 nonzero entries
 template <typename T>
-inline void gravity(const T* q, const T* qd, T* out) {
-  (void)q;
-  (void)qd;
-
+inline void gravity([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T s_alpha1 = std::sin(q[k_alpha1]);
   const T c_alpha1 = std::cos(q[k_alpha1]);
   const T s_beta1 = std::sin(q[k_beta1]);
   const T c_beta1 = std::cos(q[k_beta1]);
   for (int k = 0; k < 3; ++k) out[k] = T(0);
-
   out[0] = -T(0.0137382340515)*c_beta1*s_alpha1;
   out[1] = -T(0.0137382340515)*c_alpha1*s_beta1;
 }

@@ -87,13 +87,9 @@ constexpr Params<T> default_params() {
 // M(q), row-major n x n, symmetric positive definite
 // 10 operations (4 add, 6 mul, 0 div, 0 abs), 1 sin/cos, 0 temporaries, 3 nonzero entries
 template <typename T>
-inline void mass_matrix(const T* q, const T* qd, const Params<T>& p, T* out) {
-  (void)q;
-  (void)qd;
-  (void)p;
+inline void mass_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const Params<T>& p, T* out) {
   const T s_beta1 = std::sin(q[k_beta1]);
   for (int k = 0; k < 9; ++k) out[k] = T(0);
-
   out[0] = p.l_P*p.l_P*p.m_P*(T(1) - s_beta1*s_beta1) + p.I_A_xx + p.I_S_xx;
   out[4] = p.I_S_yy + p.m_P*p.l_P*p.l_P;
   out[8] = p.I_P_zz;
@@ -102,10 +98,7 @@ inline void mass_matrix(const T* q, const T* qd, const Params<T>& p, T* out) {
 // C(q, qd), row-major n x n (Christoffel factorization; gyroscopic terms in the slow speed's column)
 // 11 operations (1 add, 10 mul, 0 div, 0 abs), 2 sin/cos, 2 temporaries, 3 nonzero entries
 template <typename T>
-inline void coriolis_matrix(const T* q, const T* qd, const Params<T>& p, T* out) {
-  (void)q;
-  (void)qd;
-  (void)p;
+inline void coriolis_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const Params<T>& p, T* out) {
   const T alpha1_dot = qd[k_alpha1];
   const T beta1_dot = qd[k_beta1];
   const T s_beta1 = std::sin(q[k_beta1]);
@@ -122,10 +115,7 @@ inline void coriolis_matrix(const T* q, const T* qd, const Params<T>& p, T* out)
 // C(q, qd) qd
 // 15 operations (2 add, 13 mul, 0 div, 0 abs), 2 sin/cos, 2 temporaries, 2 nonzero entries
 template <typename T>
-inline void coriolis_times_qd(const T* q, const T* qd, const Params<T>& p, T* out) {
-  (void)q;
-  (void)qd;
-  (void)p;
+inline void coriolis_times_qd([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const Params<T>& p, T* out) {
   const T alpha1_dot = qd[k_alpha1];
   const T beta1_dot = qd[k_beta1];
   const T s_beta1 = std::sin(q[k_beta1]);
@@ -141,23 +131,14 @@ inline void coriolis_times_qd(const T* q, const T* qd, const Params<T>& p, T* ou
 // f(q, qd): minus the generalized force of the propeller thrusts
 // 0 operations (0 add, 0 mul, 0 div, 0 abs), 0 sin/cos, 0 temporaries, 0 nonzero entries
 template <typename T>
-inline void thrust(const T* q, const T* qd, const Params<T>& p, T* out) {
-  (void)q;
-  (void)qd;
-  (void)p;
-
+inline void thrust([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const Params<T>& p, T* out) {
   for (int k = 0; k < 3; ++k) out[k] = T(0);
-
-
 }
 
 // d(q, qd): minus the generalized force of the propeller drag torques
 // 6 operations (0 add, 5 mul, 0 div, 1 abs), 1 sin/cos, 1 temporaries, 2 nonzero entries
 template <typename T>
-inline void drag(const T* q, const T* qd, const Params<T>& p, T* out) {
-  (void)q;
-  (void)qd;
-  (void)p;
+inline void drag([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const Params<T>& p, T* out) {
   const T s_beta1 = std::sin(q[k_beta1]);
   const T gamma1_dot = qd[k_gamma1];
   for (int k = 0; k < 3; ++k) out[k] = T(0);
@@ -169,16 +150,12 @@ inline void drag(const T* q, const T* qd, const Params<T>& p, T* out) {
 // g(q) = dU/dq
 // 8 operations (0 add, 8 mul, 0 div, 0 abs), 4 sin/cos, 0 temporaries, 2 nonzero entries
 template <typename T>
-inline void gravity(const T* q, const T* qd, const Params<T>& p, T* out) {
-  (void)q;
-  (void)qd;
-  (void)p;
+inline void gravity([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const Params<T>& p, T* out) {
   const T s_alpha1 = std::sin(q[k_alpha1]);
   const T c_alpha1 = std::cos(q[k_alpha1]);
   const T s_beta1 = std::sin(q[k_beta1]);
   const T c_beta1 = std::cos(q[k_beta1]);
   for (int k = 0; k < 3; ++k) out[k] = T(0);
-
   out[0] = -c_beta1*p.g0*p.l_P*p.m_P*s_alpha1;
   out[1] = -c_alpha1*p.g0*p.l_P*p.m_P*s_beta1;
 }

@@ -34,14 +34,10 @@ enum Coordinate : int {
   k_gamma4 = 14,
 };
 
-
 // M(q), row-major n x n, symmetric positive definite
 // 133 operations (39 add, 94 mul, 0 div, 0 abs), 12 sin/cos, 16 temporaries, 36 nonzero entries
 template <typename T>
-inline void mass_matrix(const T* q, const T* qd, T* out) {
-  (void)q;
-  (void)qd;
-
+inline void mass_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T s_theta = std::sin(q[k_theta]);
   const T c_theta = std::cos(q[k_theta]);
   const T s_phi = std::sin(q[k_phi]);
@@ -133,10 +129,7 @@ inline void mass_matrix(const T* q, const T* qd, T* out) {
 // C(q, qd), row-major n x n (Christoffel factorization; gyroscopic terms in the slow speed's column)
 // 173 operations (26 add, 147 mul, 0 div, 0 abs), 20 sin/cos, 33 temporaries, 58 nonzero entries
 template <typename T>
-inline void coriolis_matrix(const T* q, const T* qd, T* out) {
-  (void)q;
-  (void)qd;
-
+inline void coriolis_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T s_theta = std::sin(q[k_theta]);
   const T c_theta = std::cos(q[k_theta]);
   const T s_phi = std::sin(q[k_phi]);
@@ -258,10 +251,7 @@ inline void coriolis_matrix(const T* q, const T* qd, T* out) {
 // C(q, qd) qd
 // 285 operations (84 add, 201 mul, 0 div, 0 abs), 20 sin/cos, 25 temporaries, 11 nonzero entries
 template <typename T>
-inline void coriolis_times_qd(const T* q, const T* qd, T* out) {
-  (void)q;
-  (void)qd;
-
+inline void coriolis_times_qd([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T psi_dot = qd[k_psi];
   const T theta_dot = qd[k_theta];
   const T s_theta = std::sin(q[k_theta]);
@@ -339,10 +329,7 @@ inline void coriolis_times_qd(const T* q, const T* qd, T* out) {
 // f(q, qd): minus the generalized force of the propeller thrusts
 // 42 operations (8 add, 34 mul, 0 div, 0 abs), 16 sin/cos, 7 temporaries, 3 nonzero entries
 template <typename T>
-inline void thrust(const T* q, const T* qd, T* out) {
-  (void)q;
-  (void)qd;
-
+inline void thrust([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T s_theta = std::sin(q[k_theta]);
   const T c_theta = std::cos(q[k_theta]);
   const T s_phi = std::sin(q[k_phi]);
@@ -379,10 +366,7 @@ inline void thrust(const T* q, const T* qd, T* out) {
 // d(q, qd): minus the generalized force of the propeller drag torques
 // 74 operations (12 add, 58 mul, 0 div, 4 abs), 20 sin/cos, 11 temporaries, 11 nonzero entries
 template <typename T>
-inline void drag(const T* q, const T* qd, T* out) {
-  (void)q;
-  (void)qd;
-
+inline void drag([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T s_theta = std::sin(q[k_theta]);
   const T c_theta = std::cos(q[k_theta]);
   const T s_phi = std::sin(q[k_phi]);
@@ -435,10 +419,7 @@ inline void drag(const T* q, const T* qd, T* out) {
 // g(q) = dU/dq
 // 109 operations (24 add, 85 mul, 0 div, 0 abs), 20 sin/cos, 2 temporaries, 10 nonzero entries
 template <typename T>
-inline void gravity(const T* q, const T* qd, T* out) {
-  (void)q;
-  (void)qd;
-
+inline void gravity([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T s_theta = std::sin(q[k_theta]);
   const T c_theta = std::cos(q[k_theta]);
   const T s_phi = std::sin(q[k_phi]);
