@@ -84,15 +84,15 @@ void print_checks(const Derivation& d) {
 int run_derive(const ModelFlags& f, const std::string& out_dir, bool runtime, const std::string& template_dir,
                const std::string& command) {
   using clock = std::chrono::steady_clock;
+  struct stat st{};
+  if (stat(out_dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
+    throw InputError("--out: '" + out_dir + "' is not a directory");
   const Model model = load_model(f.model, f.variant, f.params);
   const RuleSet rules = parse_rule_set(f.rules);
   const Derivation d = derive(model, rules);
   const auto t0 = clock::now();
   EmitOptions opts{runtime, template_dir_for(template_dir), command};
   const EmitResult r = render(d, opts);
-  struct stat st{};
-  if (stat(out_dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
-    throw InputError("--out: '" + out_dir + "' is not a directory");
   write_atomically(out_dir + "/" + r.file_name, r.text);
   const double emit_s = std::chrono::duration<double>(clock::now() - t0).count();
 

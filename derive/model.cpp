@@ -325,7 +325,10 @@ Model load_model(const std::string& path, const std::string& variant_name,
 
   // Parameters: every name a set gives a value to. All sets must define the same names.
   const auto sets = read_parameter_sets(ctx, root);
-  for (const auto& [set, values] : sets) model.parameter_set_names.push_back(set);
+  for (const auto& [set, values] : sets) {
+    if (!is_valid_identifier(set)) ctx.fail("parameter_sets." + set, "expected a C++ identifier as set name");
+    model.parameter_set_names.push_back(set);
+  }
   if (!sets.count(set_name))
     throw InputError(path + ": parameter set '" + set_name + "' is not defined (--params expects one of: " +
                      [&] { std::string s; for (auto& n : model.parameter_set_names) s += (s.empty() ? "" : ", ") + n; return s; }() + ")");
@@ -382,7 +385,12 @@ Model load_model(const std::string& path, const std::string& variant_name,
   // Variant: fixed coordinates and removed subtrees.
   const YAML::Node variants = require(ctx, root, "", "variants");
   if (!variants.IsMap()) ctx.fail("variants", "expected a mapping");
-  for (const auto& kv : variants) model.variant_names.push_back(kv.first.as<std::string>());
+  for (const auto& kv : variants) {
+    const std::string name = kv.first.as<std::string>();
+    // Variant and parameter-set names become part of generated file and namespace names.
+    if (!is_valid_identifier(name)) ctx.fail("variants." + name, "expected a C++ identifier as variant name");
+    model.variant_names.push_back(name);
+  }
   if (!variants[variant_name]) {
     std::string list;
     for (const auto& v : model.variant_names) list += (list.empty() ? "" : ", ") + v;

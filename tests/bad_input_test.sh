@@ -184,6 +184,16 @@ replace '    - name: arc{i}' '    - name: arc-{i}'
 derive_bad "${BASE_ARGS[@]}"
 expect_error "$MODEL" "instances[0] (templates.arm[0]).name" "expected a C++ identifier" "'arc-1'"
 
+new_case variant_name_not_identifier
+replace '  quarter:   {fixed' '  quarter-1: {fixed'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "variants.quarter-1" "expected a C++ identifier"
+
+new_case parameter_set_name_not_identifier
+replace '  ideal:                    #' '  "ideal set":              #'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "parameter_sets.ideal set" "expected a C++ identifier"
+
 new_case body_name_leading_digit
 replace '{name: base_x, ' '{name: 1arc, '
 derive_bad "${BASE_ARGS[@]}"
