@@ -18,6 +18,8 @@ ttgen_test(reference_dynamics_selftest)
 ttgen_test(test_thesis_ch3)
 ttgen_test(test_rules)
 ttgen_test(test_control)
+ttgen_test(test_compare)
+target_link_libraries(test_compare PRIVATE ttgen_experiments)
 ttgen_test(test_generated)
 
 # Command-line contract: bad input fails clearly and writes nothing; generated/ is current.

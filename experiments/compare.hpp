@@ -1,0 +1,126 @@
+// ttgen compare: the joint torques a prescribed trajectory needs, from MuJoCo's inverse dynamics
+// with the CAD parameters (the "measured" torques, as Simscape was in the thesis, sec. 3.2.6 and
+// 4.8) and from our models (exact or with the thesis's rules, ideal or CAD parameters), and the
+// error of each model per coordinate, instantaneous and averaged over a propeller revolution.
+// Implemented in experiments/compare.cpp; docs/VALIDATION.md describes the experiment.
+#pragma once
+
+#include "model.hpp"
+
+#include <iosfwd>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace ttgen::experiments {
+
+// A trajectory sampled at times t: q, qd, qdd per sample, coordinates in model order.
+struct Trajectory {
+  std::vector<std::string> coordinates;
+  std::vector<double> t;
+  std::vector<std::vector<double>> q, qd, qdd;  // [sample][coordinate]
+  int samples() const { return static_cast<int>(t.size()); }
+};
+
+// The thesis's validation trajectories, sampled every dt seconds (docs/VALIDATION.md):
+//   quarter (no base angles): Fig. 3.8, 10 s — the thrust vector traces a square: alpha 0->30 deg,
+//     beta 0->30 deg, alpha 30->0 deg, beta 30->0 deg, each a cycloid (eq. 3.13) of 2 s with 0.4 s
+//     holds between; propeller speed 2600 RPM + 300 RPM sin(2 pi t / 5 s), in its spin direction;
+//   spherical (psi, theta, phi present): Fig. 4.1, 20 s — the same square stretched to 20 s on all
+//     four arms, and psi, theta, phi each 0->90->0 deg by two 5 s cycloids, psi on [0, 10] s,
+//     theta on [5, 15] s, phi on [10, 20] s (overlapping: two base axes move at once on 5-15 s);
+//   full (x, y, z present): the spherical trajectory plus a gentle translation (x 0->1->0 m on
+//     [0, 20] s, y 0->0.5->0 m on [5, 15] s, z 0->0.5->0 m on [0, 20] s).
+// Throws InputError for a coordinate it has no motion for.
+Trajectory thesis_trajectory(const Model& model, double dt = 1e-3);
+
+// CSV: a header row "t,q_<c>...,qd_<c>...,qdd_<c>..." (coordinates in model order), then one row
+// per sample. Values are written so that they read back exactly.
+std::string trajectory_csv(const Trajectory& trajectory);
+
+// Reads a trajectory CSV: a header row naming t and q_<c>, qd_<c>, qdd_<c> for every coordinate c of
+// the model (any column order; blank lines and lines starting with '#' are skipped), then at least
+// two rows of finite numbers with t strictly increasing. `source` names the file in errors.
+// Throws InputError naming the file, the column and the line.
+Trajectory parse_trajectory_csv(const std::string& text, const std::string& source, const Model& model);
+Trajectory read_trajectory_csv(const std::string& path, const Model& model);
+
+// One of our models as an inverse-dynamics function tau = M qdd + C qd + f + d + g, evaluated by
+// the straight-line Program of its equations with the parameter values substituted.
+class ModelTorques {
+ public:
+  ModelTorques(const std::string& model_file, const std::string& variant, const std::string& rules,
+               const std::string& params);
+  ~ModelTorques();
+  ModelTorques(ModelTorques&&) noexcept;
+  ModelTorques& operator=(ModelTorques&&) noexcept;
+  int size() const;
+  // tau for one sample (arrays of size()).
+  void operator()(const double* q, const double* qd, const double* qdd, double* tau) const;
+  double seconds() const;  // derivation + program construction time
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// MuJoCo's inverse dynamics of the model's MJCF (to_mjcf) with the propeller thrust and drag:
+// tau = qfrc_inverse (M qacc + qfrc_bias) minus the generalized force of thrust c_p gd^2 along the
+// propeller axis at the hub site and drag -c_t gd |gd| about it (mj_applyFT), i.e. the actuator
+// torques that realize the motion under our convention M qdd + C qd + f + d + g = tau.
+class MujocoTorques {
+ public:
+  explicit MujocoTorques(const Model& model);
+  ~MujocoTorques();
+  MujocoTorques(const MujocoTorques&) = delete;
+  MujocoTorques& operator=(const MujocoTorques&) = delete;
+  int size() const;
+  void operator()(const double* q, const double* qd, const double* qdd, double* tau) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// A model compared against the MuJoCo reference: a name, a rule set and a parameter set.
+struct ComparedModel {
+  std::string name, rules, params;
+  std::string meaning;  // one line: what its error measures
+};
+// exact-cad (the zero reference), exact-ideal, thesis (thesis rules, ideal parameters: the thesis's
+// model), thesis-cad, then each rule alone with cad parameters.
+std::vector<ComparedModel> compared_models();
+
+// Torques of every model and of MuJoCo along a trajectory; errors per model and coordinate.
+struct Comparison {
+  std::vector<std::string> coordinates;
+  std::vector<ComparedModel> models;
+  std::vector<double> t;
+  std::vector<std::vector<double>> measured;                 // [sample][coordinate], MuJoCo cad
+  std::vector<std::vector<std::vector<double>>> predicted;   // [model][sample][coordinate]
+  // Per model and coordinate (N m, or N for a prismatic coordinate): error = predicted - measured.
+  // The averaged ones are over the samples at least one revolution from either end (where the
+  // averaging windows are centred).
+  std::vector<std::vector<double>> rms, max, rms_averaged, max_averaged;
+  std::vector<double> measured_rms, measured_max;            // per coordinate, for scale
+  std::vector<int> window_source;                            // per coordinate: the propeller
+                                                             // coordinate whose revolution sets
+                                                             // its averaging window
+  std::vector<double> model_seconds;                         // derivation time per model
+};
+
+// Runs the comparison. `progress` (may be null) gets one line per model as it is derived.
+Comparison compare_torques(const std::string& model_file, const std::string& variant, const Trajectory& trajectory,
+                           const std::vector<ComparedModel>& models, std::ostream* progress = nullptr);
+
+// Average of x(t) over a propeller revolution: the moving mean over one revolution, at sample k
+// the mean of x over [t_k - T/2, t_k + T/2] with T = 2 pi / |speed_k| (at most max_window
+// seconds; the window shifted to lie inside [t_0, t_N-1] near the ends, the whole range if that is
+// shorter), applied twice (a triangular window two revolutions wide). One pass removes a term
+// periodic in the propeller angle exactly only if its amplitude is constant; a second pass also
+// cancels the linear drift of the amplitude (the arms' speeds change), which a single pass leaves
+// as ~1e-3 of the oscillation. x is integrated exactly as piecewise linear between samples.
+std::vector<double> revolution_average(const std::vector<double>& t, const std::vector<double>& x,
+                                       const std::vector<double>& speed, double max_window = 1.0);
+
+}  // namespace ttgen::experiments
