@@ -120,16 +120,16 @@ EmitResult render(const Derivation& d, const EmitOptions& options) {
   const std::string ns = generated_name(d, options.runtime_parameters);
   result.file_name = ns + ".hpp";
 
-  // Baked: the derivation's compiled programs (values substituted). Run time: the free
-  // parameters stay symbols.
+  // Baked: the derivation's compiled programs (values folded in). Run time: the free parameters
+  // stay symbols, read from the Params struct.
   const std::vector<std::string> free = model.free_parameters();
   const std::set<std::string> param_names(free.begin(), free.end());
 
   data functions{data::type::list};
-  const std::vector<EquationOutputs> outputs_ref = equation_outputs(d);
-  for (const auto& out : outputs_ref) {
-    const size_t k = static_cast<size_t>(&out - &outputs_ref[0]);
-    const Program program = options.runtime_parameters ? compile_output(out, {}) : d.compiled[k];
+  const std::vector<EquationOutputs> outputs = equation_outputs(d);
+  for (size_t f_index = 0; f_index < outputs.size(); ++f_index) {
+    const EquationOutputs& out = outputs[f_index];
+    const Program program = options.runtime_parameters ? compile_output(out, {}) : d.compiled[f_index];
     CppPrinter printer(program, options.runtime_parameters, param_names);
 
     // Locals: speeds and sin/cos of the coordinates this function uses, each computed once.

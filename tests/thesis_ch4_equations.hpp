@@ -1,6 +1,6 @@
 // Transcription of the PRINTED equations of motion of the twist-tilt quadrotor from
 // T. A. McCown, "Multibody Dynamics, Control-Oriented Model, and 6-DOF Motion Control of a
-// Thrust-Vectored Quadrotor", M.S. thesis, UCLA 2021 (plain-text copy: /work/shared/spec/thesis.txt).
+// Thrust-Vectored Quadrotor", M.S. thesis, UCLA 2021 (plain-text copy: ../shared/spec/thesis.txt from the project root).
 //
 //   Chapter 4 (base on a spherical joint, 15 DOF), Eq. (4.224):
 //       M(q) qdd + C(q,qd) qd + f(q,qd) + d(q,qd) + g(q) = tau
