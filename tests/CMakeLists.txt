@@ -24,8 +24,9 @@ ttgen_test(test_generated)
 
 # Command-line contract: bad input fails clearly and writes nothing; generated/ is current.
 add_test(NAME bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.sh $<TARGET_FILE:ttgen> ${CMAKE_SOURCE_DIR})
+add_test(NAME cli_contract COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_contract_test.sh $<TARGET_FILE:ttgen> ${CMAKE_SOURCE_DIR})
 add_test(NAME generated_is_current COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/generated_is_current.sh $<TARGET_FILE:ttgen> ${CMAKE_SOURCE_DIR})
-set_tests_properties(bad_input generated_is_current PROPERTIES TIMEOUT 900)
+set_tests_properties(bad_input cli_contract generated_is_current PROPERTIES TIMEOUT 900)
 
 # The generated code as firmware compiles it: float, no exceptions, no RTTI, no double promotion.
 add_executable(firmware_float firmware_float.cpp)
