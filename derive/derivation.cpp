@@ -7,7 +7,9 @@ namespace ttgen {
 Derivation derive(const Model& model, const RuleSet& rules, bool checks) {
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
-  Derivation d{&model, rules, {}, {}, {}, {}};
+  Derivation d;
+  d.model = &model;
+  d.rules = rules;
   d.kinematics = compute_kinematics(model);
   d.energies = apply_rules(rules, model, compute_energies(model));
   d.equations = euler_lagrange(model, d.kinematics, d.energies, rules);
@@ -51,9 +53,8 @@ Program compile_output(const EquationOutputs& out, const GiNaC::exmap& values) {
   return Program(entries, values);
 }
 
-std::vector<double> evaluate_output(const Derivation& d, size_t k, const std::map<std::string, double>& inputs) {
-  const EquationOutputs out = equation_outputs(d)[k];
-  const Program& p = d.compiled[k];
+std::vector<double> evaluate_output(const EquationOutputs& out, const Program& p,
+                                    const std::map<std::string, double>& inputs) {
   std::vector<double> v(out.rows * out.cols, 0.0);
   const std::vector<double> values = p.evaluate(inputs);
   for (size_t i = 0; i < values.size(); ++i) {

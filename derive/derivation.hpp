@@ -9,7 +9,7 @@
 namespace ttgen {
 
 struct Derivation {
-  const Model* model;
+  const Model* model = nullptr;
   RuleSet rules;
   Kinematics kinematics;
   std::vector<BodyEnergy> energies;
@@ -35,7 +35,8 @@ std::vector<EquationOutputs> equation_outputs(const Derivation& d);
 // The programs of the outputs: entries (flat index, expression), only the upper triangle of a
 // symmetric output; with `values`, the parameters are substituted first.
 Program compile_output(const EquationOutputs& out, const GiNaC::exmap& values);
-// All entries of compiled output k at a state (a symmetric output mirrored), row-major.
-std::vector<double> evaluate_output(const Derivation& d, size_t k, const std::map<std::string, double>& inputs);
+// All entries of an output's compiled program at a state (a symmetric output mirrored), row-major.
+std::vector<double> evaluate_output(const EquationOutputs& out, const Program& p,
+                                    const std::map<std::string, double>& inputs);
 
 }  // namespace ttgen

@@ -69,6 +69,7 @@ Mat3 joint_rotation(const Vec3& a, const Coordinate& k) {
 
 Kinematics compute_kinematics(const Model& model) {
   const int n = model.size();
+  const GiNaC::exmap zeros = model.structural_zeros();
   Kinematics kin;
   kin.inertial_axis_N.assign(n, zero3());
   std::vector<bool> below_revolute(model.bodies.size(), false);
@@ -81,7 +82,8 @@ Kinematics compute_kinematics(const Model& model) {
     const Vec3 p_NP = has_parent ? parent->p_NB : zero3();
 
     // Pivot position in parent axes; a prismatic joint slides it along the mounted axis.
-    Vec3 r_PB_P = body.origin;
+    Vec3 r_PB_P;
+    for (int i = 0; i < 3; ++i) r_PB_P[i] = body.origin[i].subs(zeros);
     Mat3 R_joint = identity3();
     const Vec3 a = axis_vector(body.axis);
     if (body.coordinate >= 0) {

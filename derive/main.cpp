@@ -154,7 +154,7 @@ int run_eval(const ModelFlags& f, const std::string& q_text, const std::string& 
   const auto outputs = equation_outputs(d);
   for (size_t k = 0; k < outputs.size(); ++k) {
     const EquationOutputs& out = outputs[k];
-    const std::vector<double> v = evaluate_output(d, k, in);
+    const std::vector<double> v = evaluate_output(out, d.compiled[k], in);
     js << ", \"" << keys.at(out.name) << "\": [";
     for (int i = 0; i < out.rows; ++i) {
       if (out.cols > 1) js << (i ? ", " : "") << "[";

@@ -458,9 +458,9 @@ ModelTorques::ModelTorques(const std::string& model_file, const std::string& var
   const GiNaC::exmap values = model.parameter_values();
   std::vector<std::pair<int, GiNaC::ex>> outputs;
   for (int i = 0; i < n; ++i)
-    for (int j = i; j < n; ++j) outputs.emplace_back(i * n + j, eq.M[i][j].subs(values));
-  for (int i = 0; i < n; ++i) outputs.emplace_back(n * n + i, (eq.Cqd[i] + eq.f[i] + eq.d[i] + eq.g[i]).subs(values));
-  const Program program(outputs);
+    for (int j = i; j < n; ++j) outputs.emplace_back(i * n + j, eq.M[i][j]);
+  for (int i = 0; i < n; ++i) outputs.emplace_back(n * n + i, eq.Cqd[i] + eq.f[i] + eq.d[i] + eq.g[i]);
+  const Program program(outputs, values);  // values folded into the coefficients, no subs
   std::map<std::string, int> slots;
   for (int i = 0; i < n; ++i) {
     const auto& c = model.coordinates[i];

@@ -126,7 +126,7 @@ TEST(Generated, RuntimeAdaptorRoundTrip) {
   qd[gen::twist_tilt_full_thesis_ideal::k_gamma1] = 300;
   const Eom::Vector tau = Eom::inverse_dynamics(q, qd, qdd);
   EXPECT_LT((Eom::forward_dynamics(q, qd, tau) - qdd).cwiseAbs().maxCoeff(), 1e-9);
-  EXPECT_LT((Eom::mass_matrix(q) - Eom::mass_matrix(q).transpose()).cwiseAbs().maxCoeff(), 0.0 + 1e-300);
+  EXPECT_EQ((Eom::mass_matrix(q) - Eom::mass_matrix(q).transpose()).cwiseAbs().maxCoeff(), 0.0);  // mirrored
 }
 
 }  // namespace

@@ -26,47 +26,37 @@ inline Derived derive_model(const std::string& variant, const std::string& rules
   return r;
 }
 
+inline Eigen::VectorXd to_eigen(const std::vector<double>& v) { return Eigen::Map<const Eigen::VectorXd>(v.data(), v.size()); }
+
 // All six equations evaluated at a state, with the chosen set's parameter values.
 struct Numeric {
   Eigen::MatrixXd M, C;
   Eigen::VectorXd Cqd, f, d, g;
 };
 
+// The derivation's own compiled programs (parameters folded in), evaluated at a state.
 class Evaluator {
  public:
-  explicit Evaluator(const Derived& r) : model_(*r.model) {
-    const GiNaC::exmap values = model_.parameter_values();
-    for (const auto& out : equation_outputs(r.d)) {
-      std::vector<std::pair<int, GiNaC::ex>> entries;
-      for (size_t k = 0; k < out.entries.size(); ++k) entries.emplace_back(static_cast<int>(k), out.entries[k]);
-      programs_.emplace_back(entries, values);
-      sizes_.push_back(static_cast<int>(out.entries.size()));
-    }
-  }
+  explicit Evaluator(const Derived& r) : r_(r), outputs_(equation_outputs(r.d)) {}
   Numeric operator()(const State& s) const {
-    const auto in = state_inputs(model_, s);
-    const int n = model_.size();
+    const auto in = state_inputs(*r_.model, s);
+    const int n = r_.model->size();
     std::vector<Eigen::VectorXd> v;
-    for (size_t k = 0; k < programs_.size(); ++k) {
-      Eigen::VectorXd x = Eigen::VectorXd::Zero(sizes_[k]);
-      const auto vals = programs_[k].evaluate(in);
-      for (size_t i = 0; i < vals.size(); ++i) x[programs_[k].outputs()[i].index] = vals[i];
-      v.push_back(x);
-    }
-    Numeric r;
-    r.M = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(v[0].data(), n, n);
-    r.C = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(v[1].data(), n, n);
-    r.Cqd = v[2];
-    r.f = v[3];
-    r.d = v[4];
-    r.g = v[5];
-    return r;
+    for (size_t k = 0; k < outputs_.size(); ++k) v.push_back(to_eigen(evaluate_output(outputs_[k], r_.d.compiled[k], in)));
+    using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+    Numeric out;
+    out.M = Eigen::Map<RowMajor>(v[0].data(), n, n);
+    out.C = Eigen::Map<RowMajor>(v[1].data(), n, n);
+    out.Cqd = v[2];
+    out.f = v[3];
+    out.d = v[4];
+    out.g = v[5];
+    return out;
   }
 
  private:
-  const Model& model_;
-  std::vector<Program> programs_;
-  std::vector<int> sizes_;
+  const Derived& r_;
+  std::vector<EquationOutputs> outputs_;
 };
 
 // max |a - b| / max(|b|_max, floor): relative error of a whole matrix or vector.
@@ -75,6 +65,5 @@ double relative_error(const A& a, const B& b, double floor = 1e-12) {
   return (a - b).cwiseAbs().maxCoeff() / std::max(b.cwiseAbs().maxCoeff(), floor);
 }
 
-inline Eigen::VectorXd to_eigen(const std::vector<double>& v) { return Eigen::Map<const Eigen::VectorXd>(v.data(), v.size()); }
 
 }  // namespace ttgen::test
