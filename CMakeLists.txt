@@ -18,7 +18,7 @@ find_package(OpenSSL REQUIRED)
 add_library(ttgen_derive STATIC
   derive/model.cpp derive/kinematics.cpp derive/energies.cpp derive/rules.cpp
   derive/equations.cpp derive/checks.cpp derive/derivation.cpp derive/program.cpp derive/emit.cpp
-  derive/mjcf.cpp)
+  derive/mjcf.cpp derive/evaluator.cpp)
 target_include_directories(ttgen_derive PUBLIC derive)
 target_link_libraries(ttgen_derive PUBLIC PkgConfig::GINAC Eigen3::Eigen yaml-cpp OpenSSL::Crypto)
 target_compile_definitions(ttgen_derive PUBLIC TTGEN_TEMPLATE_DIR="${CMAKE_SOURCE_DIR}/templates")

@@ -16,9 +16,8 @@ std::vector<State> sample_states(const Model& model, int count, unsigned seed) {
   for (int s = 0; s < count; ++s) {
     State st;
     for (const auto& k : model.coordinates) {
-      const bool pitch = k.name == "theta";
-      if (k.type == JointType::Prismatic) st.q.push_back(unit(rng));
-      else st.q.push_back((pitch ? 1.2 : M_PI) * unit(rng));
+      const double mid = 0.5 * (k.range[0] + k.range[1]), half = 0.5 * (k.range[1] - k.range[0]);
+      st.q.push_back(mid + half * unit(rng));
       st.qd.push_back(k.fast ? k.spin * spin(rng) : (k.type == JointType::Prismatic ? 1.0 : 2.0) * unit(rng));
     }
     states.push_back(st);

@@ -16,9 +16,9 @@ struct State {
   std::vector<double> q, qd;
 };
 
-// Deterministic sample states: angles in [-pi, pi] (pitch-like base angles within +-1.2 rad,
-// away from the Tait-Bryan singularity), slow speeds in [-2, 2] rad/s, propeller speeds of
-// 200-400 rad/s in their nominal spin direction, translations in [-1, 1].
+// Deterministic sample states: positions uniform in each coordinate's range (the model file's
+// `range`; +-pi and +-1 m by default), slow speeds in [-2, 2] rad/s (m/s), propeller speeds of
+// 200-400 rad/s in their nominal spin direction.
 std::vector<State> sample_states(const Model& model, int count, unsigned seed);
 
 // Symbol name -> value for a state (q, qd, s_q, c_q).

@@ -6,6 +6,7 @@ namespace ttgen {
 
 Derivation derive(const Model& model, const RuleSet& rules, bool checks) {
   using clock = std::chrono::steady_clock;
+  require_rules_apply(rules, model);
   const auto t0 = clock::now();
   Derivation d;
   d.model = &model;

@@ -15,18 +15,19 @@ namespace {
 
 using namespace ttgen;
 
+// Empty --variant / --params: the model file's defaults (its `defaults`, else the first declared).
 struct ModelFlags {
   std::string model = "models/twist_tilt.yaml";
-  std::string variant = "quarter";
+  std::string variant;
   std::string rules = "exact";
-  std::string params = "ideal";
+  std::string params;
 };
 
 void add_model_flags(CLI::App* cmd, ModelFlags& f) {
   cmd->add_option("--model", f.model, "model file")->capture_default_str();
-  cmd->add_option("--variant", f.variant, "variant defined in the model file (quarter, spherical, full)")->capture_default_str();
+  cmd->add_option("--variant", f.variant, "variant defined in the model file (default: the file's default)");
   cmd->add_option("--rules", f.rules, "exact | thesis-ch3 | thesis | RULE[,RULE...]")->capture_default_str();
-  cmd->add_option("--params", f.params, "parameter set defined in the model file (ideal, cad)")->capture_default_str();
+  cmd->add_option("--params", f.params, "parameter set defined in the model file (default: the file's default)");
 }
 
 std::string template_dir_for(const std::string& flag) {
@@ -81,14 +82,16 @@ void print_checks(const Derivation& d) {
                                               : "origin not attributed to dropped terms");
 }
 
-int run_derive(const ModelFlags& f, const std::string& out_dir, bool runtime, const std::string& template_dir,
-               const std::string& command) {
+int run_derive(const ModelFlags& f, const std::string& out_dir, bool runtime, const std::string& template_dir) {
   using clock = std::chrono::steady_clock;
   struct stat st{};
   if (stat(out_dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
     throw InputError("--out: '" + out_dir + "' is not a directory");
   const Model model = load_model(f.model, f.variant, f.params);
   const RuleSet rules = parse_rule_set(f.rules);
+  // The provenance names what was derived, defaults resolved.
+  const std::string command = "ttgen derive --model " + f.model + " --variant " + model.variant + " --rules " +
+                              f.rules + " --params " + model.parameter_set.name + (runtime ? " --runtime-params" : "");
   const Derivation d = derive(model, rules);
   const auto t0 = clock::now();
   EmitOptions opts{runtime, template_dir_for(template_dir), command};
@@ -115,24 +118,38 @@ int run_derive(const ModelFlags& f, const std::string& out_dir, bool runtime, co
   return 0;
 }
 
-// The checks for every variant x rule set (exact, thesis, each rule alone), as a markdown table.
-int run_check_table(const std::string& model_file, const std::string& params) {
-  std::vector<std::string> rule_sets = {"exact", "thesis-ch3", "thesis"};
-  for (const auto& info : all_rules()) rule_sets.push_back(info.name);
+// The checks of the chosen variants x rule sets (default: every variant of the file; exact,
+// thesis-ch3, thesis and each rule alone), as a markdown table.
+int run_check_table(const std::string& model_file, std::vector<std::string> variants, std::vector<std::string> rule_sets,
+                    const std::string& params) {
+  const Model any = load_model(model_file, "", params);
+  if (variants.empty()) variants = any.variant_names;
+  if (rule_sets.empty()) {  // the rule sets that apply to the model
+    rule_sets = {"exact"};
+    if (rule_applies(Rule::SpinDominantPropeller, any)) {
+      rule_sets.insert(rule_sets.end(), {"thesis-ch3", "thesis"});
+      for (const auto& info : all_rules()) rule_sets.push_back(info.name);
+    }
+  }
+  std::vector<std::pair<Model, RuleSet>> rows;  // everything validated before the first line is printed
+  for (const auto& variant : variants) {
+    const Model model = load_model(model_file, variant, params);
+    for (const auto& rules : rule_sets) rows.emplace_back(model, parse_rule_set(rules));
+  }
   std::printf("| variant | rules | M symmetric | M positive definite (min eigenvalue) | Mdot - 2C skew | residual (max sym part / max Mdot) | origin of the residual | derive + compile + check (s) |\n");
   std::printf("|---|---|---|---|---|---|---|---|\n");
-  for (const std::string variant : {"quarter", "spherical", "full"}) {
-    const Model model = load_model(model_file, variant, params);
-    for (const auto& rules : rule_sets) {
-      const Derivation d = derive(model, parse_rule_set(rules));
-      const CheckReport& c = d.checks;
-      std::printf("| %s | %s | %s | %s (%.3e) | %s (%s) | %.1e | %s | %.2f |\n", variant.c_str(), rules.c_str(),
-                  c.M_symmetric ? "yes" : "NO", c.M_positive_definite ? "yes" : "NO", c.M_min_eigenvalue,
-                  c.skew ? "yes" : "no", c.skew_method.c_str(), c.skew_residual,
-                  c.skew ? "-" : (c.residual_from_dropped_terms ? ("terms dropped by gyro-dominant-coupling; largest at (" + c.skew_worst_entry + ")").c_str() : ("unattributed; largest at (" + c.skew_worst_entry + ")").c_str()),
-                  d.derive_seconds + d.compile_seconds + d.check_seconds);
-      std::fflush(stdout);
-    }
+  for (const auto& [model, rules] : rows) {
+    const Derivation d = derive(model, rules);
+    const CheckReport& c = d.checks;
+    const std::string origin =
+        c.skew ? "-"
+               : (c.residual_from_dropped_terms ? "terms dropped by gyro-dominant-coupling" : "unattributed") +
+                     std::string("; largest at (") + c.skew_worst_entry + ")";
+    std::printf("| %s | %s | %s | %s (%.3e) | %s (%s) | %.1e | %s | %.2f |\n", model.variant.c_str(), rules.name.c_str(),
+                c.M_symmetric ? "yes" : "NO", c.M_positive_definite ? "yes" : "NO", c.M_min_eigenvalue,
+                c.skew ? "yes" : "no", c.skew_method.c_str(), c.skew_residual, origin.c_str(),
+                d.derive_seconds + d.compile_seconds + d.check_seconds);
+    std::fflush(stdout);
   }
   return 0;
 }
@@ -188,10 +205,14 @@ int main(int argc, char** argv) {
   eval_cmd->add_option("--q", q_text, "coordinates, comma-separated, model order")->required();
   eval_cmd->add_option("--qd", qd_text, "speeds, comma-separated, model order")->required();
 
-  CLI::App* table_cmd = app.add_subcommand("checks", "print the checks of every variant x rule set as a markdown table");
-  std::string table_model = "models/twist_tilt.yaml", table_params = "ideal";
+  CLI::App* table_cmd = app.add_subcommand("checks", "print the checks of variants x rule sets as a markdown table");
+  std::string table_model = "models/twist_tilt.yaml", table_params;
+  std::vector<std::string> table_variants, table_rules;
   table_cmd->add_option("--model", table_model, "model file")->capture_default_str();
-  table_cmd->add_option("--params", table_params, "parameter set")->capture_default_str();
+  table_cmd->add_option("--variant", table_variants, "variant (repeatable; default: every variant of the file)");
+  table_cmd->add_option("--rules", table_rules,
+                        "rule set (repeatable; default: exact, thesis-ch3, thesis and each rule alone)");
+  table_cmd->add_option("--params", table_params, "parameter set (default: the file's default)");
 
   std::vector<experiments::Command> more = {experiments::add_mjcf_command(app), experiments::add_simulate_command(app),
                                            experiments::add_compare_command(app)};
@@ -202,13 +223,9 @@ int main(int argc, char** argv) {
     return app.exit(e);
   }
   try {
-    if (*derive_cmd) {
-      std::string command = "ttgen derive --model " + f.model + " --variant " + f.variant + " --rules " + f.rules +
-                            " --params " + f.params + (runtime ? " --runtime-params" : "");
-      return run_derive(f, out_dir, runtime, template_dir, command);
-    }
+    if (*derive_cmd) return run_derive(f, out_dir, runtime, template_dir);
     if (*eval_cmd) return run_eval(f, q_text, qd_text);
-    if (*table_cmd) return run_check_table(table_model, table_params);
+    if (*table_cmd) return run_check_table(table_model, table_variants, table_rules, table_params);
     for (const auto& [cmd, run] : more)
       if (cmd && *cmd) return run();
   } catch (const InputError& e) {

@@ -5,6 +5,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <functional>
@@ -302,8 +303,8 @@ std::vector<std::string> Model::free_parameters() const {
   return out;
 }
 
-Model load_model(const std::string& path, const std::string& variant_name,
-                 const std::string& set_name) {
+Model load_model(const std::string& path, const std::string& requested_variant,
+                 const std::string& requested_set) {
   const Context ctx{path};
   const std::string text = read_file(path);
   YAML::Node root;
@@ -315,7 +316,20 @@ Model load_model(const std::string& path, const std::string& variant_name,
   if (!root.IsMap()) ctx.fail("(top level)", "expected a mapping");
   check_keys(ctx, root, "(top level)",
              {"name", "gravity", "base_body", "bodies", "templates", "instances", "variants",
-              "parameter_sets"});
+              "parameter_sets", "defaults"});
+  // What an empty --variant / --params chooses: `defaults`, else the first declared.
+  const YAML::Node defaults = root["defaults"];
+  if (defaults) check_keys(ctx, defaults, "defaults", {"variant", "params"});
+  const auto default_of = [&](const char* key, const std::vector<std::string>& declared) {
+    if (defaults && defaults[key]) {
+      if (!defaults[key].IsScalar()) ctx.fail(std::string("defaults.") + key, "expected a name");
+      const std::string name = defaults[key].as<std::string>();
+      if (std::find(declared.begin(), declared.end(), name) == declared.end())
+        ctx.fail(std::string("defaults.") + key, "'" + name + "' is not declared in the file");
+      return name;
+    }
+    return declared.front();
+  };
 
   Model model;
   model.file = path;
@@ -325,10 +339,12 @@ Model load_model(const std::string& path, const std::string& variant_name,
 
   // Parameters: every name a set gives a value to. All sets must define the same names.
   const auto sets = read_parameter_sets(ctx, root);
-  for (const auto& [set, values] : sets) {
+  for (const auto& kv : root["parameter_sets"]) {  // declaration order: the first is the default
+    const std::string set = kv.first.as<std::string>();
     if (!is_valid_identifier(set)) ctx.fail("parameter_sets." + set, "expected a C++ identifier as set name");
     model.parameter_set_names.push_back(set);
   }
+  const std::string set_name = requested_set.empty() ? default_of("params", model.parameter_set_names) : requested_set;
   if (!sets.count(set_name))
     throw InputError(path + ": parameter set '" + set_name + "' is not defined (--params expects one of: " +
                      [&] { std::string s; for (auto& n : model.parameter_set_names) s += (s.empty() ? "" : ", ") + n; return s; }() + ")");
@@ -391,6 +407,8 @@ Model load_model(const std::string& path, const std::string& variant_name,
     if (!is_valid_identifier(name)) ctx.fail("variants." + name, "expected a C++ identifier as variant name");
     model.variant_names.push_back(name);
   }
+  if (model.variant_names.empty()) ctx.fail("variants", "expected at least one variant");
+  const std::string variant_name = requested_variant.empty() ? default_of("variant", model.variant_names) : requested_variant;
   if (!variants[variant_name]) {
     std::string list;
     for (const auto& v : model.variant_names) list += (list.empty() ? "" : ", ") + v;
@@ -436,7 +454,7 @@ Model load_model(const std::string& path, const std::string& variant_name,
 
     const YAML::Node joint = require(ctx, node, key, "joint");
     const std::string jkey = key + ".joint";
-    check_keys(ctx, joint, jkey, {"type", "axis", "coordinate", "actuated", "fast", "torque_limit"});
+    check_keys(ctx, joint, jkey, {"type", "axis", "coordinate", "actuated", "fast", "torque_limit", "range"});
     const std::string type = require(ctx, joint, jkey, "type").as<std::string>();
     if (type == "revolute") body.joint = JointType::Revolute;
     else if (type == "prismatic") body.joint = JointType::Prismatic;
@@ -479,6 +497,18 @@ Model load_model(const std::string& path, const std::string& variant_name,
           const int spin = node["spin"].as<int>();
           if (spin != 1 && spin != -1) ctx.fail(key + ".spin", "expected +1 or -1");
           c.spin = spin;
+        }
+        c.range = body.joint == JointType::Revolute ? std::array<double, 2>{-M_PI, M_PI} : std::array<double, 2>{-1.0, 1.0};
+        if (joint["range"]) {
+          const YAML::Node r = joint["range"];
+          bool ok = r.IsSequence() && r.size() == 2 && r[0].IsScalar() && r[1].IsScalar();
+          try {
+            if (ok) c.range = {r[0].as<double>(), r[1].as<double>()};
+          } catch (const YAML::Exception&) {
+            ok = false;
+          }
+          if (!ok || !std::isfinite(c.range[0]) || !std::isfinite(c.range[1]) || !(c.range[0] < c.range[1]))
+            ctx.fail(jkey + ".range", "expected [low, high], two finite numbers with low < high");
         }
         body.coordinate = static_cast<int>(model.coordinates.size());
         model.coordinates.push_back(c);

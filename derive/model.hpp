@@ -38,6 +38,9 @@ struct Coordinate {
   bool fast = false;         // a propeller: spins orders of magnitude faster than the rest
   int spin = 1;              // nominal spin direction of a fast joint about its axis (+1 or -1)
   std::string torque_limit;  // parameter name of the motor's torque limit, if actuated
+  // Range of motion the checks and tests sample (rad or m): the file's `range`, else +-pi for an
+  // angle and +-1 m for a slide. The pitch of Z-Y-X angles stays away from its singularity at +-90 deg.
+  std::array<double, 2> range{0, 0};
 };
 
 struct Propeller {
@@ -74,8 +77,8 @@ struct Model {
   std::map<std::string, GiNaC::realsymbol> parameters;
   std::vector<std::string> parameter_order;  // declaration order (deterministic output)
   ParameterSet parameter_set;               // the chosen set
-  std::vector<std::string> parameter_set_names;
-  std::vector<std::string> variant_names;
+  std::vector<std::string> parameter_set_names;  // declaration order; the first is the default
+  std::vector<std::string> variant_names;        // declaration order; the first is the default
   ex gravity;                               // g0, acting along -z of N
   int base_body = -1;
 
@@ -89,8 +92,9 @@ struct Model {
   std::vector<std::string> free_parameters() const;
 };
 
-// Reads and validates a model file, restricted to a variant, with a parameter set chosen.
-Model load_model(const std::string& path, const std::string& variant, const std::string& parameter_set);
+// Reads and validates a model file, restricted to a variant, with a parameter set chosen. An empty
+// name chooses the file's default: the variant and the parameter set declared first.
+Model load_model(const std::string& path, const std::string& variant = "", const std::string& parameter_set = "");
 
 // True for a name that can be used verbatim as a C++ identifier in emitted code.
 bool is_valid_identifier(const std::string& name);

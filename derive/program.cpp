@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstring>
 #include <functional>
+#include <optional>
 #include <tuple>
 #include <set>
 #include <stdexcept>
@@ -138,6 +139,16 @@ int Program::add_node(ProgramNode n) {
 
 namespace {
 
+// The value of a subexpression without symbols (sqrt(3)/2 from a 60 degree mount, cos(37 Pi/180)),
+// folded into the coefficients as a number; empty for anything that depends on a symbol.
+std::optional<numeric> constant_value(const ex& e) {
+  if (is_a<numeric>(e)) return ex_to<numeric>(e);
+  const ex v = e.evalf();
+  if (!is_a<numeric>(v)) return std::nullopt;
+  if (!ex_to<numeric>(v).is_real()) throw std::logic_error("complex-valued constant in an equation");
+  return ex_to<numeric>(v);
+}
+
 std::string atom_of(const ex& e) {
   if (is_a<symbol>(e)) return ex_to<symbol>(e).get_name();
   if (is_a<function>(e) && ex_to<function>(e).get_name() == "abs" && is_a<symbol>(e.op(0)))
@@ -150,7 +161,7 @@ void collect_atoms(const ex& e, std::set<std::string>& atoms) {
     for (size_t i = 0; i < e.nops(); ++i) collect_atoms(e.op(i), atoms);
   } else if (is_a<power>(e)) {
     collect_atoms(e.op(0), atoms);
-  } else if (!is_a<numeric>(e)) {
+  } else if (!constant_value(e)) {  // factors are small: evaluating them is cheap
     atoms.insert(atom_of(e));
   }
 }
@@ -173,8 +184,8 @@ int Program::polynomial_node(const ex& expression, const std::map<std::string, n
     numeric coefficient(1);
     std::map<int, int> powers;
     const auto factor = [&](const ex& f) {
-      if (is_a<numeric>(f)) {
-        coefficient *= ex_to<numeric>(f);
+      if (const auto value = constant_value(f)) {
+        coefficient *= *value;
         return;
       }
       ex base = f;

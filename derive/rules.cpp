@@ -114,6 +114,20 @@ void average_about_spin_axis(BodyEnergy& e, const std::array<double, 3>& axis) {
 
 }  // namespace
 
+bool rule_applies(Rule, const Model& model) {
+  // Every rule rests on a fast propeller (a spin orders of magnitude above the other speeds).
+  for (const auto& k : model.coordinates)
+    if (k.fast) return true;
+  return false;
+}
+
+void require_rules_apply(const RuleSet& rules, const Model& model) {
+  for (const auto& info : all_rules())
+    if (rules.has(info.rule) && !rule_applies(info.rule, model))
+      throw InputError("--rules: rule '" + std::string(info.name) + "' does not apply to " + model.file + " (variant " +
+                       model.variant + "): it rests on a fast propeller joint, and the model has none; use exact");
+}
+
 std::vector<BodyEnergy> apply_rules(const RuleSet& rules, const Model& model, std::vector<BodyEnergy> energies) {
   for (auto& e : energies) {
     const Body& body = model.bodies[e.body];

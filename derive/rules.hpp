@@ -32,6 +32,11 @@ struct RuleSet {
 // "exact" | "thesis-ch3" | "thesis" | RULE[,RULE...]. Throws InputError naming --rules.
 RuleSet parse_rule_set(const std::string& text);
 
+// Whether a rule means anything for a model (all rest on a fast propeller joint), and the
+// InputError for a rule set with a rule that does not.
+bool rule_applies(Rule rule, const Model& model);
+void require_rules_apply(const RuleSet& rules, const Model& model);
+
 // Applies the rules that rewrite energies (all but gyro-dominant-coupling, which acts on C).
 std::vector<BodyEnergy> apply_rules(const RuleSet& rules, const Model& model, std::vector<BodyEnergy> energies);
 

@@ -6,6 +6,7 @@
 
 #include "commands.hpp"
 #include "derivation.hpp"
+#include "evaluator.hpp"
 #include "mjcf.hpp"
 #include "program.hpp"
 
@@ -166,83 +167,6 @@ bool parse_double(const std::string& text, double& v) {
   const auto r = std::from_chars(b, e, v);
   return r.ec == std::errc() && r.ptr == e;
 }
-
-// ---------------------------------------------------------------------------------------------
-// A Program compiled for fast repeated evaluation: inputs by slot instead of by name, no allocation.
-
-class CompiledProgram {
- public:
-  CompiledProgram(const Program& p, const std::map<std::string, int>& slots) {
-    for (const auto& n : p.nodes()) {
-      Node c;
-      c.op = n.op;
-      c.value = n.value;
-      c.exponent = n.exponent;
-      c.begin = static_cast<int>(args_.size());
-      for (size_t k = 0; k < n.args.size(); ++k) {
-        args_.push_back(n.args[k]);
-        signs_.push_back(n.signs.empty() ? 1.0 : static_cast<double>(n.signs[k]));
-      }
-      c.end = static_cast<int>(args_.size());
-      if (n.op == ProgramNode::Op::Input) {
-        const auto it = slots.find(n.name);
-        if (it == slots.end()) throw std::logic_error("compare: the equations depend on '" + n.name + "', which is not a state");
-        c.slot = it->second;
-      }
-      nodes_.push_back(c);
-    }
-    outputs_ = p.outputs();
-    work_.resize(nodes_.size());
-  }
-
-  // out[output.index] = value; entries that are not outputs are left untouched.
-  void run(const double* in, double* out) const {
-    double* v = work_.data();
-    for (size_t i = 0; i < nodes_.size(); ++i) {
-      const Node& n = nodes_[i];
-      switch (n.op) {
-        case ProgramNode::Op::Const: v[i] = n.value; break;
-        case ProgramNode::Op::Input: v[i] = in[n.slot]; break;
-        case ProgramNode::Op::Add: {
-          double s = 0;
-          for (int k = n.begin; k < n.end; ++k) s += signs_[k] * v[args_[k]];
-          v[i] = s;
-          break;
-        }
-        case ProgramNode::Op::Mul: {
-          double p = n.value;
-          for (int k = n.begin; k < n.end; ++k) p *= v[args_[k]];
-          v[i] = p;
-          break;
-        }
-        case ProgramNode::Op::Pow: {
-          const double x = v[args_[n.begin]];
-          const int e = n.exponent < 0 ? -n.exponent : n.exponent;
-          double p = 1;
-          if (e <= 16)
-            for (int k = 0; k < e; ++k) p *= x;
-          else p = std::pow(x, e);
-          v[i] = n.exponent < 0 ? 1 / p : p;
-          break;
-        }
-        case ProgramNode::Op::Abs: v[i] = std::abs(v[args_[n.begin]]); break;
-      }
-    }
-    for (const auto& o : outputs_) out[o.index] = o.sign * v[o.node];
-  }
-
- private:
-  struct Node {
-    ProgramNode::Op op;
-    double value = 0;
-    int exponent = 0, begin = 0, end = 0, slot = -1;
-  };
-  std::vector<Node> nodes_;
-  std::vector<int> args_;
-  std::vector<double> signs_;
-  std::vector<ProgramOutput> outputs_;
-  mutable std::vector<double> work_;
-};
 
 // For each coordinate, the fast (propeller) coordinate whose revolution sets its averaging window:
 // the first propeller, in model order, on the body that coordinate moves or below it (arm i's
@@ -461,16 +385,8 @@ ModelTorques::ModelTorques(const std::string& model_file, const std::string& var
     for (int j = i; j < n; ++j) outputs.emplace_back(i * n + j, eq.M[i][j]);
   for (int i = 0; i < n; ++i) outputs.emplace_back(n * n + i, eq.Cqd[i] + eq.f[i] + eq.d[i] + eq.g[i]);
   const Program program(outputs, values);  // values folded into the coefficients, no subs
-  std::map<std::string, int> slots;
-  for (int i = 0; i < n; ++i) {
-    const auto& c = model.coordinates[i];
-    slots[c.q.get_name()] = 4 * i;
-    slots[c.qd.get_name()] = 4 * i + 1;
-    slots[c.s.get_name()] = 4 * i + 2;
-    slots[c.c.get_name()] = 4 * i + 3;
-  }
   impl_->n = n;
-  impl_->program = std::make_unique<CompiledProgram>(program, slots);
+  impl_->program = std::make_unique<CompiledProgram>(program, state_slots(model));
   impl_->in.assign(4 * n, 0.0);
   impl_->out.assign(n * n + n, 0.0);
   impl_->seconds = seconds_since(t0);
@@ -618,15 +534,20 @@ void MujocoTorques::operator()(const double* q, const double* qd, const double* 
 
 // ---------------------------------------------------------------------------------------------
 
-std::vector<ComparedModel> compared_models() {
+std::vector<ComparedModel> compared_models(const std::string& measured, const std::string& predicted,
+                                          const Model* applies_to) {
   std::vector<ComparedModel> models = {
-      {"exact-cad", "exact", "cad", "the zero reference: our exact model with the plant's parameters (round-off only)"},
-      {"exact-ideal", "exact", "ideal", "the cost of the ideal parameters alone (diagonal inertias, CoMs on the axes)"},
-      {"thesis", "thesis", "ideal", "the thesis's model: its four approximations and the ideal parameters"},
-      {"thesis-cad", "thesis", "cad", "the cost of the thesis's four approximations together"},
-  };
+      {"exact-" + measured, "exact", measured,
+       "the zero reference: our exact model with the plant's parameters (round-off only)"}};
+  if (predicted != measured)
+    models.push_back({"exact-" + predicted, "exact", predicted,
+                      "the cost of the parameter set '" + predicted + "' alone"});
+  if (applies_to && !rule_applies(Rule::SpinDominantPropeller, *applies_to)) return models;  // no rule applies
+  models.push_back({"thesis", "thesis", predicted,
+                    "the thesis's model: its four approximations and the parameter set '" + predicted + "'"});
+  models.push_back({"thesis-" + measured, "thesis", measured, "the cost of the thesis's four approximations together"});
   for (const auto& r : all_rules())
-    models.push_back({r.name, r.name, "cad", std::string("the cost of ") + r.name + " alone"});
+    models.push_back({r.name, r.name, measured, std::string("the cost of ") + r.name + " alone"});
   return models;
 }
 
@@ -672,8 +593,9 @@ std::vector<double> revolution_average(const std::vector<double>& t, const std::
 }
 
 Comparison compare_torques(const std::string& model_file, const std::string& variant, const Trajectory& tr,
-                           const std::vector<ComparedModel>& models, std::ostream* progress) {
-  const Model plant = load_model(model_file, variant, "cad");
+                           const std::vector<ComparedModel>& models, std::ostream* progress,
+                           const std::string& measured) {
+  const Model plant = load_model(model_file, variant, measured);
   const int n = plant.size();
   std::vector<std::string> names;
   for (const auto& c : plant.coordinates) names.push_back(c.name);
@@ -682,6 +604,7 @@ Comparison compare_torques(const std::string& model_file, const std::string& var
                      coordinate_list(plant) + ")");
   const int N = tr.samples();
   Comparison r;
+  r.measured_params = measured;
   r.coordinates = names;
   r.models = models;
   r.t = tr.t;
@@ -694,7 +617,8 @@ Comparison compare_torques(const std::string& model_file, const std::string& var
     for (int s = 0; s < N; ++s) mujoco(tr.q[s].data(), tr.qd[s].data(), tr.qdd[s].data(), r.measured[s].data());
     if (progress)
       *progress << "  " << pad("measured", 28) << "MuJoCo " << mj_versionString()
-                << " inverse dynamics, cad parameters: " << short_number(seconds_since(t0), 3) << " s" << std::endl;
+                << " inverse dynamics, " << measured << " parameters: " << short_number(seconds_since(t0), 3) << " s"
+                << std::endl;
   }
   for (const auto& mdl : models) {
     const auto t0 = clock_type::now();
@@ -979,7 +903,7 @@ std::string gnuplot_script(const Model& model, const Comparison& r, const std::s
           << "set multiplot layout " << f.rows << "," << f.cols << " title \"" << r.models[m].name << " ("
           << r.models[m].rules << " rules, " << r.models[m].params << " parameters): " << f.title
           << (averaged ? ", averaged over a propeller revolution" : "")
-          << "\\nmeasured (MuJoCo, cad) solid, predicted dashed"
+          << "\\nmeasured (MuJoCo, " << r.measured_params << ") solid, predicted dashed"
           << (averaged ? "" : "; a band is the range within each propeller revolution") << "\" font ',10'\n";
         for (size_t p = 0; p < f.panels.size(); ++p) {
           const int i = f.panels[p];
@@ -1117,7 +1041,8 @@ std::string json_map(const Comparison& r, const std::vector<std::vector<double>>
 
 Command add_compare_command(CLI::App& app) {
   struct Flags {
-    std::string model = "models/twist_tilt.yaml", variant = "quarter", trajectory = "thesis", out, models;
+    std::string model = "models/twist_tilt.yaml", variant, trajectory = "thesis", out, models;
+    std::string measured = "cad", predicted = "ideal";
     double dt = 1e-3;
     bool no_plots = false;
   };
@@ -1126,7 +1051,13 @@ Command add_compare_command(CLI::App& app) {
       "compare",
       "joint torques along a trajectory: MuJoCo inverse dynamics (cad) vs our models; CSV, PNG plots, error table, JSON");
   cmd->add_option("--model", flags->model, "model file")->capture_default_str();
-  cmd->add_option("--variant", flags->variant, "variant (quarter, spherical, full)")->capture_default_str();
+  cmd->add_option("--variant", flags->variant, "variant defined in the model file (default: the file's default)");
+  cmd->add_option("--measured-params", flags->measured,
+                  "parameter set of the MuJoCo reference (the 'measured' torques) and of exact-<set>")
+      ->capture_default_str();
+  cmd->add_option("--predicted-params", flags->predicted,
+                  "parameter set of the models that stand for the thesis's assumptions (exact-<set>, thesis)")
+      ->capture_default_str();
   cmd->add_option("--trajectory", flags->trajectory,
                   "'thesis' (Fig. 3.8 / 4.1) or a CSV file: header t,q_<c>...,qd_<c>...,qdd_<c>..., one row per sample")
       ->capture_default_str();
@@ -1137,10 +1068,11 @@ Command add_compare_command(CLI::App& app) {
   return {cmd, [flags] {
             const auto t_start = clock_type::now();
             // Validate everything before writing anything.
-            const Model plant = load_model(flags->model, flags->variant, "cad");
+            const Model plant = load_model(flags->model, flags->variant, flags->measured);
+            load_model(flags->model, flags->variant, flags->predicted);
             const Trajectory tr = flags->trajectory == "thesis" ? thesis_trajectory(plant, flags->dt)
                                                                 : read_trajectory_csv(flags->trajectory, plant);
-            std::vector<ComparedModel> models = compared_models();
+            std::vector<ComparedModel> models = compared_models(flags->measured, flags->predicted, &plant);
             if (!flags->models.empty()) {
               std::vector<ComparedModel> chosen;
               std::stringstream ss(flags->models);
@@ -1168,11 +1100,11 @@ Command add_compare_command(CLI::App& app) {
 
             std::printf("compare      %s, variant %s, trajectory %s: %d samples over %.3g s\n", flags->model.c_str(),
                         plant.variant.c_str(), flags->trajectory.c_str(), tr.samples(), tr.t.back() - tr.t.front());
-            std::printf("reference    MuJoCo %s inverse dynamics of the cad MJCF, thrust and drag at the hubs\n",
-                        mj_versionString());
+            std::printf("reference    MuJoCo %s inverse dynamics of the %s MJCF, thrust and drag at the hubs\n",
+                        mj_versionString(), flags->measured.c_str());
             std::printf("models\n");
             std::fflush(stdout);
-            const Comparison r = compare_torques(flags->model, flags->variant, tr, models, &std::cout);
+            const Comparison r = compare_torques(flags->model, plant.variant, tr, models, &std::cout, flags->measured);
 
             make_directories(flags->out);
             std::vector<std::vector<double>> meas_avg;
@@ -1197,8 +1129,8 @@ Command add_compare_command(CLI::App& app) {
             }
             warn_about_sampling(r, tr);
 
-            std::printf("\nerrors against MuJoCo (cad), predicted - measured, N m (N for x, y, z); "
-                        "'measured' is the RMS of the measured torque\n");
+            std::printf("\nerrors against MuJoCo (%s), predicted - measured, N m (N for x, y, z); "
+                        "'measured' is the RMS of the measured torque\n", flags->measured.c_str());
             std::printf("revolution-averaged: the error's moving mean over one revolution of the coordinate's "
                         "propeller, taken twice (arm i: gamma_i; base: gamma1)\n");
             for (size_t m = 0; m < models.size(); ++m)
@@ -1216,10 +1148,11 @@ Command add_compare_command(CLI::App& app) {
 
             std::string coords;
             for (size_t i = 0; i < r.coordinates.size(); ++i) coords += (i ? ", \"" : "\"") + r.coordinates[i] + "\"";
-            std::printf("{\"variant\": %s, \"trajectory\": %s, \"samples\": %d, \"reference\": \"mujoco-cad\", "
+            std::printf("{\"variant\": %s, \"trajectory\": %s, \"samples\": %d, \"reference\": %s, "
                         "\"coordinates\": [%s], \"rms_error\": %s, \"max_error\": %s, "
                         "\"rms_error_revolution_averaged\": %s, \"max_error_revolution_averaged\": %s}\n",
-                        json_string(plant.variant).c_str(), json_string(flags->trajectory).c_str(), tr.samples(), coords.c_str(),
+                        json_string(plant.variant).c_str(), json_string(flags->trajectory).c_str(), tr.samples(),
+                        json_string("mujoco-" + flags->measured).c_str(), coords.c_str(),
                         json_map(r, r.rms).c_str(), json_map(r, r.max).c_str(), json_map(r, r.rms_averaged).c_str(),
                         json_map(r, r.max_averaged).c_str());
             return 0;

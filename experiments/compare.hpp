@@ -87,16 +87,20 @@ struct ComparedModel {
   std::string name, rules, params;
   std::string meaning;  // one line: what its error measures
 };
-// exact-cad (the zero reference), exact-ideal, thesis (thesis rules, ideal parameters: the thesis's
-// model), thesis-cad, then each rule alone with cad parameters.
-std::vector<ComparedModel> compared_models();
+// exact-<measured> (the zero reference), exact-<predicted>, thesis (thesis rules, predicted
+// parameters: the thesis's model), thesis-<measured>, then each rule alone with the measured
+// parameters; with `applies_to`, only the exact models for a model without a fast joint (no rule
+// applies). The defaults are the copter's sets: cad (Appendix A) and ideal (the thesis's assumptions).
+std::vector<ComparedModel> compared_models(const std::string& measured = "cad", const std::string& predicted = "ideal",
+                                          const Model* applies_to = nullptr);
 
 // Torques of every model and of MuJoCo along a trajectory; errors per model and coordinate.
 struct Comparison {
   std::vector<std::string> coordinates;
   std::vector<ComparedModel> models;
   std::vector<double> t;
-  std::vector<std::vector<double>> measured;                 // [sample][coordinate], MuJoCo cad
+  std::string measured_params;                               // parameter set of the MuJoCo reference
+  std::vector<std::vector<double>> measured;                 // [sample][coordinate], MuJoCo
   std::vector<std::vector<std::vector<double>>> predicted;   // [model][sample][coordinate]
   // Per model and coordinate (N m, or N for a prismatic coordinate): error = predicted - measured.
   // The averaged ones are over the samples at least one revolution from either end (where the
@@ -111,7 +115,8 @@ struct Comparison {
 
 // Runs the comparison. `progress` (may be null) gets one line per model as it is derived.
 Comparison compare_torques(const std::string& model_file, const std::string& variant, const Trajectory& trajectory,
-                           const std::vector<ComparedModel>& models, std::ostream* progress = nullptr);
+                           const std::vector<ComparedModel>& models, std::ostream* progress = nullptr,
+                           const std::string& measured = "cad");
 
 // Average of x(t) over a propeller revolution: the moving mean over one revolution, at sample k
 // the mean of x over [t_k - T/2, t_k + T/2] with T = 2 pi / |speed_k| (at most max_window

@@ -1,11 +1,14 @@
 // ttgen simulate: the quarter copter's closed loop (thesis 3.1.2, 3.3), SISO against MIMO.
 //
-// Runs one experiment with one controller on the plant compiled in from generated/ (exact model,
-// CAD parameters), writes DIR/<experiment>_<controller>.csv, the gnuplot script and PNG plot(s)
-// laid out like the thesis's figures, prints a table and, as the last line, one JSON object.
-// --model is loaded and checked (variant quarter, coordinates alpha1 beta1 gamma1), but what runs
-// is the code compiled from generated/: regenerate and rebuild after changing the model.
+// Runs one experiment with one controller, writes DIR/<experiment>_<controller>.csv, the gnuplot
+// script and PNG plot(s) laid out like the thesis's figures, prints a table and, as the last line,
+// one JSON object. Plant and controller come from the model file given, derived when the command
+// runs (no generated header, no rebuild): the plant is its exact equations with --params, the
+// MIMO controller's model its thesis-ch3 equations with --controller-params, the SISO laws' simplified
+// models and the torque limits its parameter values.
 #include "commands.hpp"
+#include "derivation.hpp"
+#include "evaluator.hpp"
 #include "model.hpp"
 
 // lqr.hpp's Eigen decompositions trip GCC's -Wmaybe-uninitialized inside Eigen itself.
@@ -14,6 +17,7 @@
 #include "simulation.hpp"
 #pragma GCC diagnostic pop
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -33,8 +37,9 @@ using sim::kDeg;
 using sim::kRpm;
 
 struct Flags {
-  std::string model = "models/twist_tilt.yaml", variant = "quarter", experiment, controller, out;
-  std::string plant = "exact-cad", reference = "thesis";
+  std::string model = "models/twist_tilt.yaml", variant, experiment, controller, out;
+  std::string params = "cad", controller_params = "ideal";
+  std::string plant = "exact", reference = "thesis";
   double plant_hz = 10000.0, controller_hz = 1000.0;
 };
 
@@ -52,18 +57,103 @@ void require_member(const std::string& flag, const std::string& value, const std
   throw InputError(flag + ": '" + value + "': expected " + one_of(allowed));
 }
 
-// The model file must describe what the compiled-in code is: the quarter copter with alpha1,
-// beta1, gamma1 and both parameter sets the simulation uses.
-void validate_model(const Flags& f) {
-  if (f.variant != "quarter")
-    throw InputError("--variant: '" + f.variant + "': expected quarter (the controllers are for the quarter copter)");
-  for (const char* set : {"cad", "ideal"}) {
-    const Model m = load_model(f.model, f.variant, set);
-    const std::vector<std::string> expected = {"alpha1", "beta1", "gamma1"};
-    bool ok = m.size() == 3;
-    for (int i = 0; ok && i < 3; ++i) ok = m.coordinates[i].name == expected[i];
-    if (!ok) throw InputError(f.model + ": variants: quarter: expected the coordinates alpha1, beta1, gamma1");
+// ---- The model file's equations at run time ---------------------------------------------------
+
+// The experiments are for one arm: twist, tilt and a fast propeller joint, in that order.
+void require_one_arm(const Model& m) {
+  const bool ok = m.size() == 3 && m.coordinates[0].type == JointType::Revolute &&
+                  m.coordinates[1].type == JointType::Revolute && m.coordinates[2].fast;
+  if (!ok)
+    throw InputError(m.file + ": variants." + m.variant +
+                     ": the quarter-copter experiments need one arm: three coordinates, twist, tilt and a fast "
+                     "propeller joint (--variant names such a variant)");
+}
+
+// A derivation of the file, with its model kept alive (Derivation points to it).
+struct Derived {
+  std::unique_ptr<Model> model;
+  Derivation d;
+  double seconds = 0;
+};
+Derived derive_file(const Flags& f, const std::string& params, const std::string& rules) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Derived r;
+  r.model = std::make_unique<Model>(load_model(f.model, f.variant, params));
+  require_one_arm(*r.model);
+  r.d = derive(*r.model, parse_rule_set(rules), /*run_checks=*/false);
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+// The equations with the interface of a generated header's Equations (what the controllers take),
+// evaluated from the derived program. One evaluation serves the five calls of a control step.
+class FileEquations {
+ public:
+  static constexpr int kSize = 3;
+  static constexpr bool kRuntimeParams = false;
+  explicit FileEquations(const Derivation& d) : eq_(std::make_shared<NumericEquations>(d)) {}
+  void mass_matrix(const double* q, const double* qd, double* M) const { update(q, qd), copy(v_.M, M, 9); }
+  void coriolis_times_qd(const double* q, const double* qd, double* o) const { update(q, qd), copy(v_.Cqd, o, 3); }
+  void thrust(const double* q, const double* qd, double* o) const { update(q, qd), copy(v_.f, o, 3); }
+  void drag(const double* q, const double* qd, double* o) const { update(q, qd), copy(v_.d, o, 3); }
+  void gravity(const double* q, const double* qd, double* o) const { update(q, qd), copy(v_.g, o, 3); }
+
+ private:
+  struct Values {
+    double q[3], qd[3], M[9], Cqd[3], f[3], d[3], g[3];
+  };
+  static void copy(const double* from, double* to, int n) { std::copy(from, from + n, to); }
+  void update(const double* q, const double* qd) const {
+    if (valid_ && std::equal(q, q + 3, v_.q) && std::equal(qd, qd + 3, v_.qd)) return;
+    std::copy(q, q + 3, v_.q);
+    std::copy(qd, qd + 3, v_.qd);
+    eq_->evaluate(q, qd, v_.M, v_.Cqd, v_.f, v_.d, v_.g);
+    valid_ = true;
   }
+  std::shared_ptr<const NumericEquations> eq_;
+  mutable Values v_{};
+  mutable bool valid_ = false;
+};
+
+// The exact equations of the file as the plant: M(q) qdd = tau - (C qd + f + d + g).
+class FilePlant {
+ public:
+  explicit FilePlant(const Derivation& d) : eq_(d) {}
+  sim::Vec3 acceleration(const sim::Vec3& q, const sim::Vec3& qd, const sim::Vec3& tau) const {
+    Eigen::Matrix<double, 3, 3, Eigen::RowMajor> M;
+    sim::Vec3 cqd, f, d, g;
+    eq_.evaluate(q.data(), qd.data(), M.data(), cqd.data(), f.data(), d.data(), g.data());
+    return M.ldlt().solve(tau - cqd - f - d - g);
+  }
+
+ private:
+  NumericEquations eq_;
+};
+
+double parameter(const Model& m, const std::string& name, const char* needed_by) {
+  const auto it = m.parameter_set.values.find(name);
+  if (it == m.parameter_set.values.end())
+    throw InputError(m.file + ": parameter_sets." + m.parameter_set.name + ": " + needed_by + " needs parameter '" +
+                     name + "'");
+  return it->second;
+}
+
+// The simplified models 3.1-3.3 the SISO laws are designed on, from the file's values: twist
+// I_A^x + I_S^x, tilt I_S^y + m_P l_P^2, propeller I_P^z, drag c_t (the thesis's arm parameters).
+rt::SimplifiedModel<double> simplified_model(const Model& m) {
+  const char* why = "the SISO laws' simplified models (eq. 3.1-3.3)";
+  const auto p = [&](const char* name) { return parameter(m, name, why); };
+  return {{p("I_A_xx") + p("I_S_xx"), p("I_S_yy") + p("m_P") * p("l_P") * p("l_P"), p("I_P_zz")}, p("c_t")};
+}
+
+// Each actuated joint's torque_limit parameter (no limit where the file gives none).
+rt::TorqueLimits<double> torque_limits(const Model& m) {
+  rt::TorqueLimits<double> lim;
+  for (int i = 0; i < 3; ++i) {
+    const Coordinate& c = m.coordinates[i];
+    lim.max[i] = c.torque_limit.empty() ? INFINITY : parameter(m, c.torque_limit, "the torque limit");
+  }
+  return lim;
 }
 
 std::string num(double v, const char* fmt = "%.6g") {
@@ -169,9 +259,8 @@ std::string torque_script(const std::string& csv, const std::string& png, const 
 
 // Writes the script next to the CSV and runs gnuplot in DIR; returns the PNG names made.
 std::vector<std::string> plot(const std::string& dir, const std::string& stem, const sim::Experiment& e,
-                              const std::string& controller) {
+                              const std::string& controller, const rt::TorqueLimits<double>& lim) {
   const bool cairo = have_pngcairo();
-  const auto lim = rt::appendix_a_torque_limits<double>();
   const std::string csv = stem + ".csv", ctrl = controller == "siso" ? "SISO" : "MIMO";
   std::string script;
   std::vector<std::string> pngs;
@@ -199,8 +288,7 @@ std::vector<std::string> plot(const std::string& dir, const std::string& stem, c
 
 // ---- Report ---------------------------------------------------------------------------------
 
-void print_table(const sim::Metrics& m) {
-  const auto lim = rt::appendix_a_torque_limits<double>();
+void print_table(const sim::Metrics& m, const rt::TorqueLimits<double>& lim) {
   auto opt_deg = [](const std::optional<double>& v) { return v ? num(*v / kDeg, "%.3f") + " deg" : std::string("n/a"); };
   std::printf("max |beta - beta_d| while alpha moves   %s\n", opt_deg(m.max_beta_dev_during_alpha).c_str());
   std::printf("max |alpha - alpha_d| while beta moves  %s\n", opt_deg(m.max_alpha_dev_during_beta).c_str());
@@ -223,15 +311,15 @@ void print_table(const sim::Metrics& m) {
 }
 
 std::string json(const Flags& f, const sim::Experiment& e, const sim::Result& r, const std::string& csv,
-                 const std::vector<std::string>& pngs) {
+                 const std::vector<std::string>& pngs, const rt::TorqueLimits<double>& lim) {
   const sim::Metrics& m = r.metrics;
-  const auto lim = rt::appendix_a_torque_limits<double>();
   auto opt_deg = [](const std::optional<double>& v) { return v ? num(*v / kDeg) : std::string("null"); };
   auto per_motor = [](const double* v) {
     return std::string("{\"alpha\": ") + num(v[0]) + ", \"beta\": " + num(v[1]) + ", \"gamma\": " + num(v[2]) + "}";
   };
   std::ostringstream j;
   j << "{\"experiment\": \"" << e.name << "\", \"controller\": \"" << f.controller << "\", \"plant\": \"" << f.plant
+    << "\", \"params\": \"" << f.params << "\", \"controller_params\": \"" << f.controller_params
     << "\", \"reference\": \"" << f.reference << "\", \"integrator\": \"rk4\", \"plant_rate_hz\": " << num(f.plant_hz)
     << ", \"controller_rate_hz\": " << num(f.controller_hz) << ", \"duration_s\": " << num(e.duration)
     << ", \"simulated_s\": " << num(r.simulated_s)
@@ -256,58 +344,67 @@ std::string json(const Flags& f, const sim::Experiment& e, const sim::Result& r,
   return j.str();
 }
 
-template <class Plant>
-sim::Result run_with_plant(const std::string& controller, const sim::Experiment& e, const sim::Options& o) {
-  if (controller == "siso") return sim::simulate<Plant>(rt::SisoController<double>(), e, o);
-  return sim::simulate<Plant>(rt::MimoController<double>(), e, o);
-}
-
 int run(const Flags& f) {
   require_member("--experiment", f.experiment, sim::experiment_names());
   require_member("--controller", f.controller, {"siso", "mimo"});
-  require_member("--plant", f.plant, {"exact-cad", "simplified"});
+  require_member("--plant", f.plant, {"exact", "exact-cad", "simplified"});
   require_member("--reference", f.reference, {"thesis", "full"});
+  if (f.plant == "exact-cad" && f.params != "cad")
+    throw InputError("--plant: 'exact-cad' is the exact plant with --params cad; for another set use --plant exact");
   for (const auto& [flag, hz] : {std::pair{"--plant-hz", f.plant_hz}, std::pair{"--controller-hz", f.controller_hz}})
     if (!(hz > 0.0) || !std::isfinite(hz)) throw InputError(std::string(flag) + ": expected a positive rate in Hz");
   const double ratio = f.plant_hz / f.controller_hz;
   if (std::abs(ratio - std::round(ratio)) > 1e-9 || ratio < 1.0)
     throw InputError("--plant-hz: expected an integer multiple of --controller-hz");
-  validate_model(f);
   std::error_code ec;
   std::filesystem::create_directories(f.out, ec);
   if (!std::filesystem::is_directory(f.out)) throw InputError("--out: '" + f.out + "' is not a directory and cannot be created");
+
+  // Plant and controller from the file: the plant's exact equations, the controller's thesis-ch3
+  // equations (MIMO) or simplified models (SISO), each with its own parameter set.
+  const Derived plant = derive_file(f, f.params, "exact");
+  const Derived control = derive_file(f, f.controller_params, "thesis-ch3");
+  const rt::TorqueLimits<double> limits = torque_limits(*plant.model);
+  const rt::SimplifiedModel<double> simplified = simplified_model(*control.model);
 
   const sim::Experiment e = sim::make_experiment(f.experiment);
   sim::Options o;
   o.plant_hz = f.plant_hz;
   o.controller_hz = f.controller_hz;
   o.full_reference = f.reference == "full";
-  const sim::Result r = f.plant == "simplified" ? run_with_plant<sim::SimplifiedPlant>(f.controller, e, o)
-                                                : run_with_plant<sim::ExactCadPlant>(f.controller, e, o);
+  o.limits = limits;
+  const auto run_on = [&](const auto& p) {
+    if (f.controller == "siso") return sim::simulate(p, rt::SisoController<double>(rt::design_siso_gains(), simplified), e, o);
+    const FileEquations model(control.d);
+    return sim::simulate(p, rt::ComputedTorqueController<FileEquations>(rt::design_mimo_gains(), model), e, o);
+  };
+  const sim::Result r = f.plant == "simplified" ? run_on(sim::SimplifiedPlant{simplified_model(*plant.model)})
+                                                : run_on(FilePlant(plant.d));
 
   const std::string stem = f.experiment + "_" + f.controller;
   const std::string csv = f.out + "/" + stem + ".csv";
   write_csv(csv, r);
-  std::vector<std::string> pngs = plot(f.out, stem, e, f.controller);
+  std::vector<std::string> pngs = plot(f.out, stem, e, f.controller, limits);
   for (auto& p : pngs) p = f.out + "/" + p;
 
   std::printf("experiment %s, controller %s (%s)\n", e.name.c_str(), f.controller.c_str(),
-              f.controller == "siso" ? "decoupled SISO laws 3.10-3.12" : "computed torque 3.65 on thesis-ch3/ideal");
+              f.controller == "siso" ? "decoupled SISO laws 3.10-3.12" : "computed torque 3.65 on the thesis-ch3 model");
+  std::printf("model      %s, variant %s, derived now: plant parameters %s (%.2f s), controller parameters %s (%.2f s)\n",
+              f.model.c_str(), plant.model->variant.c_str(), f.params.c_str(), plant.seconds,
+              f.controller_params.c_str(), control.seconds);
   std::printf("plant      %s, RK4 at %g Hz (step %g ms); controller at %g Hz, zero-order hold; torques clipped at "
-              "Appendix A's limits\n",
-              f.plant == "simplified" ? "simplified models 3.1-3.3 (ideal parameters)" : "exact model, CAD parameters",
-              f.plant_hz, 1e3 / f.plant_hz, f.controller_hz);
+              "the file's torque limits\n",
+              f.plant == "simplified" ? "simplified models 3.1-3.3" : "exact model", f.plant_hz, 1e3 / f.plant_hz,
+              f.controller_hz);
   std::printf("reference  %s; %g s simulated\n",
               o.full_reference ? "full (positions, speeds and accelerations)"
                                : "as the thesis (alpha_d, beta_d, gamma_dot_d; the rest zero)",
               r.simulated_s);
-  std::printf("model      %s validated (variant quarter); the compiled-in generated/ code is what runs\n",
-              f.model.c_str());
   std::printf("wrote      %s", csv.c_str());
   for (const auto& p : pngs) std::printf(", %s", p.c_str());
   std::printf("\n\n");
-  print_table(r.metrics);
-  std::printf("%s\n", json(f, e, r, csv, pngs).c_str());
+  print_table(r.metrics, limits);
+  std::printf("%s\n", json(f, e, r, csv, pngs, limits).c_str());
   return r.metrics.bounded() ? 0 : 1;
 }
 
@@ -317,16 +414,19 @@ Command add_simulate_command(CLI::App& app) {
   auto f = std::make_shared<Flags>();
   CLI::App* cmd = app.add_subcommand(
       "simulate",
-      "closed-loop simulation of the quarter copter (thesis ch. 3): SISO or MIMO controller on the exact model with "
-      "the CAD parameters. --model is checked (variant quarter) but the code compiled from generated/ is what runs. "
-      "Writes DIR/<experiment>_<controller>.csv, .gp and .png; prints a table and, last, one JSON line.");
-  cmd->add_option("--model", f->model, "model file (validated; the compiled-in generated/ headers run)")
+      "closed-loop simulation of one arm (thesis ch. 3): SISO or MIMO controller on the exact model, both derived "
+      "from --model when the command runs (a parameter change needs no rebuild). Writes "
+      "DIR/<experiment>_<controller>.csv, .gp and .png; prints a table and, last, one JSON line.");
+  cmd->add_option("--model", f->model, "model file")->capture_default_str();
+  cmd->add_option("--variant", f->variant, "variant with one arm: twist, tilt, propeller (default: the file's default)");
+  cmd->add_option("--params", f->params, "parameter set of the plant")->capture_default_str();
+  cmd->add_option("--controller-params", f->controller_params, "parameter set of the controller's model")
       ->capture_default_str();
-  cmd->add_option("--variant", f->variant, "variant (only quarter)")->capture_default_str();
   cmd->add_option("--experiment", f->experiment, "square | step-propeller | step-tilt | step-twist")->required();
   cmd->add_option("--controller", f->controller, "siso | mimo")->required();
   cmd->add_option("--out", f->out, "output directory (created if missing)")->required();
-  cmd->add_option("--plant", f->plant, "exact-cad | simplified (eq. 3.1-3.3, the plant of Figs. 3.4-3.6)")
+  cmd->add_option("--plant", f->plant,
+                  "exact | simplified (eq. 3.1-3.3, the plant of Figs. 3.4-3.6) | exact-cad (= exact, --params cad)")
       ->capture_default_str();
   cmd->add_option("--reference", f->reference,
                   "thesis (alpha_d, beta_d, gamma_dot_d only) | full (with speeds and accelerations)")

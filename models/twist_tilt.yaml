@@ -9,15 +9,17 @@
 name: twist_tilt
 gravity: g0                 # acts along -z of the inertial frame N
 base_body: base             # the body whose motion carries the arms (used by drop-propeller-translation)
+defaults: {variant: quarter, params: ideal}   # what ttgen uses when --variant / --params are not given
 
 bodies:
   # The base's six DOF (eq. 2.1-2.5): translation x, y, z, then Z-Y-X Tait-Bryan angles through
-  # massless intermediate frames (B' and B'').
+  # massless intermediate frames (B' and B''). `range` is where checks and tests sample a
+  # coordinate: the pitch stays away from the Z-Y-X singularity at +-90 deg.
   - {name: base_x,     parent: world,      joint: {type: prismatic, axis: [1, 0, 0], coordinate: x}}
   - {name: base_y,     parent: base_x,     joint: {type: prismatic, axis: [0, 1, 0], coordinate: y}}
   - {name: base_z,     parent: base_y,     joint: {type: prismatic, axis: [0, 0, 1], coordinate: z}}
   - {name: base_yaw,   parent: base_z,     joint: {type: revolute,  axis: [0, 0, 1], coordinate: psi}}
-  - {name: base_pitch, parent: base_yaw,   joint: {type: revolute,  axis: [0, 1, 0], coordinate: theta}}
+  - {name: base_pitch, parent: base_yaw,   joint: {type: revolute,  axis: [0, 1, 0], coordinate: theta, range: [-1.2, 1.2]}}
   - name: base
     parent: base_pitch
     joint: {type: revolute, axis: [1, 0, 0], coordinate: phi}

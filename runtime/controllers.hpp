@@ -28,6 +28,7 @@
 #include <Eigen/Dense>
 
 #include <cmath>
+#include <utility>
 
 namespace ttgen::runtime {
 
@@ -184,8 +185,9 @@ class SisoController {
   SimplifiedModel<T> model_;
 };
 
-// Eq. 3.65 over a generated model Gen (a header of generated/ with baked parameters; its
-// Equations struct is the template argument).
+// Eq. 3.65 over a model Gen: the Equations struct of a header of generated/ with baked parameters,
+// or any object with the same functions (mass_matrix, coriolis_times_qd, thrust, drag, gravity)
+// and kSize, such as a host tool's evaluator of the model file's equations.
 template <class Gen, typename T = double>
 class ComputedTorqueController {
  public:
@@ -194,17 +196,17 @@ class ComputedTorqueController {
   using Vec = Eigen::Matrix<T, 3, 1>;
   using Mat = Eigen::Matrix<T, 3, 3, Eigen::RowMajor>;  // the generated arrays are row-major
 
-  explicit ComputedTorqueController(const PdGains<T>& gains = design_mimo_gains().template cast<T>())
-      : Kp_(gains.Kp), Kd_(gains.Kd) {}
+  explicit ComputedTorqueController(const PdGains<T>& gains = design_mimo_gains().template cast<T>(), Gen model = Gen())
+      : Kp_(gains.Kp), Kd_(gains.Kd), model_(std::move(model)) {}
 
   void compute(const JointReference<T>& r, const T* q, const T* qd, ControlOutput<T>& out) const {
     Mat M;
     Vec cqd, f, d, g;
-    Gen::mass_matrix(q, qd, M.data());
-    Gen::coriolis_times_qd(q, qd, cqd.data());
-    Gen::thrust(q, qd, f.data());
-    Gen::drag(q, qd, d.data());
-    Gen::gravity(q, qd, g.data());
+    model_.mass_matrix(q, qd, M.data());
+    model_.coriolis_times_qd(q, qd, cqd.data());
+    model_.thrust(q, qd, f.data());
+    model_.drag(q, qd, d.data());
+    model_.gravity(q, qd, g.data());
     const Eigen::Map<const Vec> qv(q), qdv(qd), q_d(r.q), qd_d(r.qd), qdd_d(r.qdd);
     const Vec fb = Kp_ * (q_d - qv) + Kd_ * (qd_d - qdv);  // = -u (3.64)
     const Vec v = M * fb;
@@ -220,6 +222,7 @@ class ComputedTorqueController {
 
  private:
   Eigen::Matrix<T, 3, 3> Kp_, Kd_;
+  Gen model_;
 };
 
 // The thesis's MIMO controller: model thesis-ch3 (spin-dominant-propeller, symmetric-shaft) with

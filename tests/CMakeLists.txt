@@ -5,6 +5,7 @@ include(GoogleTest)
 function(ttgen_test name)
   add_executable(${name} ${name}.cpp ${ARGN})
   target_link_libraries(${name} PRIVATE ttgen_derive ttgen_runtime GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/experiments)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE TTGEN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
@@ -25,8 +26,9 @@ ttgen_test(test_generated)
 # Command-line contract: bad input fails clearly and writes nothing; generated/ is current.
 add_test(NAME bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.sh $<TARGET_FILE:ttgen> ${CMAKE_SOURCE_DIR})
 add_test(NAME cli_contract COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_contract_test.sh $<TARGET_FILE:ttgen> ${CMAKE_SOURCE_DIR})
+add_test(NAME model_files COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/model_files_test.sh $<TARGET_FILE:ttgen> ${CMAKE_SOURCE_DIR})
 add_test(NAME generated_is_current COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/generated_is_current.sh $<TARGET_FILE:ttgen> ${CMAKE_SOURCE_DIR})
-set_tests_properties(bad_input cli_contract generated_is_current PROPERTIES TIMEOUT 900)
+set_tests_properties(bad_input cli_contract model_files generated_is_current PROPERTIES TIMEOUT 900)
 
 # The generated code as firmware compiles it: float, no exceptions, no RTTI, no double promotion.
 add_executable(firmware_float firmware_float.cpp)

@@ -7,8 +7,8 @@ src=$2
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 mkdir -p "$tmp/a" "$tmp/b"
-"$src/scripts/regenerate" "$ttgen" "$tmp/a"
-"$src/scripts/regenerate" "$ttgen" "$tmp/b"
+"$src/scripts/regenerate" --ttgen "$ttgen" --out "$tmp/a"
+"$src/scripts/regenerate" --ttgen "$ttgen" --out "$tmp/b"
 if ! diff -r "$tmp/a" "$tmp/b" > /dev/null; then
   echo "FAIL: two derivations of the same input differ"; exit 1
 fi

@@ -1,7 +1,9 @@
 // Tests of the quarter copter's controllers and closed loop (runtime/controllers.hpp,
-// runtime/simulation.hpp; thesis 3.1.2 and 3.3). The simulation functions are called directly.
+// experiments/simulation.hpp; thesis 3.1.2 and 3.3), on the plant compiled in from generated/.
+// The simulation functions are called directly.
 #include "controllers.hpp"
 #include "simulation.hpp"
+#include "twist_tilt_quarter_exact_cad.hpp"
 
 #include <gtest/gtest.h>
 
@@ -32,6 +34,7 @@ using sim::kRpm;
 using sim::Vec3;
 using ThesisModel = ttgen_generated::twist_tilt_quarter_thesis_ch3_ideal::Equations;
 using ExactCad = ttgen_generated::twist_tilt_quarter_exact_cad::Equations;
+using ExactCadPlant = sim::GeneratedPlant<ExactCad>;
 
 // ---- Gains ----------------------------------------------------------------------------------
 
@@ -112,7 +115,7 @@ TEST(Siso, LinearizesTheSimplifiedModelsExactly) {
     for (int i = 0; i < 3; ++i) r.q[i] = q(i) + 0.3 * u(gen), r.qd[i] = qd(i) + u(gen), r.qdd[i] = 5.0 * u(gen);
     ControlOutput<double> out{};
     c.compute(r, q.data(), qd.data(), out);
-    const Vec3 qdd = sim::SimplifiedPlant::acceleration(q, qd, Vec3(out.tau[0], out.tau[1], out.tau[2]));
+    const Vec3 qdd = sim::SimplifiedPlant{}.acceleration(q, qd, Vec3(out.tau[0], out.tau[1], out.tau[2]));
     for (int i = 0; i < 3; ++i) {
       const double expected = -c.kp(i) * (r.q[i] - q(i)) - c.kd(i) * (r.qd[i] - qd(i));
       EXPECT_NEAR(r.qdd[i] - qdd(i), expected, 1e-9 * (1.0 + std::abs(expected))) << "axis " << i;
@@ -189,7 +192,7 @@ TEST(ClosedLoop, MimoTrackingErrorObeysTheLinearErrorDynamics) {
     return worst;
   };
   const double own = max_departure(sim::simulate<sim::GeneratedPlant<ThesisModel>>(c, e, o));
-  const double cad = max_departure(sim::simulate<sim::ExactCadPlant>(c, e, o));
+  const double cad = max_departure(sim::simulate<ExactCadPlant>(c, e, o));
   std::printf("  max departure from the linear error dynamics, relative to the initial error: own model %.2e, "
               "CAD plant %.2e\n",
               own, cad);
@@ -203,8 +206,8 @@ struct SquareRuns {
 const SquareRuns& square_runs() {
   static const SquareRuns r = [] {
     const sim::Experiment e = sim::square_experiment();
-    return SquareRuns{sim::simulate<sim::ExactCadPlant>(SisoController<double>(), e),
-                      sim::simulate<sim::ExactCadPlant>(MimoController<double>(), e)};
+    return SquareRuns{sim::simulate<ExactCadPlant>(SisoController<double>(), e),
+                      sim::simulate<ExactCadPlant>(MimoController<double>(), e)};
   }();
   return r;
 }
@@ -243,7 +246,7 @@ TEST(ClosedLoop, IntegrationIsConverged) {
   const sim::Experiment e = sim::square_experiment();
   sim::Options fine;
   fine.plant_hz = 20000.0;
-  const sim::Result a = square_runs().mimo, b = sim::simulate<sim::ExactCadPlant>(c, e, fine);
+  const sim::Result a = square_runs().mimo, b = sim::simulate<ExactCadPlant>(c, e, fine);
   ASSERT_EQ(a.log.size(), b.log.size());
   double dq = 0.0, dw = 0.0;
   for (size_t k = 0; k < a.log.size(); ++k) {
@@ -290,7 +293,7 @@ TEST(StepResponse, SettlesToTheSetPoint) {
     EXPECT_LT(t.metrics.step->settling_time_s, 0.8 * e.duration) << name;
     // The CAD plant: settles, to within the static offset of the unmodelled gravity torques.
     for (int k = 0; k < 2; ++k) {
-      const sim::Result r = k == 0 ? sim::simulate<sim::ExactCadPlant>(siso, e) : sim::simulate<sim::ExactCadPlant>(mimo, e);
+      const sim::Result r = k == 0 ? sim::simulate<ExactCadPlant>(siso, e) : sim::simulate<ExactCadPlant>(mimo, e);
       const char* ctrl = k == 0 ? "SISO" : "MIMO";
       ASSERT_TRUE(r.metrics.step && r.metrics.bounded()) << name << " " << ctrl;
       const sim::StepMetrics& s = *r.metrics.step;

@@ -2,7 +2,9 @@
 // evaluation (subs + evalf, not the Program the emitter printed) of the same expressions.
 #include "test_support.hpp"
 
+#include "double_pendulum_two_links_exact_offset.hpp"
 #include "twist_tilt_full_exact_cad.hpp"
+#include "twist_tilt_full_exact_ideal.hpp"
 #include "twist_tilt_full_thesis_cad.hpp"
 #include "twist_tilt_full_thesis_ideal.hpp"
 #include "twist_tilt_quarter_exact_cad.hpp"
@@ -62,9 +64,9 @@ double worst_relative(const std::vector<std::vector<double>>& a, const std::vect
 }
 
 template <class G, typename... Extra>
-void check_at(int states, const std::string& variant, const std::string& rules, const std::string& params,
-              const Extra&... p) {
-  const Derived r = derive_model(variant, rules, params);
+void check_at(const std::string& file, int states, const std::string& variant, const std::string& rules,
+              const std::string& params, const Extra&... p) {
+  const Derived r = derive_model(variant, rules, params, false, file);
   ASSERT_EQ(G::kSize, r.model->size());
   double worst_d = 0, worst_f = 0;
   for (const State& s : sample_states(*r.model, states, 99u)) {
@@ -79,7 +81,7 @@ void check_at(int states, const std::string& variant, const std::string& rules, 
 
 template <class G, typename... Extra>
 void check(const std::string& variant, const std::string& rules, const std::string& params, const Extra&... p) {
-  check_at<G>(25, variant, rules, params, p...);
+  check_at<G>("twist_tilt", 25, variant, rules, params, p...);
 }
 
 // The run-time parameters of the _runtime header, in the requested scalar.
@@ -104,9 +106,17 @@ TEST(Generated, SphericalThesisIdeal) {
 TEST(Generated, FullThesisIdeal) { check<gen::twist_tilt_full_thesis_ideal::Equations>("full", "thesis", "ideal"); }
 TEST(Generated, FullThesisCad) { check<gen::twist_tilt_full_thesis_cad::Equations>("full", "thesis", "cad"); }
 // The largest header (about 10k operations): fewer states, GiNaC's own evaluation is slow.
-TEST(Generated, FullExactCad) { check_at<gen::twist_tilt_full_exact_cad::Equations>(3, "full", "exact", "cad"); }
+TEST(Generated, FullExactIdeal) {
+  check_at<gen::twist_tilt_full_exact_ideal::Equations>("twist_tilt", 3, "full", "exact", "ideal");
+}
+TEST(Generated, FullExactCad) { check_at<gen::twist_tilt_full_exact_cad::Equations>("twist_tilt", 3, "full", "exact", "cad"); }
 
 // Run-time parameters: changing a value in the struct changes the result as re-deriving would.
+// A model file that is not the copter's (generated/targets.txt lists targets of several files).
+TEST(Generated, DoublePendulumExactOffset) {
+  check_at<gen::double_pendulum_two_links_exact_offset::Equations>("double_pendulum", 25, "two_links", "exact", "offset");
+}
+
 TEST(Generated, RuntimeParamsFollowTheStruct) {
   namespace rt = gen::twist_tilt_quarter_thesis_ch3_ideal_runtime;
   auto p = rt::default_params<double>();

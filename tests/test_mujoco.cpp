@@ -26,17 +26,36 @@
 
 namespace {
 
-constexpr double kTolerance = 1e-9;
+// Per quantity, about 10x the largest error measured over every model file, variant and set:
+// M agrees to round-off; C qd + g carries MuJoCo's own round-off in its RNE pass.
+constexpr double kToleranceM = 1e-14;         // measured 1.3e-15
+constexpr double kToleranceBias = 3e-11;     // measured 3.2e-12 (quarter/ideal)
+constexpr double kToleranceForces = 1e-13;   // measured 9.1e-15
+constexpr double kToleranceFrames = 1e-14;   // measured 8.7e-16
 constexpr int kStates = 60;
 constexpr unsigned kSeed = 20210611u;
 
+// Every model file in models/, with each of its variants and parameter sets (read from the file).
 struct Case {
-  const char* variant;
-  const char* set;
+  std::string model_file, model, variant, set;
 };
 
+std::vector<Case> all_cases() {
+  std::vector<Case> cases;
+  for (const char* file : {"twist_tilt", "hexa_twist_tilt", "x_twist_tilt", "double_pendulum"}) {
+    const std::string path = std::string(TTGEN_SOURCE_DIR "/models/") + file + ".yaml";
+    const ttgen::Model any = ttgen::load_model(path);
+    for (const auto& variant : any.variant_names)
+      for (const auto& set : any.parameter_set_names) cases.push_back({path, any.name, variant, set});
+  }
+  return cases;
+}
+
+// Readable in test listings (gtest would print the struct's raw bytes).
+void PrintTo(const Case& c, std::ostream* os) { *os << c.model << "/" << c.variant << "/" << c.set; }
+
 std::string case_name(const testing::TestParamInfo<Case>& info) {
-  return std::string(info.param.variant) + "_" + info.param.set;
+  return info.param.model + "_" + info.param.variant + "_" + info.param.set;
 }
 
 double numeric_value(const GiNaC::ex& e, const GiNaC::exmap& values) {
@@ -77,7 +96,7 @@ class MujocoEquivalence : public testing::TestWithParam<Case> {};
 
 TEST_P(MujocoEquivalence, MatchesDerivedEquations) {
   const Case c = GetParam();
-  const ttgen::Model model = ttgen::load_model(TTGEN_SOURCE_DIR "/models/twist_tilt.yaml", c.variant, c.set);
+  const ttgen::Model model = ttgen::load_model(c.model_file, c.variant, c.set);
   // The structural checks are not what this test is about; skip them to keep it fast.
   const ttgen::Derivation der = ttgen::derive(model, ttgen::parse_rule_set("exact"), /*run_checks=*/false);
   const ttgen::Equations& eq = der.equations;
@@ -86,7 +105,7 @@ TEST_P(MujocoEquivalence, MatchesDerivedEquations) {
 
   // MJCF -> temp file -> MuJoCo.
   const std::string xml = ttgen::to_mjcf(model);
-  const std::string path = testing::TempDir() + "ttgen_" + c.variant + "_" + c.set + "_" +
+  const std::string path = testing::TempDir() + "ttgen_" + c.model + "_" + c.variant + "_" + c.set + "_" +
                            std::to_string(::getpid()) + ".xml";
   { std::ofstream(path) << xml; }
   char error[1000] = "";
@@ -180,14 +199,14 @@ TEST_P(MujocoEquivalence, MatchesDerivedEquations) {
     const Eigen::VectorXd M_theirs = Eigen::Map<const Eigen::VectorXd>(theirs.data(), n * n);
     const double eM = relative_error(M_ours, M_theirs);
     err_M = std::max(err_M, eM);
-    EXPECT_LT(eM, kTolerance) << "M at state " << s;
+    EXPECT_LT(eM, kToleranceM) << "M at state " << s;
 
     // (2) C qd + g
     const Eigen::VectorXd b_ours = bias_of(in);
     const Eigen::VectorXd b_theirs = Eigen::Map<const Eigen::VectorXd>(d->qfrc_bias, n);
     const double eb = relative_error(b_ours, b_theirs);
     err_bias = std::max(err_bias, eb);
-    EXPECT_LT(eb, kTolerance) << "C qd + g at state " << s << "\nours:   " << b_ours.transpose()
+    EXPECT_LT(eb, kToleranceBias) << "C qd + g at state " << s << "\nours:   " << b_ours.transpose()
                               << "\nmujoco: " << b_theirs.transpose();
 
     // (3) f + d = -(generalized force of thrust at the hub and drag torque)
@@ -207,7 +226,7 @@ TEST_P(MujocoEquivalence, MatchesDerivedEquations) {
     const Eigen::VectorXd f_theirs = -Eigen::Map<const Eigen::VectorXd>(qfrc.data(), n);
     const double ef = relative_error(f_ours, f_theirs);
     err_forces = std::max(err_forces, ef);
-    EXPECT_LT(ef, kTolerance) << "f + d at state " << s << "\nours:   " << f_ours.transpose()
+    EXPECT_LT(ef, kToleranceForces) << "f + d at state " << s << "\nours:   " << f_ours.transpose()
                               << "\nmujoco: " << f_theirs.transpose();
 
     // Frames (absolute: rotations are O(1), positions O(1 m)).
@@ -217,11 +236,11 @@ TEST_P(MujocoEquivalence, MatchesDerivedEquations) {
       for (int r = 0; r < 9; ++r) e = std::max(e, std::abs(pose[r] - d->xmat[9 * fr.mj_body + r]));
       for (int r = 0; r < 3; ++r) e = std::max(e, std::abs(pose[9 + r] - d->xpos[3 * fr.mj_body + r]));
       err_frames = std::max(err_frames, e);
-      EXPECT_LT(e, 1e-12) << "frame of body " << mj_id2name(m, mjOBJ_BODY, fr.mj_body) << " at state " << s;
+      EXPECT_LT(e, kToleranceFrames) << "frame of body " << mj_id2name(m, mjOBJ_BODY, fr.mj_body) << " at state " << s;
     }
   }
-  std::printf("  [%s/%s] %d states, n = %d: max rel. error M %.3e, C qd + g %.3e, f + d %.3e; frames %.3e\n",
-              c.variant, c.set, kStates, n, err_M, err_bias, err_forces, err_frames);
+  std::printf("  [%s/%s/%s] %d states, n = %d: max rel. error M %.3e, C qd + g %.3e, f + d %.3e; frames %.3e\n",
+              c.model.c_str(), c.variant.c_str(), c.set.c_str(), kStates, n, err_M, err_bias, err_forces, err_frames);
   RecordProperty("max_rel_error_M", std::to_string(err_M));
   RecordProperty("max_rel_error_bias", std::to_string(err_bias));
   RecordProperty("max_rel_error_forces", std::to_string(err_forces));
@@ -230,10 +249,7 @@ TEST_P(MujocoEquivalence, MatchesDerivedEquations) {
   mj_deleteModel(m);
 }
 
-INSTANTIATE_TEST_SUITE_P(Variants, MujocoEquivalence,
-                         testing::Values(Case{"quarter", "ideal"}, Case{"quarter", "cad"}, Case{"spherical", "ideal"},
-                                         Case{"spherical", "cad"}, Case{"full", "ideal"}, Case{"full", "cad"}),
-                         case_name);
+INSTANTIATE_TEST_SUITE_P(Models, MujocoEquivalence, testing::ValuesIn(all_cases()), case_name);
 
 // The MJCF itself: principal-axis inertials (no fullinertia), welded fixed joints, hub sites.
 TEST(Mjcf, Structure) {

@@ -10,7 +10,9 @@
 
 namespace ttgen::test {
 
-inline std::string model_path() { return std::string(TTGEN_SOURCE_DIR) + "/models/twist_tilt.yaml"; }
+inline std::string model_path(const std::string& file = "twist_tilt") {
+  return std::string(TTGEN_SOURCE_DIR) + "/models/" + file + ".yaml";
+}
 
 // A derivation that owns its model (Derivation keeps a pointer to it).
 struct Derived {
@@ -19,9 +21,9 @@ struct Derived {
 };
 
 inline Derived derive_model(const std::string& variant, const std::string& rules, const std::string& params,
-                            bool checks = false) {
+                            bool checks = false, const std::string& file = "twist_tilt") {
   Derived r;
-  r.model = std::make_unique<Model>(load_model(model_path(), variant, params));
+  r.model = std::make_unique<Model>(load_model(model_path(file), variant, params));
   r.d = derive(*r.model, parse_rule_set(rules), checks);
   return r;
 }

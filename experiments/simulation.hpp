@@ -2,17 +2,16 @@
 // a fixed step, a controller sampled at a fixed rate with zero-order hold, motor torques clipped at
 // Appendix A's limits, and the experiments of Figs. 3.4-3.7 and 3.10.
 //
-// Host-side code (std::vector logs, std::function references): the heap-free rule is for the
-// controllers (controllers.hpp), which this drives.
+// Host-side code (std::vector logs, std::function references), so it lives with the experiments:
+// the heap-free rule is for the controllers (runtime/controllers.hpp), which this drives.
 //
-// The plant is our exact model with the CAD parameters (full inertia tensors, CoM offsets, the
-// two-bladed propeller), our stand-in for the thesis's Simscape plant; SimplifiedPlant is the
-// thesis's own plant for Figs. 3.4-3.6 (eq. 3.1-3.3).
+// A plant is any object with acceleration(q, qd, tau): a generated header (GeneratedPlant), the
+// model file's equations evaluated at run time (ttgen simulate), or SimplifiedPlant, the thesis's
+// own plant for Figs. 3.4-3.6 (eq. 3.1-3.3).
 #pragma once
 
 #include "controllers.hpp"
 #include "equations_of_motion.hpp"
-#include "twist_tilt_quarter_exact_cad.hpp"
 
 #include <Eigen/Dense>
 
@@ -43,12 +42,11 @@ struct GeneratedPlant {
     return EquationsOfMotion<Gen>::forward_dynamics(q, qd, tau);
   }
 };
-using ExactCadPlant = GeneratedPlant<ttgen_generated::twist_tilt_quarter_exact_cad::Equations>;
 
 // Eq. 3.1-3.3: three uncoupled axes, I_i qdd_i = tau_i - n_i (what Figs. 3.4-3.6 simulated).
 struct SimplifiedPlant {
-  static Vec3 acceleration(const Vec3&, const Vec3& qd, const Vec3& tau) {
-    constexpr auto m = thesis_simplified_model<double>();
+  SimplifiedModel<double> m = thesis_simplified_model<double>();
+  Vec3 acceleration(const Vec3&, const Vec3& qd, const Vec3& tau) const {
     return {tau(0) / m.inertia[0], tau(1) / m.inertia[1],
             (tau(2) - m.c_t * qd(2) * std::abs(qd(2))) / m.inertia[2]};
   }
@@ -208,6 +206,7 @@ struct Options {
   double controller_hz = 1000.0;  // zero-order hold between samples; must divide plant_hz
   bool saturate = true;           // clip torques at Appendix A's limits
   bool full_reference = false;    // give the controller the full reference instead of the thesis's
+  TorqueLimits<double> limits = appendix_a_torque_limits<double>();  // motor torque limits (N m)
 };
 
 struct Sample {
@@ -253,11 +252,11 @@ inline bool in_envelope(const Experiment& e, const Vec3& q, const Vec3& qd) {
 }
 
 template <class Plant>
-void rk4_step(Vec3& q, Vec3& qd, const Vec3& tau, double h) {
-  const Vec3 k1q = qd, k1v = Plant::acceleration(q, qd, tau);
-  const Vec3 k2q = qd + 0.5 * h * k1v, k2v = Plant::acceleration(q + 0.5 * h * k1q, k2q, tau);
-  const Vec3 k3q = qd + 0.5 * h * k2v, k3v = Plant::acceleration(q + 0.5 * h * k2q, k3q, tau);
-  const Vec3 k4q = qd + h * k3v, k4v = Plant::acceleration(q + h * k3q, k4q, tau);
+void rk4_step(const Plant& plant, Vec3& q, Vec3& qd, const Vec3& tau, double h) {
+  const Vec3 k1q = qd, k1v = plant.acceleration(q, qd, tau);
+  const Vec3 k2q = qd + 0.5 * h * k1v, k2v = plant.acceleration(q + 0.5 * h * k1q, k2q, tau);
+  const Vec3 k3q = qd + 0.5 * h * k2v, k3v = plant.acceleration(q + 0.5 * h * k2q, k3q, tau);
+  const Vec3 k4q = qd + h * k3v, k4v = plant.acceleration(q + h * k3q, k4q, tau);
   q += h / 6.0 * (k1q + 2.0 * k2q + 2.0 * k3q + k4q);
   qd += h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
 }
@@ -291,9 +290,9 @@ inline StepMetrics step_metrics(const std::vector<Sample>& log, int c) {
 
 }  // namespace detail
 
-inline Metrics compute_metrics(const Experiment& e, const std::vector<Sample>& log, double controller_hz) {
+inline Metrics compute_metrics(const Experiment& e, const std::vector<Sample>& log, double controller_hz,
+                               const TorqueLimits<double>& limits) {
   Metrics m{};
-  const auto limits = appendix_a_torque_limits<double>();
   double sq[3] = {0, 0, 0};
   for (size_t k = 0; k < log.size(); ++k) {
     const Sample& s = log[k];
@@ -315,16 +314,16 @@ inline Metrics compute_metrics(const Experiment& e, const std::vector<Sample>& l
   return m;
 }
 
-// Runs `controller` (anything with compute(Reference, q, qd, ControlOutput<double>&)) on `Plant`.
+// Runs `controller` (anything with compute(Reference, q, qd, ControlOutput<double>&)) on `plant`.
 template <class Plant, class Controller>
-Result simulate(const Controller& controller, const Experiment& e, const Options& opt = {}) {
+Result simulate(const Plant& plant, const Controller& controller, const Experiment& e, const Options& opt = {}) {
   const double ratio = opt.plant_hz / opt.controller_hz;
   const int substeps = static_cast<int>(std::lround(ratio));
   if (substeps < 1 || std::abs(ratio - substeps) > 1e-9)
     throw std::invalid_argument("simulate: the plant rate must be an integer multiple of the controller rate");
   const double h = 1.0 / opt.plant_hz;
   const long samples = std::lround(e.duration * opt.controller_hz);
-  const auto limits = appendix_a_torque_limits<double>();
+  const TorqueLimits<double>& limits = opt.limits;
 
   Result res;
   res.log.reserve(static_cast<size_t>(samples + 1));
@@ -352,12 +351,18 @@ Result simulate(const Controller& controller, const Experiment& e, const Options
     finite = q.allFinite() && qd.allFinite() && tau.allFinite();
     inside = finite && detail::in_envelope(e, q, qd);
     if (!inside || k == samples) break;  // stop at the first state outside the envelope
-    for (int j = 0; j < substeps; ++j) detail::rk4_step<Plant>(q, qd, tau, h);
+    for (int j = 0; j < substeps; ++j) detail::rk4_step(plant, q, qd, tau, h);
   }
-  res.metrics = compute_metrics(e, res.log, opt.controller_hz);
+  res.metrics = compute_metrics(e, res.log, opt.controller_hz, limits);
   res.metrics.finite = finite;
   res.metrics.in_envelope = inside;
   return res;
+}
+
+// The same on a default-constructed plant (a generated header, the simplified plant).
+template <class Plant, class Controller>
+Result simulate(const Controller& controller, const Experiment& e, const Options& opt = {}) {
+  return simulate(Plant{}, controller, e, opt);
 }
 
 }  // namespace ttgen::runtime::sim
