@@ -13,6 +13,7 @@ pkg_check_modules(GINAC REQUIRED IMPORTED_TARGET ginac)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(OpenSSL REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 
 # derive/: the symbolic pipeline, one file per stage.
 add_library(ttgen_derive STATIC
@@ -30,9 +31,10 @@ target_include_directories(ttgen_runtime INTERFACE runtime generated)
 target_link_libraries(ttgen_runtime INTERFACE Eigen3::Eigen)
 
 # experiments/: subcommands around the pipeline (MJCF export, closed-loop simulation, validation).
-add_library(ttgen_experiments STATIC experiments/mjcf_command.cpp experiments/simulate.cpp experiments/compare.cpp)
+add_library(ttgen_experiments STATIC experiments/mjcf_command.cpp experiments/simulate.cpp experiments/compare.cpp
+  experiments/output_dir.cpp)
 target_include_directories(ttgen_experiments PUBLIC experiments)
-target_link_libraries(ttgen_experiments PUBLIC ttgen_derive ttgen_runtime mujoco)
+target_link_libraries(ttgen_experiments PUBLIC ttgen_derive ttgen_runtime mujoco nlohmann_json::nlohmann_json)
 target_compile_options(ttgen_experiments PRIVATE -Wall -Wextra)
 
 add_executable(ttgen derive/main.cpp)

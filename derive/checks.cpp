@@ -60,9 +60,6 @@ CheckReport run_checks(const Model& model, const Equations& eq, const Program& M
   const int n = model.size();
   CheckReport r;
   r.samples = samples;
-  r.M_symmetric = true;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < i; ++j) r.M_symmetric = r.M_symmetric && (eq.M[i][j] - eq.M[j][i]).is_zero();
 
   // N + N^T = 2 Mdot - 2 C - 2 C^T with N = Mdot - 2C, evaluated part by part.
   std::vector<std::pair<int, ex>> dropped_entries;

@@ -1,5 +1,6 @@
 // Stage 5: structural checks of the derived equations.
-//   M symmetric (exactly) and positive definite (smallest eigenvalue at sample states);
+//   M positive definite (smallest eigenvalue at sample states; M is symmetric by construction:
+//   its upper triangle is assembled and mirrored, so that is not checked);
 //   Mdot - 2C skew-symmetric: proved symbolically (trigonometric canonical form) for small
 //   models, otherwise by evaluating the symmetric part at sample states. Where it is not skew,
 //   the residual is compared with what gyro-dominant-coupling dropped, which is its origin.
@@ -25,7 +26,6 @@ std::vector<State> sample_states(const Model& model, int count, unsigned seed);
 std::map<std::string, double> state_inputs(const Model& model, const State& s);
 
 struct CheckReport {
-  bool M_symmetric = false;
   bool M_positive_definite = false;
   double M_min_eigenvalue = 0;       // smallest over the samples
   bool skew = false;

@@ -70,7 +70,6 @@ std::string json_number(double v) {
 void print_checks(const Derivation& d) {
   const CheckReport& c = d.checks;
   std::printf("checks (%d sample states):\n", c.samples);
-  std::printf("  M symmetric                  %s\n", c.M_symmetric ? "yes (exact)" : "NO");
   std::printf("  M positive definite          %s (min eigenvalue %.3e)\n", c.M_positive_definite ? "yes" : "NO",
               c.M_min_eigenvalue);
   std::printf("  Mdot - 2C skew-symmetric     %s (%s; max |sym part|/max |Mdot| = %.2e)\n", c.skew ? "yes" : "NO",
@@ -136,8 +135,8 @@ int run_check_table(const std::string& model_file, std::vector<std::string> vari
     const Model model = load_model(model_file, variant, params);
     for (const auto& rules : rule_sets) rows.emplace_back(model, parse_rule_set(rules));
   }
-  std::printf("| variant | rules | M symmetric | M positive definite (min eigenvalue) | Mdot - 2C skew | residual (max sym part / max Mdot) | origin of the residual | derive + compile + check (s) |\n");
-  std::printf("|---|---|---|---|---|---|---|---|\n");
+  std::printf("| variant | rules | M positive definite (min eigenvalue) | Mdot - 2C skew | residual (max sym part / max Mdot) | origin of the residual |\n");
+  std::printf("|---|---|---|---|---|---|\n");
   for (const auto& [model, rules] : rows) {
     const Derivation d = derive(model, rules);
     const CheckReport& c = d.checks;
@@ -145,10 +144,9 @@ int run_check_table(const std::string& model_file, std::vector<std::string> vari
         c.skew ? "-"
                : (c.residual_from_dropped_terms ? "terms dropped by gyro-dominant-coupling" : "unattributed") +
                      std::string("; largest at (") + c.skew_worst_entry + ")";
-    std::printf("| %s | %s | %s | %s (%.3e) | %s (%s) | %.1e | %s | %.2f |\n", model.variant.c_str(), rules.name.c_str(),
-                c.M_symmetric ? "yes" : "NO", c.M_positive_definite ? "yes" : "NO", c.M_min_eigenvalue,
-                c.skew ? "yes" : "no", c.skew_method.c_str(), c.skew_residual, origin.c_str(),
-                d.derive_seconds + d.compile_seconds + d.check_seconds);
+    std::printf("| %s | %s | %s (%.3e) | %s (%s) | %.1e | %s |\n", model.variant.c_str(), rules.name.c_str(),
+                c.M_positive_definite ? "yes" : "NO", c.M_min_eigenvalue, c.skew ? "yes" : "no", c.skew_method.c_str(),
+                c.skew_residual, origin.c_str());
     std::fflush(stdout);
   }
   return 0;

@@ -2,6 +2,7 @@
 // trajectory (the thesis's virtual experiments, sec. 3.2.6 and 4.8). See experiments/compare.hpp
 // for the pieces and docs/VALIDATION.md for the experiment and its results.
 #include "compare.hpp"
+#include "output_dir.hpp"
 #include "emit.hpp"
 
 #include "commands.hpp"
@@ -11,6 +12,7 @@
 #include "program.hpp"
 
 #include <mujoco/mujoco.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cerrno>
@@ -117,28 +119,6 @@ std::string short_number(double v, int digits = 9) {
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.*g", digits, v);
   return buf;
-}
-
-std::string json_number(double v) {
-  if (!std::isfinite(v)) return "null";
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.6e", v);
-  return buf;
-}
-
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      out += buf;
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
 }
 
 std::string pad(const std::string& s, size_t width) { return s.size() >= width ? s + " " : s + std::string(width - s.size(), ' '); }
@@ -703,24 +683,6 @@ std::string join_dir(const std::string& dir, const std::string& file) {
   return dir.empty() || dir.back() == '/' ? dir + file : dir + "/" + file;
 }
 
-void make_directories(const std::string& dir) {
-  std::string path;
-  std::stringstream ss(dir);
-  std::string part;
-  if (!dir.empty() && dir[0] == '/') path = "/";
-  while (std::getline(ss, part, '/')) {
-    if (part.empty()) continue;
-    path += part + "/";
-    struct stat st{};
-    if (stat(path.c_str(), &st) == 0) {
-      if (!S_ISDIR(st.st_mode)) throw InputError("--out: '" + path + "' exists and is not a directory");
-      continue;
-    }
-    if (::mkdir(path.c_str(), 0777) != 0 && errno != EEXIST)
-      throw InputError("--out: cannot create directory '" + path + "'");
-  }
-}
-
 void write_file(const std::string& path, const std::string& text) { write_atomically(path, text); }
 
 // torques.csv: t, measured_<c>..., then <model>_<c>... for each model (N m; N for x, y, z); every
@@ -1027,14 +989,11 @@ void print_table(const Comparison& r, const char* title, const std::vector<std::
   }
 }
 
-std::string json_map(const Comparison& r, const std::vector<std::vector<double>>& err) {
-  std::string s = "{";
-  for (size_t m = 0; m < r.models.size(); ++m) {
-    s += (m ? ", \"" : "\"") + r.models[m].name + "\": [";
-    for (size_t i = 0; i < err[m].size(); ++i) s += (i ? ", " : "") + json_number(err[m][i]);
-    s += "]";
-  }
-  return s + "}";
+// model name -> per-coordinate errors (non-finite as null).
+nlohmann::ordered_json json_map(const Comparison& r, const std::vector<std::vector<double>>& err) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::object();
+  for (size_t m = 0; m < r.models.size(); ++m) j[r.models[m].name] = err[m];
+  return j;
 }
 
 }  // namespace
@@ -1092,11 +1051,7 @@ Command add_compare_command(CLI::App& app) {
               models = chosen;
             }
             for (const auto& m : models) load_model(flags->model, flags->variant, m.params);  // bad sets fail early
-            {
-              struct stat st{};
-              if (stat(flags->out.c_str(), &st) == 0 && !S_ISDIR(st.st_mode))
-                throw InputError("--out: '" + flags->out + "' exists and is not a directory");
-            }
+            OutputDir out(flags->out);  // checked before the computation; filled only if it succeeds
 
             std::printf("compare      %s, variant %s, trajectory %s: %d samples over %.3g s\n", flags->model.c_str(),
                         plant.variant.c_str(), flags->trajectory.c_str(), tr.samples(), tr.t.back() - tr.t.front());
@@ -1106,27 +1061,35 @@ Command add_compare_command(CLI::App& app) {
             std::fflush(stdout);
             const Comparison r = compare_torques(flags->model, plant.variant, tr, models, &std::cout, flags->measured);
 
-            make_directories(flags->out);
             std::vector<std::vector<double>> meas_avg;
             std::vector<std::vector<std::vector<double>>> pred_avg;
             averaged_torques(r, tr, meas_avg, pred_avg);
-            write_file(join_dir(flags->out, "trajectory.csv"), trajectory_csv(tr));
-            write_file(join_dir(flags->out, "torques.csv"), torques_csv(r, r.measured, r.predicted));
+            write_file(out.staged("trajectory.csv"), trajectory_csv(tr));
+            write_file(out.staged("torques.csv"), torques_csv(r, r.measured, r.predicted));
             const size_t stride = std::max<size_t>(1, (r.t.size() + 1999) / 2000);  // at most ~2000 rows
-            write_file(join_dir(flags->out, "torques_revolution_averaged.csv"),
+            write_file(out.staged("torques_revolution_averaged.csv"),
                        torques_csv(r, meas_avg, pred_avg, stride));
-            write_file(join_dir(flags->out, "errors.csv"), errors_csv(r));
+            write_file(out.staged("errors.csv"), errors_csv(r));
             bool plotted = false;
             if (!flags->no_plots) {
               const bool gnuplot = have_gnuplot();
-              write_file(join_dir(flags->out, "plot_envelope.csv"), envelope_csv(r, tr));
-              write_file(join_dir(flags->out, "plots.gp"),
+              write_file(out.staged("plot_envelope.csv"), envelope_csv(r, tr));
+              write_file(out.staged("plots.gp"),
                          gnuplot_script(plant, r, gnuplot ? gnuplot_terminal() : "pngcairo"));
-              if (gnuplot) plotted = run_gnuplot(flags->out);
+              if (gnuplot) plotted = run_gnuplot(out.staging());
               else
                 std::fprintf(stderr, "ttgen: warning: gnuplot not found; skipping the plots (run 'gnuplot plots.gp' "
                                      "in %s to make them)\n", flags->out.c_str());
             }
+            // What compare writes: an earlier run's plots do not stay beside new CSVs.
+            static const std::set<std::string> kFiles = {"trajectory.csv", "torques.csv", "torques_revolution_averaged.csv",
+                                                         "errors.csv", "plot_envelope.csv", "plots.gp", "gnuplot.log"};
+            out.commit([](const std::string& name) {
+              const bool png = name.size() > 4 && name.compare(name.size() - 4, 4, ".png") == 0;
+              for (const char* figure : {"translation_", "base_", "torques_", "arms_"})  // figures()' files
+                if (png && name.rfind(figure, 0) == 0) return true;
+              return kFiles.count(name) > 0;
+            });
             warn_about_sampling(r, tr);
 
             std::printf("\nerrors against MuJoCo (%s), predicted - measured, N m (N for x, y, z); "
@@ -1146,15 +1109,14 @@ Command add_compare_command(CLI::App& app) {
                         plotted ? " and the PNG plots" : "");
             std::printf("time         %.3g s\n", seconds_since(t_start));
 
-            std::string coords;
-            for (size_t i = 0; i < r.coordinates.size(); ++i) coords += (i ? ", \"" : "\"") + r.coordinates[i] + "\"";
-            std::printf("{\"variant\": %s, \"trajectory\": %s, \"samples\": %d, \"reference\": %s, "
-                        "\"coordinates\": [%s], \"rms_error\": %s, \"max_error\": %s, "
-                        "\"rms_error_revolution_averaged\": %s, \"max_error_revolution_averaged\": %s}\n",
-                        json_string(plant.variant).c_str(), json_string(flags->trajectory).c_str(), tr.samples(),
-                        json_string("mujoco-" + flags->measured).c_str(), coords.c_str(),
-                        json_map(r, r.rms).c_str(), json_map(r, r.max).c_str(), json_map(r, r.rms_averaged).c_str(),
-                        json_map(r, r.max_averaged).c_str());
+            const nlohmann::ordered_json j = {
+                {"variant", plant.variant}, {"trajectory", flags->trajectory}, {"samples", tr.samples()},
+                {"reference", "mujoco-" + flags->measured}, {"coordinates", r.coordinates},
+                {"measured_rms", r.measured_rms}, {"measured_max", r.measured_max},
+                {"rms_error", json_map(r, r.rms)}, {"max_error", json_map(r, r.max)},
+                {"rms_error_revolution_averaged", json_map(r, r.rms_averaged)},
+                {"max_error_revolution_averaged", json_map(r, r.max_averaged)}};
+            std::printf("%s\n", j.dump().c_str());
             return 0;
           }};
 }

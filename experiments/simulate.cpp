@@ -10,12 +10,15 @@
 #include "derivation.hpp"
 #include "evaluator.hpp"
 #include "model.hpp"
+#include "output_dir.hpp"
 
 // lqr.hpp's Eigen decompositions trip GCC's -Wmaybe-uninitialized inside Eigen itself.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include "simulation.hpp"
 #pragma GCC diagnostic pop
+
+#include <nlohmann/json.hpp>
 
 #include <chrono>
 #include <cmath>
@@ -310,38 +313,41 @@ void print_table(const sim::Metrics& m, const rt::TorqueLimits<double>& lim) {
   std::printf("bounded                                 %s\n", m.bounded() ? "yes" : "NO");
 }
 
+// The last line: every figure of the run, SI units as named in the keys; non-finite numbers are null.
 std::string json(const Flags& f, const sim::Experiment& e, const sim::Result& r, const std::string& csv,
                  const std::vector<std::string>& pngs, const rt::TorqueLimits<double>& lim) {
+  using nlohmann::ordered_json;
   const sim::Metrics& m = r.metrics;
-  auto opt_deg = [](const std::optional<double>& v) { return v ? num(*v / kDeg) : std::string("null"); };
-  auto per_motor = [](const double* v) {
-    return std::string("{\"alpha\": ") + num(v[0]) + ", \"beta\": " + num(v[1]) + ", \"gamma\": " + num(v[2]) + "}";
+  const auto finite = [](double v) { return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr); };
+  const auto opt_deg = [&](const std::optional<double>& v) { return v ? finite(*v / kDeg) : ordered_json(nullptr); };
+  const auto per_motor = [&](const double* v) {
+    return ordered_json{{"alpha", finite(v[0])}, {"beta", finite(v[1])}, {"gamma", finite(v[2])}};
   };
-  std::ostringstream j;
-  j << "{\"experiment\": \"" << e.name << "\", \"controller\": \"" << f.controller << "\", \"plant\": \"" << f.plant
-    << "\", \"params\": \"" << f.params << "\", \"controller_params\": \"" << f.controller_params
-    << "\", \"reference\": \"" << f.reference << "\", \"integrator\": \"rk4\", \"plant_rate_hz\": " << num(f.plant_hz)
-    << ", \"controller_rate_hz\": " << num(f.controller_hz) << ", \"duration_s\": " << num(e.duration)
-    << ", \"simulated_s\": " << num(r.simulated_s)
-    << ", \"max_beta_dev_during_alpha_deg\": " << opt_deg(m.max_beta_dev_during_alpha)
-    << ", \"max_alpha_dev_during_beta_deg\": " << opt_deg(m.max_alpha_dev_during_beta)
-    << ", \"rms_error\": {\"alpha_deg\": " << num(m.rms_error[0] / kDeg) << ", \"beta_deg\": " << num(m.rms_error[1] / kDeg)
-    << ", \"gamma_dot_rpm\": " << num(m.rms_error[2] / kRpm) << "}, \"peak_torque\": " << per_motor(m.peak_torque_cmd)
-    << ", \"peak_torque_applied\": " << per_motor(m.peak_torque) << ", \"torque_limit\": " << per_motor(lim.max)
-    << ", \"saturated_s\": " << per_motor(m.saturated_s) << ", \"bounded\": " << (m.bounded() ? "true" : "false");
+  ordered_json j = {{"experiment", e.name}, {"controller", f.controller}, {"plant", f.plant},
+                    {"model", f.model}, {"params", f.params}, {"controller_params", f.controller_params},
+                    {"reference", f.reference}, {"integrator", "rk4"}, {"plant_rate_hz", f.plant_hz},
+                    {"controller_rate_hz", f.controller_hz}, {"duration_s", e.duration},
+                    {"simulated_s", r.simulated_s},
+                    {"max_beta_dev_during_alpha_deg", opt_deg(m.max_beta_dev_during_alpha)},
+                    {"max_alpha_dev_during_beta_deg", opt_deg(m.max_alpha_dev_during_beta)},
+                    {"rms_error", {{"alpha_deg", finite(m.rms_error[0] / kDeg)},
+                                   {"beta_deg", finite(m.rms_error[1] / kDeg)},
+                                   {"gamma_dot_rpm", finite(m.rms_error[2] / kRpm)}}},
+                    {"peak_torque", per_motor(m.peak_torque_cmd)}, {"peak_torque_applied", per_motor(m.peak_torque)},
+                    {"torque_limit", per_motor(lim.max)}, {"saturated_s", per_motor(m.saturated_s)},
+                    {"bounded", m.bounded()}};
   if (m.step) {
     const sim::StepMetrics& s = *m.step;
     const double unit = e.step_coordinate == 2 ? kRpm : kDeg;
-    j << ", \"step\": {\"coordinate\": \"" << (e.step_coordinate == 2 ? "gamma_dot" : kAxis[e.step_coordinate])
-      << "\", \"unit\": \"" << (e.step_coordinate == 2 ? "rpm" : "deg") << "\", \"initial\": " << num(s.initial / unit)
-      << ", \"target\": " << num(s.target / unit) << ", \"final_error\": " << num(s.final_error / unit)
-      << ", \"rise_time_s\": " << num(s.rise_time_s) << ", \"overshoot_pct\": " << num(100.0 * s.overshoot)
-      << ", \"settling_time_s\": " << num(s.settling_time_s) << "}";
+    j["step"] = {{"coordinate", e.step_coordinate == 2 ? "gamma_dot" : kAxis[e.step_coordinate]},
+                 {"unit", e.step_coordinate == 2 ? "rpm" : "deg"}, {"initial", finite(s.initial / unit)},
+                 {"target", finite(s.target / unit)}, {"final_error", finite(s.final_error / unit)},
+                 {"rise_time_s", finite(s.rise_time_s)}, {"overshoot_pct", finite(100.0 * s.overshoot)},
+                 {"settling_time_s", finite(s.settling_time_s)}};
   }
-  j << ", \"csv\": \"" << csv << "\", \"png\": [";
-  for (size_t i = 0; i < pngs.size(); ++i) j << (i ? ", " : "") << "\"" << pngs[i] << "\"";
-  j << "]}";
-  return j.str();
+  j["csv"] = csv;
+  j["png"] = pngs;
+  return j.dump();
 }
 
 int run(const Flags& f) {
@@ -356,9 +362,7 @@ int run(const Flags& f) {
   const double ratio = f.plant_hz / f.controller_hz;
   if (std::abs(ratio - std::round(ratio)) > 1e-9 || ratio < 1.0)
     throw InputError("--plant-hz: expected an integer multiple of --controller-hz");
-  std::error_code ec;
-  std::filesystem::create_directories(f.out, ec);
-  if (!std::filesystem::is_directory(f.out)) throw InputError("--out: '" + f.out + "' is not a directory and cannot be created");
+  OutputDir out(f.out);  // checked before the run; filled only if it succeeds
 
   // Plant and controller from the file: the plant's exact equations, the controller's thesis-ch3
   // equations (MIMO) or simplified models (SISO), each with its own parameter set.
@@ -382,10 +386,12 @@ int run(const Flags& f) {
                                                 : run_on(FilePlant(plant.d));
 
   const std::string stem = f.experiment + "_" + f.controller;
-  const std::string csv = f.out + "/" + stem + ".csv";
-  write_csv(csv, r);
-  std::vector<std::string> pngs = plot(f.out, stem, e, f.controller, limits);
-  for (auto& p : pngs) p = f.out + "/" + p;
+  write_csv(out.staged(stem + ".csv"), r);
+  std::vector<std::string> pngs = plot(out.staging(), stem, e, f.controller, limits);
+  // This experiment's files of an earlier run (another experiment's stay).
+  out.commit([&](const std::string& name) { return name.rfind(stem + ".", 0) == 0 || name.rfind(stem + "_", 0) == 0; });
+  const std::string csv = out.final_path(stem + ".csv");
+  for (auto& p : pngs) p = out.final_path(p);
 
   std::printf("experiment %s, controller %s (%s)\n", e.name.c_str(), f.controller.c_str(),
               f.controller == "siso" ? "decoupled SISO laws 3.10-3.12" : "computed torque 3.65 on the thesis-ch3 model");

@@ -18,6 +18,8 @@ target_link_libraries(test_mujoco PRIVATE mujoco)
 ttgen_test(reference_dynamics_selftest)
 ttgen_test(test_thesis_ch3)
 ttgen_test(test_rules)
+ttgen_test(test_checks)
+ttgen_test(test_identities)
 ttgen_test(test_control)
 ttgen_test(test_compare)
 target_link_libraries(test_compare PRIVATE ttgen_experiments)
@@ -28,7 +30,9 @@ add_test(NAME bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.
 add_test(NAME cli_contract COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_contract_test.sh $<TARGET_FILE:ttgen> ${CMAKE_SOURCE_DIR})
 add_test(NAME model_files COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/model_files_test.sh $<TARGET_FILE:ttgen> ${CMAKE_SOURCE_DIR})
 add_test(NAME generated_is_current COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/generated_is_current.sh $<TARGET_FILE:ttgen> ${CMAKE_SOURCE_DIR})
-set_tests_properties(bad_input cli_contract model_files generated_is_current PROPERTIES TIMEOUT 900)
+# Every table of measured figures in README.md and docs/ is what scripts/tables computes now.
+add_test(NAME tables_are_current COMMAND python3 ${CMAKE_SOURCE_DIR}/scripts/tables --check --ttgen $<TARGET_FILE:ttgen>)
+set_tests_properties(bad_input cli_contract model_files generated_is_current tables_are_current PROPERTIES TIMEOUT 900)
 
 # The generated code as firmware compiles it: float, no exceptions, no RTTI, no double promotion.
 add_executable(firmware_float firmware_float.cpp)

@@ -34,7 +34,7 @@ check eval_full "$ttgen eval --variant full --rules thesis --params cad --q $(se
 assert len(out["coordinates"]) == 18 and out["coordinates"][:3] == ["x", "y", "z"]
 assert len(out["M"]) == 18 and len(out["g"]) == 18'
 check derive_summary "$ttgen derive --variant quarter --rules thesis-ch3 --params ideal --out $tmp" '
-for needle in ("coordinates", "M symmetric", "M positive definite", "Mdot - 2C skew-symmetric", "mass_matrix", "coriolis_times_qd", "time"):
+for needle in ("coordinates", "M positive definite", "Mdot - 2C skew-symmetric", "mass_matrix", "coriolis_times_qd", "time"):
     assert needle in text, needle'
 check simulate_json "$ttgen simulate --model models/twist_tilt.yaml --variant quarter --experiment step-tilt --controller mimo --out $tmp/sim" '
 for k in ("max_beta_dev_during_alpha_deg", "max_alpha_dev_during_beta_deg", "rms_error", "peak_torque", "saturated_s", "bounded"):

@@ -81,5 +81,18 @@ refused simulate_needs_one_arm "need one arm" "$ttgen" simulate --model $pend --
 if scripts/regenerate --model $tmp/heavy.yaml --out "$tmp" 2> "$tmp/err"; then fail regenerate_unknown_model "exit 0"
 elif grep -q "lists no target" "$tmp/err"; then ok regenerate_unknown_model; else fail regenerate_unknown_model "$(cat "$tmp/err")"; fi
 
+# 4. Output is all-or-nothing and leaves no stale file of the same command behind.
+mkdir -p "$tmp/o"
+touch "$tmp/o/torques_exact-ideal.png" "$tmp/o/plots.gp" "$tmp/o/mine.txt"
+"$ttgen" compare --model $pend --trajectory "$tmp/swing.csv" --measured-params offset --predicted-params rods --no-plots --out "$tmp/o" > /dev/null
+if [ ! -e "$tmp/o/torques_exact-ideal.png" ] && [ ! -e "$tmp/o/plots.gp" ] && [ -e "$tmp/o/mine.txt" ] && [ -e "$tmp/o/errors.csv" ] &&
+   [ -z "$(ls -A "$tmp/o" | grep '^\.ttgen-')" ]; then ok compare_replaces_its_own_files; else fail compare_replaces_its_own_files "$(ls -A "$tmp/o")"; fi
+echo "not a directory" > "$tmp/file"
+refused out_is_a_file "is not a directory" "$ttgen" simulate --experiment square --controller siso --out "$tmp/file"
+if [ "$(cat "$tmp/file")" = "not a directory" ]; then ok out_file_untouched; else fail out_file_untouched "changed"; fi
+# A trajectory of another model is refused before anything is written: no directory appears.
+refused failed_compare_writes_nothing "is not expected" "$ttgen" compare --variant quarter --trajectory "$tmp/swing.csv" --out "$tmp/none"
+if [ ! -e "$tmp/none" ]; then ok failed_compare_left_no_directory; else fail failed_compare_left_no_directory "$(ls -A "$tmp/none")"; fi
+
 echo "$passed passed, $failed failed"
 [ "$failed" = 0 ]

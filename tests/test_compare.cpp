@@ -15,12 +15,12 @@
 #include "compare.hpp"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <sys/stat.h>
@@ -391,15 +391,18 @@ TEST(CompareCommand, WritesCsvAndEndsWithOneJsonLine) {
     EXPECT_TRUE(exists(dir + "/" + f)) << f;
   EXPECT_FALSE(exists(dir + "/plots.gp"));
   const std::string json = last_line(r.out);
-  ASSERT_EQ(json.front(), '{') << json;
-  ASSERT_EQ(json.back(), '}') << json;
-  EXPECT_NE(json.find("\"coordinates\": [\"alpha1\", \"beta1\", \"gamma1\"]"), std::string::npos) << json;
-  for (const char* key : {"rms_error", "max_error", "rms_error_revolution_averaged", "max_error_revolution_averaged"})
-    EXPECT_NE(json.find(std::string("\"") + key + "\": {\"exact-cad\": ["), std::string::npos) << key;
-  const std::string number = "-?[0-9]\\.[0-9]+e[-+][0-9]+";
-  for (const auto& m : compared_models()) {
-    const std::regex entry("\"" + m.name + "\": \\[" + number + ", " + number + ", " + number + "\\]");
-    EXPECT_TRUE(std::regex_search(json, entry)) << m.name << " in " << json;
+  const auto j = nlohmann::json::parse(json);  // throws (and fails the test) if it is not JSON
+  EXPECT_EQ(j["coordinates"], nlohmann::json({"alpha1", "beta1", "gamma1"})) << json;
+  EXPECT_EQ(j["reference"], "mujoco-cad");
+  EXPECT_EQ(j["measured_rms"].size(), 3u);
+  for (const char* key : {"rms_error", "max_error", "rms_error_revolution_averaged", "max_error_revolution_averaged"}) {
+    ASSERT_TRUE(j.contains(key)) << key;
+    EXPECT_EQ(j[key].size(), compared_models().size()) << key;
+    for (const auto& m : compared_models()) {
+      ASSERT_TRUE(j[key].contains(m.name)) << key << " " << m.name;
+      ASSERT_EQ(j[key][m.name].size(), 3u) << key << " " << m.name;
+      for (const auto& v : j[key][m.name]) EXPECT_TRUE(v.is_number() && v.get<double>() >= 0) << key << " " << m.name;
+    }
   }
   // The table is printed before it.
   EXPECT_NE(r.out.find("RMS error, revolution-averaged"), std::string::npos);
@@ -407,8 +410,9 @@ TEST(CompareCommand, WritesCsvAndEndsWithOneJsonLine) {
   const CommandRun again = run_command({"--model", kModel, "--variant", "quarter", "--trajectory", dir + "/trajectory.csv",
                                  "--out", dir + "/again", "--no-plots"});
   ASSERT_EQ(again.code, 0) << again.err;
-  const std::string json2 = last_line(again.out);
-  EXPECT_EQ(json.substr(json.find("\"rms_error\"")), json2.substr(json2.find("\"rms_error\"")));
+  const auto j2 = nlohmann::json::parse(last_line(again.out));
+  for (const char* key : {"rms_error", "max_error", "rms_error_revolution_averaged", "max_error_revolution_averaged"})
+    EXPECT_EQ(j[key], j2[key]) << key;
   std::system(("rm -rf '" + temp_dir("cmd") + "'").c_str());
 }
 

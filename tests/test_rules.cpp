@@ -90,11 +90,34 @@ TEST(Rules, GyroDominantCouplingKeepsOnlyProductsWithAPropellerSpeed) {
   EXPECT_TRUE(any);
 }
 
-TEST(Rules, SymmetricShaftRemovesIszz) {
+// symmetric-shaft: I_S^z gone, and I_S^x in its place: M is the exact M with I_S^z := I_S^x.
+TEST(Rules, SymmetricShaftReplacesIszzByIsxx) {
   const Derived r = derive_model("spherical", "symmetric-shaft", "cad");
+  const Derived exact = derive_model("spherical", "exact", "cad");
   const GiNaC::realsymbol& I_S_zz = r.model->parameters.at("I_S_zz");
-  for (const auto& row : r.d.equations.M)
-    for (const auto& e : row) EXPECT_FALSE(e.has(I_S_zz));
+  const GiNaC::realsymbol& I_S_xx = r.model->parameters.at("I_S_xx");
+  const GiNaC::realsymbol& I_S_zz_exact = exact.model->parameters.at("I_S_zz");
+  const GiNaC::realsymbol& I_S_xx_exact = exact.model->parameters.at("I_S_xx");
+  const int n = r.model->size();
+  int entries_with_I_S_zz = 0;
+  for (int i = 0; i < n; ++i)
+    for (int j = i; j < n; ++j) {
+      const GiNaC::ex& e = r.d.equations.M[i][j];
+      EXPECT_FALSE(e.has(I_S_zz));
+      const GiNaC::ex& x = exact.d.equations.M[i][j];
+      if (!x.has(I_S_zz_exact)) continue;
+      ++entries_with_I_S_zz;
+      // The two derivations have their own symbols: compare in the exact one's.
+      GiNaC::exmap to_exact;
+      for (const auto& [name, sym] : r.model->parameters) to_exact[sym] = exact.model->parameters.at(name);
+      for (size_t k = 0; k < r.model->coordinates.size(); ++k) {
+        const auto &a = r.model->coordinates[k], &b = exact.model->coordinates[k];
+        to_exact[a.q] = b.q, to_exact[a.qd] = b.qd, to_exact[a.s] = b.s, to_exact[a.c] = b.c;
+      }
+      const GiNaC::ex diff = e.subs(to_exact) - x.subs(I_S_zz_exact == I_S_xx_exact);
+      EXPECT_TRUE(trig_canonical(diff, *exact.model).is_zero()) << "M(" << i << "," << j << ")";
+    }
+  EXPECT_GT(entries_with_I_S_zz, 0);  // the rule had something to replace
 }
 
 // drop-propeller-translation: the propellers' mass still moves with the base (eq. 5.17) but

@@ -93,7 +93,6 @@ TEST(ThesisChapter3, ChecksHoldForExactAndThesisCh3) {
   for (const char* rules : {"exact", "thesis-ch3"})
     for (const char* params : {"ideal", "cad"}) {
       const Derived r = derive_model("quarter", rules, params, /*checks=*/true);
-      EXPECT_TRUE(r.d.checks.M_symmetric) << rules << "/" << params;
       EXPECT_TRUE(r.d.checks.M_positive_definite) << rules << "/" << params;
       EXPECT_TRUE(r.d.checks.skew) << rules << "/" << params;
       EXPECT_EQ(r.d.checks.skew_method, "symbolic");
