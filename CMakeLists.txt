@@ -32,7 +32,7 @@ target_link_libraries(ttgen_runtime INTERFACE Eigen3::Eigen)
 
 # experiments/: subcommands around the pipeline (MJCF export, closed-loop simulation, validation).
 add_library(ttgen_experiments STATIC experiments/mjcf_command.cpp experiments/simulate.cpp experiments/compare.cpp
-  experiments/output_dir.cpp)
+  experiments/output_dir.cpp experiments/mujoco_model.cpp)
 target_include_directories(ttgen_experiments PUBLIC experiments)
 target_link_libraries(ttgen_experiments PUBLIC ttgen_derive ttgen_runtime mujoco nlohmann_json::nlohmann_json)
 target_compile_options(ttgen_experiments PRIVATE -Wall -Wextra)
@@ -43,7 +43,7 @@ target_link_libraries(ttgen PRIVATE ttgen_derive ttgen_experiments)
 # bench/: Google Benchmark (build/bench_dynamics); not part of the test run.
 find_package(benchmark REQUIRED)
 add_executable(bench_dynamics bench/bench_dynamics.cpp)
-target_link_libraries(bench_dynamics PRIVATE ttgen_derive ttgen_runtime mujoco benchmark::benchmark)
+target_link_libraries(bench_dynamics PRIVATE ttgen_derive ttgen_runtime ttgen_experiments mujoco benchmark::benchmark)
 target_compile_definitions(bench_dynamics PRIVATE TTGEN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 enable_testing()

@@ -4,6 +4,7 @@
 #include "derivation.hpp"
 #include "emit.hpp"
 #include "mjcf.hpp"
+#include "mujoco_model.hpp"
 #include "twist_tilt_full_exact_cad.hpp"
 #include "twist_tilt_full_exact_ideal.hpp"
 #include "twist_tilt_full_thesis_cad.hpp"
@@ -80,12 +81,10 @@ FUNCTIONS(twist_tilt_full_thesis_ideal)
 // MuJoCo on the same model (MJCF from the same file): positions -> M (dense) and bias forces.
 void BM_mujoco_M_bias(benchmark::State& st, const char* params) {
   const ttgen::Model model = ttgen::load_model(TTGEN_SOURCE_DIR "/models/twist_tilt.yaml", "full", params);
-  const std::string path = std::string("/tmp/ttgen_bench_") + params + ".xml";
-  std::ofstream(path) << ttgen::to_mjcf(model);
-  char error[1000];
-  mjModel* m = mj_loadXML(path.c_str(), nullptr, error, sizeof error);
+  std::string error;
+  mjModel* m = ttgen::experiments::load_mjcf(ttgen::to_mjcf(model), error);  // from memory
   if (!m) {
-    st.SkipWithError(error);
+    st.SkipWithError(error.c_str());
     return;
   }
   mjData* d = mj_makeData(m);

@@ -13,7 +13,8 @@ Derivation derive(const Model& model, const RuleSet& rules, bool checks) {
   d.rules = rules;
   d.kinematics = compute_kinematics(model);
   d.energies = apply_rules(rules, model, compute_energies(model));
-  d.equations = euler_lagrange(model, d.kinematics, d.energies, rules);
+  d.equations = apply_equation_rules(rules, model, d.kinematics, d.energies,
+                                     euler_lagrange(model, d.kinematics, d.energies));
   const auto t_eq = clock::now();
   const GiNaC::exmap values = model.parameter_values();
   for (const auto& out : equation_outputs(d)) d.compiled.push_back(compile_output(out, values));

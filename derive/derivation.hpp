@@ -4,6 +4,7 @@
 #pragma once
 
 #include "checks.hpp"
+#include "rules.hpp"
 #include "program.hpp"
 
 namespace ttgen {

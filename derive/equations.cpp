@@ -65,8 +65,17 @@ ExMatrix mass_matrix(const Model& model, const Kinematics& kin, const std::vecto
 
 }  // namespace
 
-Equations euler_lagrange(const Model& model, const Kinematics& kin, const std::vector<BodyEnergy>& energies,
-                         const RuleSet& rules) {
+ExVector times_qd(const Model& model, const ExMatrix& C) {
+  const int n = model.size();
+  ExVector v(n, ex(0));
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) v[i] += C[i][j] * model.coordinates[j].qd;
+    v[i] = trig_canonical(v[i], model);
+  }
+  return v;
+}
+
+Equations euler_lagrange(const Model& model, const Kinematics& kin, const std::vector<BodyEnergy>& energies) {
   const int n = model.size();
   const auto& q = model.coordinates;
   Equations eq;
@@ -85,38 +94,17 @@ Equations euler_lagrange(const Model& model, const Kinematics& kin, const std::v
         if (depends_on(eq.M[i][j], q[k])) eq.dM_dq[k][i][j] = eq.dM_dq[k][j][i] = d_dq(eq.M[i][j], q[k]);
   }
   const auto dM = [&](int k, int i, int j) -> ex { return eq.dM_dq[k].empty() ? ex(0) : eq.dM_dq[k][i][j]; };
-  const bool keep_only_fast = rules.has(Rule::GyroDominantCoupling);
   eq.C = zeros(n);
   eq.C_dropped = zeros(n);
   for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j)
+    for (int j = 0; j < n; ++j) {
       for (int k = 0; k < n; ++k) {
         const ex c_ijk = (dM(k, i, j) + dM(j, i, k) - dM(i, j, k)) / 2;
-        if (c_ijk.is_zero()) continue;
-        const bool fast = q[j].fast || q[k].fast;
-        (keep_only_fast && !fast ? eq.C_dropped : eq.C)[i][j] += c_ijk * q[k].qd;
+        if (!c_ijk.is_zero()) eq.C[i][j] += c_ijk * q[k].qd;
       }
-
-  // Gyroscopic torque of each spin-only propeller on the joints above it:
-  // -J_S^T (omega_S x h) = J_S^T [h]x J_S qd, with h = gd R_SP I_P a in parent (S) axes.
-  for (const auto& e : energies) {
-    if (e.rotation != BodyEnergy::Rotation::SpinOnly) continue;
-    const Body& body = model.bodies[e.body];
-    const BodyKinematics& bk = kin.bodies[e.body];
-    if (body.parent < 0) continue;
-    const Jacobian& J_S = kin.bodies[body.parent].J_omega;
-    const Coordinate& spin = q[body.coordinate];
-    const Vec3 h_S = spin.qd * (bk.R_PB * (e.inertia * bk.J_omega[body.coordinate]));
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j)
-        if (i != j && !is_zero(J_S[i]) && !is_zero(J_S[j])) eq.C[i][j] += -dot(J_S[i], cross(h_S, J_S[j]));
-  }
-
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) eq.C[i][j] = trig_canonical(eq.C[i][j], model);
-  eq.Cqd.assign(n, ex(0));
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) eq.Cqd[i] += eq.C[i][j] * q[j].qd;
+      eq.C[i][j] = trig_canonical(eq.C[i][j], model);
+    }
+  eq.Cqd = times_qd(model, eq.C);
 
   // Gravity.
   ex U = 0;
@@ -143,7 +131,6 @@ Equations euler_lagrange(const Model& model, const Kinematics& kin, const std::v
     }
   }
   for (int j = 0; j < n; ++j) {
-    eq.Cqd[j] = trig_canonical(eq.Cqd[j], model);
     eq.f[j] = trig_canonical(eq.f[j], model);
     eq.d[j] = trig_canonical(eq.d[j], model);
   }

@@ -1,12 +1,12 @@
 // Stage 4: Euler-Lagrange. From the (rule-rewritten) energies:
 //   M = sum_b m J_v^T J_v + J_w^T I J_w          (= d^2 T / dqd dqd, assembled body by body)
 //   C_ij = sum_k c_ijk qd_k,  c_ijk = 1/2 (dM_ij/dq_k + dM_ik/dq_j - dM_jk/dq_i)   (Christoffel)
-//        + C_gyro for spin-only propellers (skew, gyroscopic terms in the slow speed's column)
 //   g = dU/dq,  f = -J_hub^T F_thrust,  d = -J_w^T tau_drag   (virtual work)
-// so that M qdd + C qd + f + d + g = tau.
+// so that M qdd + C qd + f + d + g = tau. The rules that act on the equations (the spin-only
+// propellers' gyroscopes, gyro-dominant-coupling) then rewrite C: rules.hpp.
 #pragma once
 
-#include "rules.hpp"
+#include "energies.hpp"
 
 namespace ttgen {
 
@@ -20,8 +20,10 @@ struct Equations {
   ExMatrix C_dropped;           // terms gyro-dominant-coupling removed from C (zero otherwise)
 };
 
-Equations euler_lagrange(const Model& model, const Kinematics& kin, const std::vector<BodyEnergy>& energies,
-                         const RuleSet& rules);
+Equations euler_lagrange(const Model& model, const Kinematics& kin, const std::vector<BodyEnergy>& energies);
+
+// C qd, entry by entry in canonical form.
+ExVector times_qd(const Model& model, const ExMatrix& C);
 
 // Mdot = sum_k dM/dq_k qd_k.
 ExMatrix mass_matrix_derivative(const Model& model, const Equations& eq);

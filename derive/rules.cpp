@@ -140,4 +140,64 @@ std::vector<BodyEnergy> apply_rules(const RuleSet& rules, const Model& model, st
   return energies;
 }
 
+namespace {
+
+// -J_S^T [h]x J_S for each spin-only propeller, h = gd R_SP I_P a in the shaft's (S) axes.
+void add_propeller_gyroscopes(const Model& model, const Kinematics& kin, const std::vector<BodyEnergy>& energies,
+                              Equations& eq) {
+  const int n = model.size();
+  std::vector<std::vector<bool>> touched(n, std::vector<bool>(n, false));
+  for (const auto& e : energies) {
+    if (e.rotation != BodyEnergy::Rotation::SpinOnly) continue;
+    const Body& body = model.bodies[e.body];
+    if (body.parent < 0) continue;
+    const BodyKinematics& bk = kin.bodies[e.body];
+    const Jacobian& J_S = kin.bodies[body.parent].J_omega;
+    const Vec3 h_S = model.coordinates[body.coordinate].qd * (bk.R_PB * (e.inertia * bk.J_omega[body.coordinate]));
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j)
+        if (i != j && !is_zero(J_S[i]) && !is_zero(J_S[j])) {
+          eq.C[i][j] += -dot(J_S[i], cross(h_S, J_S[j]));
+          touched[i][j] = true;
+        }
+  }
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      if (touched[i][j]) eq.C[i][j] = trig_canonical(eq.C[i][j], model);
+}
+
+// Moves the terms of C_ij with no fast speed to C_dropped, unless j is fast. C is linear in qd,
+// so each term of the canonical (expanded) entry carries one speed: this is c_ijk's split by k.
+void drop_slow_velocity_products(const Model& model, Equations& eq) {
+  const int n = model.size();
+  const auto has_fast_speed = [&](const ex& term) {
+    for (const auto& k : model.coordinates)
+      if (k.fast && term.has(k.qd)) return true;
+    return false;
+  };
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      if (model.coordinates[j].fast || eq.C[i][j].is_zero()) continue;
+      const ex e = eq.C[i][j].expand();
+      ex kept = 0, dropped = 0;
+      for (size_t t = 0; t < (GiNaC::is_a<GiNaC::add>(e) ? e.nops() : 1); ++t) {
+        const ex term = GiNaC::is_a<GiNaC::add>(e) ? e.op(t) : e;
+        (has_fast_speed(term) ? kept : dropped) += term;
+      }
+      eq.C[i][j] = kept;
+      eq.C_dropped[i][j] = dropped;
+    }
+}
+
+}  // namespace
+
+Equations apply_equation_rules(const RuleSet& rules, const Model& model, const Kinematics& kin,
+                               const std::vector<BodyEnergy>& energies, Equations eq) {
+  const bool changed = rules.has(Rule::SpinDominantPropeller) || rules.has(Rule::GyroDominantCoupling);
+  if (rules.has(Rule::SpinDominantPropeller)) add_propeller_gyroscopes(model, kin, energies, eq);
+  if (rules.has(Rule::GyroDominantCoupling)) drop_slow_velocity_products(model, eq);
+  if (changed) eq.Cqd = times_qd(model, eq.C);
+  return eq;
+}
+
 }  // namespace ttgen

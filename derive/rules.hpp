@@ -1,9 +1,10 @@
-// Stage 3: the thesis's approximations as named rules, each switchable on its own.
-// A rule rewrites the per-body energy factors (or, for gyro-dominant-coupling, tells the
-// Euler-Lagrange stage which velocity products to keep). Any subset may be combined.
+// Stage 3: the thesis's approximations as named rules, each switchable on its own. A rule is a
+// transform: of the per-body energy factors before Euler-Lagrange (apply_rules), or of the
+// equations after it (apply_equation_rules: the spin-only propellers' gyroscopic torques,
+// gyro-dominant-coupling's dropped velocity products). Any subset may be combined.
 #pragma once
 
-#include "energies.hpp"
+#include "equations.hpp"
 
 #include <string>
 #include <vector>
@@ -39,5 +40,14 @@ void require_rules_apply(const RuleSet& rules, const Model& model);
 
 // Applies the rules that rewrite energies (all but gyro-dominant-coupling, which acts on C).
 std::vector<BodyEnergy> apply_rules(const RuleSet& rules, const Model& model, std::vector<BodyEnergy> energies);
+
+// Applies the rules that rewrite the equations, to what Euler-Lagrange derived from `energies`:
+//  - spin-dominant-propeller: a spin-only propeller's energy has no gyroscopic coupling, so its
+//    torque -J_S^T (omega_S x h), h = gd I_P a, enters C as the skew C_gyro = -J_S^T [h]x J_S
+//    (eq. 3.47-3.52, 4.60; the terms sit in the slow speed's column, as in 3.55);
+//  - gyro-dominant-coupling: the velocity products with no propeller speed move from C to
+//    C_dropped (4.10-4.12), c_ijk kept only if j or k is a fast joint.
+Equations apply_equation_rules(const RuleSet& rules, const Model& model, const Kinematics& kin,
+                               const std::vector<BodyEnergy>& energies, Equations eq);
 
 }  // namespace ttgen

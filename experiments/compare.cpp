@@ -9,6 +9,7 @@
 #include "derivation.hpp"
 #include "evaluator.hpp"
 #include "mjcf.hpp"
+#include "mujoco_model.hpp"
 #include "program.hpp"
 
 #include <mujoco/mujoco.h>
@@ -29,7 +30,6 @@
 #include <sstream>
 #include <stdexcept>
 #include <sys/stat.h>
-#include <unistd.h>
 
 namespace ttgen::experiments {
 
@@ -400,18 +400,9 @@ void ModelTorques::operator()(const double* q, const double* qd, const double* q
 // ---------------------------------------------------------------------------------------------
 
 struct MujocoTorques::Impl {
-  mjModel* m = nullptr;
-  mjData* d = nullptr;
-  struct Prop {
-    int body, site, joint, dof;
-    double c_p, c_t;
-  };
-  std::vector<Prop> props;
+  explicit Impl(const Model& model) : mujoco(model), qfrc(mujoco.m->nv, 0.0) {}
+  MujocoModel mujoco;
   mutable std::vector<mjtNum> qfrc;
-  ~Impl() {
-    if (d) mj_deleteData(d);
-    if (m) mj_deleteModel(m);
-  }
 };
 
 namespace {
@@ -428,65 +419,19 @@ void mujoco_warning(const char* message) {
   std::fprintf(stderr, "%s\n", note.c_str());
 }
 
-double numeric_value(const GiNaC::ex& e, const GiNaC::exmap& values) {
-  const GiNaC::ex v = e.subs(values).evalf();
-  if (!GiNaC::is_a<GiNaC::numeric>(v)) throw std::runtime_error("compare: a propeller coefficient is not a number");
-  return GiNaC::ex_to<GiNaC::numeric>(v).to_double();
-}
 }  // namespace
 
-MujocoTorques::MujocoTorques(const Model& model) : impl_(std::make_unique<Impl>()) {
-  const std::string xml = to_mjcf(model);
-  const char* tmp = std::getenv("TMPDIR");
-  std::string path = std::string(tmp && *tmp ? tmp : "/tmp") + "/ttgen_compare_XXXXXX";
-  std::vector<char> buf(path.begin(), path.end());
-  buf.push_back('\0');
-  const int fd = ::mkstemp(buf.data());
-  if (fd < 0) throw std::runtime_error("compare: cannot create a temporary file for the MJCF");
-  ::close(fd);
-  path = buf.data();
-  const std::string xml_path = path + ".xml";
-  {
-    std::ofstream out(xml_path);
-    out << xml;
-  }
+MujocoTorques::MujocoTorques(const Model& model) {
   mju_user_warning = mujoco_warning;
-  char error[1000] = "";
-  impl_->m = mj_loadXML(xml_path.c_str(), nullptr, error, sizeof error);
-  std::remove(xml_path.c_str());
-  std::remove(path.c_str());
-  if (!impl_->m) throw std::runtime_error(std::string("compare: MuJoCo cannot load the MJCF: ") + error);
-  impl_->d = mj_makeData(impl_->m);
-  mjModel* m = impl_->m;
-  if (m->nq != model.size() || m->nv != model.size())
-    throw std::runtime_error("compare: the MJCF's coordinates are not the model's");
-  for (int i = 0; i < model.size(); ++i) {
-    const int j = mj_name2id(m, mjOBJ_JOINT, model.coordinates[i].name.c_str());
-    if (j < 0 || m->jnt_qposadr[j] != i || m->jnt_dofadr[j] != i)
-      throw std::runtime_error("compare: MJCF joint order differs from the model's at " + model.coordinates[i].name);
-  }
-  const GiNaC::exmap values = model.parameter_values();
-  for (const auto& body : model.bodies) {
-    if (!body.propeller || body.coordinate < 0) continue;
-    Impl::Prop p;
-    p.body = mj_name2id(m, mjOBJ_BODY, body.name.c_str());
-    p.site = mj_name2id(m, mjOBJ_SITE, ("hub_" + body.name).c_str());
-    p.joint = mj_name2id(m, mjOBJ_JOINT, model.coordinates[body.coordinate].name.c_str());
-    if (p.body < 0 || p.site < 0 || p.joint < 0) throw std::runtime_error("compare: propeller " + body.name + " missing in the MJCF");
-    p.dof = m->jnt_dofadr[p.joint];
-    p.c_p = numeric_value(body.propeller->thrust, values);
-    p.c_t = numeric_value(body.propeller->drag, values);
-    impl_->props.push_back(p);
-  }
-  impl_->qfrc.assign(m->nv, 0.0);
+  impl_ = std::make_unique<Impl>(model);
 }
 
 MujocoTorques::~MujocoTorques() = default;
-int MujocoTorques::size() const { return impl_->m->nv; }
+int MujocoTorques::size() const { return impl_->mujoco.m->nv; }
 
 void MujocoTorques::operator()(const double* q, const double* qd, const double* qdd, double* tau) const {
-  mjModel* m = impl_->m;
-  mjData* d = impl_->d;
+  mjModel* m = impl_->mujoco.m;
+  mjData* d = impl_->mujoco.d;
   const int n = m->nv;
   for (int i = 0; i < n; ++i) {
     d->qpos[i] = q[i];
@@ -494,22 +439,9 @@ void MujocoTorques::operator()(const double* q, const double* qd, const double* 
     d->qacc[i] = qdd[i];
   }
   mj_inverse(m, d);  // qfrc_inverse = M qacc + qfrc_bias (no passive or constraint forces here)
-  // Generalized force of the propeller wrenches at the current kinematics (mj_inverse ran them).
-  std::vector<mjtNum>& qfrc = impl_->qfrc;
-  std::fill(qfrc.begin(), qfrc.end(), 0.0);
-  for (const auto& p : impl_->props) {
-    const double gd = d->qvel[p.dof];
-    const mjtNum* axis = d->xaxis + 3 * p.joint;
-    mjtNum force[3], torque[3], point[3];
-    for (int r = 0; r < 3; ++r) {
-      force[r] = p.c_p * gd * gd * axis[r];
-      torque[r] = -p.c_t * gd * std::abs(gd) * axis[r];
-      point[r] = d->site_xpos[3 * p.site + r];
-    }
-    mj_applyFT(m, d, force, torque, point, p.body, qfrc.data());
-  }
+  impl_->mujoco.propeller_forces(impl_->qfrc.data());  // at the kinematics mj_inverse computed
   // M qdd + bias = tau + Q_prop, and our f + d = -Q_prop: tau = qfrc_inverse + f + d.
-  for (int i = 0; i < n; ++i) tau[i] = d->qfrc_inverse[i] - qfrc[i];
+  for (int i = 0; i < n; ++i) tau[i] = d->qfrc_inverse[i] - impl_->qfrc[i];
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -10,6 +10,7 @@
 // Errors are relative to the largest absolute entry of our matrix/vector at that state.
 #include "derivation.hpp"
 #include "mjcf.hpp"
+#include "mujoco_model.hpp"
 #include "program.hpp"
 
 #include <gtest/gtest.h>
@@ -19,9 +20,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 namespace {
@@ -58,11 +57,6 @@ std::string case_name(const testing::TestParamInfo<Case>& info) {
   return info.param.model + "_" + info.param.variant + "_" + info.param.set;
 }
 
-double numeric_value(const GiNaC::ex& e, const GiNaC::exmap& values) {
-  const GiNaC::ex v = e.subs(values).evalf();
-  if (!GiNaC::is_a<GiNaC::numeric>(v)) throw std::runtime_error("not numeric");
-  return GiNaC::ex_to<GiNaC::numeric>(v).to_double();
-}
 
 // A numeric evaluator for a list of expressions (parameters substituted), flat index -> value.
 class Evaluator {
@@ -103,16 +97,10 @@ TEST_P(MujocoEquivalence, MatchesDerivedEquations) {
   const int n = model.size();
   const GiNaC::exmap values = model.parameter_values();
 
-  // MJCF -> temp file -> MuJoCo.
-  const std::string xml = ttgen::to_mjcf(model);
-  const std::string path = testing::TempDir() + "ttgen_" + c.model + "_" + c.variant + "_" + c.set + "_" +
-                           std::to_string(::getpid()) + ".xml";
-  { std::ofstream(path) << xml; }
-  char error[1000] = "";
-  mjModel* m = mj_loadXML(path.c_str(), nullptr, error, sizeof error);
-  ASSERT_NE(m, nullptr) << "mj_loadXML: " << error << "\n" << xml;
-  std::remove(path.c_str());
-  mjData* d = mj_makeData(m);
+  // MJCF -> MuJoCo, from memory; the propeller wrenches are compare's (experiments/mujoco_model.hpp).
+  const ttgen::experiments::MujocoModel mujoco(model);
+  mjModel* m = mujoco.m;
+  mjData* d = mujoco.d;
   ASSERT_EQ(m->nq, n);
   ASSERT_EQ(m->nv, n);
   ASSERT_EQ(m->njnt, n);
@@ -159,26 +147,9 @@ TEST_P(MujocoEquivalence, MatchesDerivedEquations) {
     frames.push_back({id, Evaluator(e, values)});
   }
 
-  // Propellers: MuJoCo body, hub site, joint, coefficients.
-  struct Prop {
-    int body, site, joint, dof;
-    double c_p, c_t;
-  };
-  std::vector<Prop> props;
-  for (const auto& body : model.bodies) {
-    if (!body.propeller || body.coordinate < 0) continue;
-    Prop p;
-    p.body = mj_name2id(m, mjOBJ_BODY, body.name.c_str());
-    p.site = mj_name2id(m, mjOBJ_SITE, ("hub_" + body.name).c_str());
-    p.joint = mj_name2id(m, mjOBJ_JOINT, model.coordinates[body.coordinate].name.c_str());
-    ASSERT_GE(p.body, 0);
-    ASSERT_GE(p.site, 0) << "no site hub_" << body.name;
-    ASSERT_GE(p.joint, 0);
-    p.dof = m->jnt_dofadr[p.joint];
-    p.c_p = numeric_value(body.propeller->thrust, values);
-    p.c_t = numeric_value(body.propeller->drag, values);
-    props.push_back(p);
-  }
+  // Propellers: each has its hub site (where the thrust acts).
+  for (const auto& body : model.bodies)
+    if (body.propeller && body.coordinate >= 0) EXPECT_GE(mj_name2id(m, mjOBJ_SITE, ("hub_" + body.name).c_str()), 0) << body.name;
 
   double err_M = 0, err_bias = 0, err_forces = 0, err_frames = 0;
   std::vector<double> theirs(static_cast<size_t>(n) * n);
@@ -211,17 +182,7 @@ TEST_P(MujocoEquivalence, MatchesDerivedEquations) {
 
     // (3) f + d = -(generalized force of thrust at the hub and drag torque)
     std::vector<mjtNum> qfrc(n, 0.0);
-    for (const Prop& p : props) {
-      const double gd = d->qvel[p.dof];
-      const mjtNum* axis = d->xaxis + 3 * p.joint;
-      mjtNum force[3], torque[3], point[3];
-      for (int r = 0; r < 3; ++r) {
-        force[r] = p.c_p * gd * gd * axis[r];
-        torque[r] = -p.c_t * gd * std::abs(gd) * axis[r];
-        point[r] = d->site_xpos[3 * p.site + r];
-      }
-      mj_applyFT(m, d, force, torque, point, p.body, qfrc.data());
-    }
+    mujoco.propeller_forces(qfrc.data());
     const Eigen::VectorXd f_ours = forces_of(in);
     const Eigen::VectorXd f_theirs = -Eigen::Map<const Eigen::VectorXd>(qfrc.data(), n);
     const double ef = relative_error(f_ours, f_theirs);
@@ -245,8 +206,6 @@ TEST_P(MujocoEquivalence, MatchesDerivedEquations) {
   RecordProperty("max_rel_error_bias", std::to_string(err_bias));
   RecordProperty("max_rel_error_forces", std::to_string(err_forces));
 
-  mj_deleteData(d);
-  mj_deleteModel(m);
 }
 
 INSTANTIATE_TEST_SUITE_P(Models, MujocoEquivalence, testing::ValuesIn(all_cases()), case_name);
