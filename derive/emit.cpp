@@ -235,9 +235,12 @@ EmitResult render(const Derivation& d, const EmitOptions& options) {
   if (options.runtime_parameters) ctx.set("runtime", true);
   else ctx.set("runtime", false);
 
+  // A template can come from the user (--templates): a broken one is bad input, named by its path.
+  const std::string template_path = options.template_dir + "/dynamics.hpp.mustache";
   mustache tmpl(read_template(options.template_dir));
-  if (!tmpl.is_valid()) throw std::runtime_error("template error: " + tmpl.error_message());
+  if (!tmpl.is_valid()) throw InputError(template_path + ": template error: " + tmpl.error_message());
   result.text = tmpl.render(ctx);
+  if (!tmpl.is_valid()) throw InputError(template_path + ": template error: " + tmpl.error_message());
   return result;
 }
 

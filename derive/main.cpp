@@ -4,12 +4,16 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <fcntl.h>
 #include <iostream>
 #include <sstream>
 #include <sys/stat.h>
+#include <unistd.h>
 
 namespace {
 
@@ -87,6 +91,13 @@ int run_derive(const ModelFlags& f, const std::string& out_dir, bool runtime, co
   struct stat st{};
   if (stat(out_dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
     throw InputError("--out: '" + out_dir + "' is not a directory");
+  // Writable too, found before the computation. A probe file, not access(2): access says yes to
+  // root on any directory, and only a real write sees a read-only mount or a pseudo file system.
+  const std::string probe = out_dir + "/.ttgen_probe." + std::to_string(::getpid());
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0600);
+  if (fd < 0) throw InputError("--out: '" + out_dir + "' is not writable (" + std::strerror(errno) + ")");
+  ::close(fd);
+  ::unlink(probe.c_str());
   const Model model = load_model(f.model, f.variant, f.params);
   const RuleSet rules = parse_rule_set(f.rules);
   const Derivation d = derive(model, rules);
@@ -155,6 +166,11 @@ int run_eval(const ModelFlags& f, const std::string& q_text, const std::string& 
   for (size_t k = 0; k < outputs.size(); ++k) {
     const EquationOutputs& out = outputs[k];
     const std::vector<double> v = evaluate_output(out, d.compiled[k], in);
+    // JSON has no inf or NaN: a state whose result overflows double (a huge speed) is refused.
+    for (size_t e = 0; e < v.size(); ++e)
+      if (!std::isfinite(v[e]))
+        throw InputError("--q, --qd: " + keys.at(out.name) + "[" + std::to_string(e) + "] (row-major) is " +
+                         json_number(v[e]) + " at this state: expected values whose result is finite in double");
     js << ", \"" << keys.at(out.name) << "\": [";
     for (int i = 0; i < out.rows; ++i) {
       if (out.cols > 1) js << (i ? ", " : "") << "[";
@@ -196,10 +212,16 @@ int main(int argc, char** argv) {
   std::vector<experiments::Command> more = {experiments::add_mjcf_command(app), experiments::add_simulate_command(app),
                                            experiments::add_compare_command(app)};
 
+  app.set_version_flag("--version", kGeneratorVersion);  // the version the provenance header names
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version are "errors" with exit code 0: CLI11 prints them. A real parse error
+    // (unknown or repeated flag, missing value) is bad input like any other: exit 2.
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::fprintf(stderr, "ttgen: error: %s (see ttgen --help)\n", e.what());
+    return 2;
   }
   try {
     if (*derive_cmd) {
@@ -214,6 +236,10 @@ int main(int argc, char** argv) {
   } catch (const InputError& e) {
     std::fprintf(stderr, "ttgen: error: %s\n", e.what());
     return 2;
+  } catch (const std::exception& e) {
+    // Not bad input but a bug: still a message and an exit code rather than an abort by signal.
+    std::fprintf(stderr, "ttgen: internal error: %s\n", e.what());
+    return 70;
   }
   return 1;
 }

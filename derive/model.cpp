@@ -8,6 +8,7 @@
 #include <charconv>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <fstream>
 #include <regex>
 #include <set>
@@ -27,17 +28,11 @@ struct Context {
   }
 };
 
-std::string scalar_text(const YAML::Node& n) {
-  std::ostringstream os;
-  os << n;
-  return os.str();
-}
-
 void check_keys(const Context& ctx, const YAML::Node& node, const std::string& key,
                 const std::set<std::string>& allowed) {
   if (!node.IsMap()) ctx.fail(key, "expected a mapping");
   for (const auto& kv : node) {
-    const std::string k = kv.first.as<std::string>();
+    const std::string k = kv.first.Scalar();  // check_tree made every key a scalar
     if (!allowed.count(k)) {
       std::string list;
       for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
@@ -52,7 +47,79 @@ YAML::Node require(const Context& ctx, const YAML::Node& node, const std::string
   return node[child];
 }
 
-const std::set<std::string> kCppReserved = {
+// yaml-cpp converts a value only when asked and throws its own exception on a wrong type (which
+// would escape as an abort). Every value is read through these, so a wrong type is an InputError
+// naming the key.
+std::string kind_of(const YAML::Node& n) {
+  if (!n || n.IsNull()) return "nothing";
+  if (n.IsSequence()) return "a list";
+  if (n.IsMap()) return "a mapping";
+  return "'" + n.Scalar() + "'";
+}
+
+std::string str(const Context& ctx, const YAML::Node& n, const std::string& key) {
+  if (!n || !n.IsScalar()) ctx.fail(key, "expected a single name or number, got " + kind_of(n));
+  return n.Scalar();
+}
+
+bool flag(const Context& ctx, const YAML::Node& n, const std::string& key) {
+  bool b = false;
+  if (!n.IsScalar() || !YAML::convert<bool>::decode(n, b))
+    ctx.fail(key, "expected true or false, got " + kind_of(n));
+  return b;
+}
+
+// A finite number (NaN or inf would reach the exact-rational conversion and the emitted code).
+double number(const Context& ctx, const YAML::Node& n, const std::string& key, const std::string& what) {
+  const std::string s = str(ctx, n, key);
+  try {
+    size_t used = 0;
+    const double v = std::stod(s, &used);
+    if (used == s.size() && std::isfinite(v)) return v;
+  } catch (const std::exception&) {
+  }
+  ctx.fail(key, "expected " + what + ", got '" + s + "'");
+}
+
+// A list of names; absent or empty means none. A single name is refused rather than ignored
+// (yaml-cpp iterates a scalar as an empty list: `remove: arc2` would silently remove nothing).
+std::vector<std::string> name_list(const Context& ctx, const YAML::Node& n, const std::string& key) {
+  std::vector<std::string> out;
+  if (!n || n.IsNull()) return out;
+  if (!n.IsSequence()) ctx.fail(key, "expected a list of names, got " + kind_of(n));
+  for (size_t i = 0; i < n.size(); ++i) out.push_back(str(ctx, n[i], key + "[" + std::to_string(i) + "]"));
+  return out;
+}
+
+// yaml-cpp keeps duplicate keys and a lookup then silently picks one of them; it also accepts a
+// list or a mapping as a key. Walks the whole document once and refuses both. The node budget
+// bounds the walk over aliases (a "billion laughs" document shares nodes exponentially).
+void check_tree(const Context& ctx, const YAML::Node& n, const std::string& key, long& budget) {
+  if (--budget < 0) ctx.fail(key, "the document is too large (more than 100000 nodes, counting aliases)");
+  const auto child = [&](const std::string& k) { return key.empty() ? k : key + "." + k; };
+  const std::string here = key.empty() ? "(top level)" : key;
+  if (n.IsSequence()) {
+    for (size_t i = 0; i < n.size(); ++i) check_tree(ctx, n[i], key + "[" + std::to_string(i) + "]", budget);
+  } else if (n.IsMap()) {
+    std::set<std::string> seen;
+    for (const auto& kv : n) {
+      if (!kv.first.IsScalar()) ctx.fail(here, "expected a name as key, got " + kind_of(kv.first));
+      const std::string k = kv.first.Scalar();
+      if (!seen.insert(k).second) ctx.fail(child(k), "duplicate key");
+      check_tree(ctx, kv.second, child(k), budget);
+    }
+  }
+}
+
+// A name that becomes a C++ identifier; the message says why one is refused.
+void require_identifier(const Context& ctx, const std::string& key, const std::string& name,
+                        const std::string& as_what) {
+  const std::string problem = identifier_problem(name);
+  if (!problem.empty()) ctx.fail(key, "expected a C++ identifier" + as_what + ", got '" + name + "': " + problem);
+}
+
+// C++ keywords (and std), and the names the generated code itself declares.
+const std::set<std::string> kCppKeywords = {
     "alignas", "alignof", "and", "asm", "auto", "bool", "break", "case", "catch", "char", "class",
     "const", "constexpr", "const_cast", "continue", "decltype", "default", "delete", "do", "double",
     "dynamic_cast", "else", "enum", "explicit", "export", "extern", "false", "float", "for",
@@ -61,7 +128,8 @@ const std::set<std::string> kCppReserved = {
     "reinterpret_cast", "return", "short", "signed", "sizeof", "static", "static_assert",
     "static_cast", "struct", "switch", "template", "this", "throw", "true", "try", "typedef",
     "typeid", "typename", "union", "unsigned", "using", "virtual", "void", "volatile", "while",
-    "xor", "std", "T", "q", "qd", "p", "out", "M", "C", "Cqd", "f", "d", "g", "Params", "main"};
+    "xor", "std", "main"};
+const std::set<std::string> kGeneratedNames = {"T", "q", "qd", "p", "out", "M", "C", "Cqd", "f", "d", "g", "Params"};
 
 // Names the emitted code itself uses for locals: temporaries t<k>, sin/cos s_<q>/c_<q>, speeds
 // <q>_dot. A model name of that shape could collide, so it is refused.
@@ -78,7 +146,7 @@ class Parser {
   // Parses a numeric or symbolic expression over the declared parameters.
   ex expr(const YAML::Node& n, const std::string& key) const {
     if (!n || !n.IsScalar()) ctx_.fail(key, "expected a number or an expression in the parameters");
-    const std::string text = n.as<std::string>();
+    const std::string text = n.Scalar();
     try {
       GiNaC::parser reader(table_, /*strict=*/true);
       ex e = reader(text);
@@ -105,12 +173,15 @@ class Parser {
   static ex rationalize(const ex& e) {
     if (GiNaC::is_a<numeric>(e)) {
       const numeric& x = GiNaC::ex_to<numeric>(e);
-      return x.is_rational() ? e : decimal_to_rational(x.to_double());
+      // A complex number stays as it is (to_double would drop its imaginary part): refused later.
+      return x.is_rational() || !x.is_real() ? e : decimal_to_rational(x.to_double());
     }
     return e.map([](const ex& s) { return rationalize(s); });
   }
   // The shortest decimal that round-trips v, as an exact rational (0.1 -> 1/10).
   static ex decimal_to_rational(double v) {
+    // "inf"/"nan" have no exponent to read; callers validate first, this keeps it a clean error.
+    if (!std::isfinite(v)) throw std::domain_error("exact_decimal: not a finite number");
     char buf[64];
     const auto res = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::scientific);
     const std::string s(buf, res.ptr);  // [-]d[.ddd]e[+-]XX
@@ -158,7 +229,7 @@ std::string replace_all(std::string s, const std::string& from, const std::strin
 // Copies a YAML tree with "{key}" placeholders in scalars replaced (template instancing).
 YAML::Node instantiate(const YAML::Node& n, const std::map<std::string, std::string>& vars) {
   if (n.IsScalar()) {
-    std::string s = n.as<std::string>();
+    std::string s = n.Scalar();
     for (const auto& [k, v] : vars) s = replace_all(s, "{" + k + "}", v);
     return YAML::Node(s);
   }
@@ -169,7 +240,7 @@ YAML::Node instantiate(const YAML::Node& n, const std::map<std::string, std::str
   }
   if (n.IsMap()) {
     YAML::Node out(YAML::NodeType::Map);
-    for (const auto& kv : n) out[kv.first.as<std::string>()] = instantiate(kv.second, vars);
+    for (const auto& kv : n) out[kv.first.Scalar()] = instantiate(kv.second, vars);  // keys checked scalar
     return out;
   }
   return n;
@@ -191,25 +262,22 @@ std::map<std::string, std::map<std::string, double>> read_parameter_sets(const C
   std::map<std::string, std::map<std::string, double>> raw;
   std::map<std::string, std::string> inherit;
   for (const auto& kv : sets) {
-    const std::string set = kv.first.as<std::string>();
+    const std::string set = kv.first.Scalar();
     if (!kv.second.IsMap()) ctx.fail("parameter_sets." + set, "expected a mapping name: value");
     for (const auto& p : kv.second) {
-      const std::string name = p.first.as<std::string>();
+      const std::string name = p.first.Scalar();
       const std::string key = "parameter_sets." + set + "." + name;
       if (name == "inherit") {
-        inherit[set] = p.second.as<std::string>();
+        inherit[set] = str(ctx, p.second, key);
         continue;
       }
-      if (!is_valid_identifier(name)) ctx.fail(key, "expected a C++ identifier as parameter name");
-      try {
-        size_t used = 0;
-        const std::string text = p.second.as<std::string>();
-        const double v = std::stod(text, &used);
-        if (used != text.size() || !std::isfinite(v)) throw std::invalid_argument(text);
-        raw[set][name] = v;
-      } catch (const std::exception&) {
-        ctx.fail(key, "expected a finite number, got '" + scalar_text(p.second) + "'");
-      }
+      require_identifier(ctx, key, name, " as parameter name");
+      const double v = number(ctx, p.second, key, "a finite number");
+      // The emitted code compiles for float too: a value beyond its range would be inf there.
+      if (std::abs(v) > std::numeric_limits<float>::max())
+        ctx.fail(key, "expected a number within the range of float (the generated code's smallest scalar), got '" +
+                          p.second.Scalar() + "'");
+      raw[set][name] = v;
     }
   }
   // Resolve inheritance (a set overrides what it inherits).
@@ -226,7 +294,7 @@ std::map<std::string, std::map<std::string, double>> read_parameter_sets(const C
         for (const auto& [k, v] : raw[set]) values[k] = v;
         return values;
       };
-  for (const auto& kv : sets) resolved[kv.first.as<std::string>()] = resolve(kv.first.as<std::string>(), 0);
+  for (const auto& kv : sets) resolved[kv.first.Scalar()] = resolve(kv.first.Scalar(), 0);
   return resolved;
 }
 
@@ -253,14 +321,73 @@ void check_inertia(const Context& ctx, const std::string& key, const Mat3& I,
                       " > " + std::to_string(ev[0]) + " + " + std::to_string(ev[1]) + ")");
 }
 
+// The parameter sets an expression is evaluated in: the chosen one first (so its name is the one
+// reported when several fail), then the others.
+using SetValues = std::vector<std::pair<std::string, GiNaC::exmap>>;
+
+std::string show(const ex& e) {
+  std::ostringstream os;
+  os << e;
+  return os.str();
+}
+
+// An expression of the model as the emitted code will meet it: every number in it real and within
+// float's range (10^400 would print as T(inf); sqrt(-1) is I), and its value in every parameter
+// set a finite real number (1/d with d a structural zero of a set divides by zero there).
+// Returns the values, in the order of `sets`.
+std::vector<double> check_expression(const Context& ctx, const std::string& key, const ex& e, const SetValues& sets) {
+  const double big = std::numeric_limits<float>::max();
+  std::function<void(const ex&)> numbers = [&](const ex& x) {
+    if (GiNaC::is_a<numeric>(x)) {
+      const numeric& v = GiNaC::ex_to<numeric>(x);
+      if (!v.is_real()) ctx.fail(key, "expected a real expression, got the complex number " + show(x));
+      if (GiNaC::abs(v) > numeric(big))
+        ctx.fail(key, "the number " + show(GiNaC::numeric(v).evalf()) + " is beyond the range of float (the generated code's smallest scalar)");
+      return;
+    }
+    for (size_t i = 0; i < x.nops(); ++i) numbers(x.op(i));
+  };
+  numbers(e);
+  std::vector<double> values;
+  for (const auto& [set, subs] : sets) {
+    ex v;
+    try {
+      v = e.subs(subs).evalf();
+    } catch (const std::exception& err) {  // GiNaC::pole_error, CLN overflow
+      ctx.fail(key, "cannot evaluate '" + show(e) + "' in parameter set '" + set + "' (" + err.what() +
+                        "; a parameter that is 0 in a set is a structural zero there and cannot divide)");
+    }
+    if (!GiNaC::is_a<numeric>(v) || !GiNaC::ex_to<numeric>(v).is_real())
+      ctx.fail(key, "expected a real number in parameter set '" + set + "', got " + show(v));
+    const double d = GiNaC::ex_to<numeric>(v).to_double();
+    if (!std::isfinite(d) || std::abs(d) > big)
+      ctx.fail(key, "the value " + show(v) + " in parameter set '" + set + "' is beyond the range of float");
+    values.push_back(d);
+  }
+  return values;
+}
+
+// One body of the file as read, before a variant keeps or removes it.
+struct BodyEntry {
+  Body body;
+  std::string key, parent;
+  std::optional<Coordinate> coordinate;  // a revolute or prismatic joint's coordinate
+};
+
 }  // namespace
 
 ex exact_decimal(double v) { return Parser::decimal_to_rational(v); }
 
-bool is_valid_identifier(const std::string& name) {
+std::string identifier_problem(const std::string& name) {
   static const std::regex id("[A-Za-z_][A-Za-z0-9_]*");
-  return std::regex_match(name, id) && !kCppReserved.count(name) && name.size() <= 64;
+  if (!std::regex_match(name, id)) return "not of the form [A-Za-z_][A-Za-z0-9_]*";
+  if (name.size() > 64) return "longer than 64 characters";
+  if (kCppKeywords.count(name)) return "a C++ keyword or a name of the standard library";
+  if (kGeneratedNames.count(name)) return "reserved by the generated code (its functions' arguments and types)";
+  return "";
 }
+
+bool is_valid_identifier(const std::string& name) { return identifier_problem(name).empty(); }
 
 std::string sha256_hex(const std::string& bytes) {
   unsigned char digest[EVP_MAX_MD_SIZE];
@@ -302,10 +429,13 @@ std::vector<std::string> Model::free_parameters() const {
   return out;
 }
 
-Model load_model(const std::string& path, const std::string& variant_name,
-                 const std::string& set_name) {
+Model load_model(const std::string& path, const std::string& variant_name, const std::string& set_name) {
+  return load_model_text(read_file(path), path, variant_name, set_name);
+}
+
+Model load_model_text(const std::string& text, const std::string& path, const std::string& variant_name,
+                      const std::string& set_name) {
   const Context ctx{path};
-  const std::string text = read_file(path);
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -313,6 +443,8 @@ Model load_model(const std::string& path, const std::string& variant_name,
     throw InputError(path + ": malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
   if (!root.IsMap()) ctx.fail("(top level)", "expected a mapping");
+  long budget = 100000;
+  check_tree(ctx, root, "", budget);
   check_keys(ctx, root, "(top level)",
              {"name", "gravity", "base_body", "bodies", "templates", "instances", "variants",
               "parameter_sets"});
@@ -320,13 +452,13 @@ Model load_model(const std::string& path, const std::string& variant_name,
   Model model;
   model.file = path;
   model.file_hash = sha256_hex(text);
-  model.name = require(ctx, root, "", "name").as<std::string>();
-  if (!is_valid_identifier(model.name)) ctx.fail("name", "expected a C++ identifier");
+  model.name = str(ctx, require(ctx, root, "", "name"), "name");
+  require_identifier(ctx, "name", model.name, "");
 
   // Parameters: every name a set gives a value to. All sets must define the same names.
   const auto sets = read_parameter_sets(ctx, root);
   for (const auto& [set, values] : sets) {
-    if (!is_valid_identifier(set)) ctx.fail("parameter_sets." + set, "expected a C++ identifier as set name");
+    require_identifier(ctx, "parameter_sets." + set, set, " as set name");
     model.parameter_set_names.push_back(set);
   }
   if (!sets.count(set_name))
@@ -335,9 +467,8 @@ Model load_model(const std::string& path, const std::string& variant_name,
   // The parameters are every name any set gives a value to; each set must give all of them.
   // Declaration order: first appearance in the file.
   for (const auto& kv : root["parameter_sets"]) {
-    const std::string set = kv.first.as<std::string>();
     for (const auto& p : kv.second) {
-      const std::string name = p.first.as<std::string>();
+      const std::string name = p.first.Scalar();
       if (name != "inherit" && !model.parameters.count(name)) {
         model.parameters.emplace(name, realsymbol(name));
         model.parameter_order.push_back(name);
@@ -345,13 +476,32 @@ Model load_model(const std::string& path, const std::string& variant_name,
     }
   }
   for (const auto& kv : root["parameter_sets"]) {
-    const std::string set = kv.first.as<std::string>();
+    const std::string set = kv.first.Scalar();
     for (const auto& name : model.parameter_order)
       if (!sets.at(set).count(name)) ctx.fail("parameter_sets." + set + "." + name, "missing value");
   }
   model.parameter_set = ParameterSet{set_name, sets.at(set_name)};
+  // Every set's values, the chosen one first: the whole file is checked in every set.
+  SetValues set_values;
+  for (const std::string& s : model.parameter_set_names) {
+    GiNaC::exmap m;
+    for (const auto& [name, v] : sets.at(s)) m[model.parameters.at(name)] = exact_decimal(v);
+    if (s == set_name) set_values.insert(set_values.begin(), {s, m});
+    else set_values.emplace_back(s, m);
+  }
   const Parser parse(ctx, model.parameters);
-  model.gravity = parse.expr(require(ctx, root, "", "gravity"), "gravity");
+  const auto expr = [&](const YAML::Node& n, const std::string& key) {
+    const ex e = parse.expr(n, key);
+    check_expression(ctx, key, e, set_values);
+    return e;
+  };
+  const auto vec3 = [&](const YAML::Node& n, const std::string& key) {
+    if (!n || !n.IsSequence() || n.size() != 3) ctx.fail(key, "expected a list of 3 entries");
+    Vec3 v;
+    for (int i = 0; i < 3; ++i) v[i] = expr(n[i], key + "[" + std::to_string(i) + "]");
+    return v;
+  };
+  model.gravity = expr(require(ctx, root, "", "gravity"), "gravity");
 
   // Bodies: the plain list, then template instances appended in order.
   std::vector<std::pair<YAML::Node, std::string>> body_nodes;  // node, key path for messages
@@ -360,21 +510,23 @@ Model load_model(const std::string& path, const std::string& variant_name,
   for (size_t i = 0; i < bodies.size(); ++i) body_nodes.emplace_back(bodies[i], "bodies[" + std::to_string(i) + "]");
   if (root["instances"]) {
     const YAML::Node templates = require(ctx, root, "", "templates");
+    if (!templates.IsMap()) ctx.fail("templates", "expected a mapping of named templates");
     const YAML::Node instances = root["instances"];
     if (!instances.IsSequence()) ctx.fail("instances", "expected a list");
     for (size_t k = 0; k < instances.size(); ++k) {
       const std::string key = "instances[" + std::to_string(k) + "]";
       const YAML::Node inst = instances[k];
       check_keys(ctx, inst, key, {"template", "i", "parent", "mount_yaw_deg", "spin"});
-      const std::string tname = require(ctx, inst, key, "template").as<std::string>();
+      const std::string tname = str(ctx, require(ctx, inst, key, "template"), key + ".template");
       if (!templates[tname]) ctx.fail(key + ".template", "unknown template '" + tname + "'");
       const std::map<std::string, std::string> vars = {
-          {"i", require(ctx, inst, key, "i").as<std::string>()},
-          {"parent", require(ctx, inst, key, "parent").as<std::string>()}};
+          {"i", str(ctx, require(ctx, inst, key, "i"), key + ".i")},
+          {"parent", str(ctx, require(ctx, inst, key, "parent"), key + ".parent")}};
       const YAML::Node chain = templates[tname];
       if (!chain.IsSequence()) ctx.fail("templates." + tname, "expected a list of bodies");
       for (size_t b = 0; b < chain.size(); ++b) {
         YAML::Node node = instantiate(chain[b], vars);
+        if (!node.IsMap()) ctx.fail("templates." + tname + "[" + std::to_string(b) + "]", "expected a mapping");
         if (b == 0 && inst["mount_yaw_deg"]) node["mount_yaw_deg"] = inst["mount_yaw_deg"];
         if (inst["spin"]) node["spin"] = inst["spin"];
         body_nodes.emplace_back(node, key + " (templates." + tname + "[" + std::to_string(b) + "])");
@@ -382,62 +534,36 @@ Model load_model(const std::string& path, const std::string& variant_name,
     }
   }
 
-  // Variant: fixed coordinates and removed subtrees.
-  const YAML::Node variants = require(ctx, root, "", "variants");
-  if (!variants.IsMap()) ctx.fail("variants", "expected a mapping");
-  for (const auto& kv : variants) {
-    const std::string name = kv.first.as<std::string>();
-    // Variant and parameter-set names become part of generated file and namespace names.
-    if (!is_valid_identifier(name)) ctx.fail("variants." + name, "expected a C++ identifier as variant name");
-    model.variant_names.push_back(name);
-  }
-  if (!variants[variant_name]) {
-    std::string list;
-    for (const auto& v : model.variant_names) list += (list.empty() ? "" : ", ") + v;
-    throw InputError(path + ": variant '" + variant_name + "' is not defined (--variant expects one of: " + list + ")");
-  }
-  model.variant = variant_name;
-  const YAML::Node variant = variants[variant_name];
-  const std::string vkey = "variants." + variant_name;
-  check_keys(ctx, variant, vkey, {"fixed", "remove"});
-  std::set<std::string> fixed, removed;
-  for (const auto& f : variant["fixed"]) fixed.insert(f.as<std::string>());
-  for (const auto& r : variant["remove"]) removed.insert(r.as<std::string>());
-
-  std::map<std::string, int> body_index;
-  std::set<std::string> seen_coordinates, seen_bodies, removed_bodies;
+  // Every body is read and checked, whatever the variant keeps.
+  std::vector<BodyEntry> entries;
+  std::map<std::string, int> entry_index;
+  std::set<std::string> coordinate_names;
   for (const auto& [node, key] : body_nodes) {
     check_keys(ctx, node, key,
                {"name", "parent", "origin", "mount_yaw_deg", "joint", "mass", "com", "inertia",
                 "propeller", "spin"});
-    Body body;
-    body.name = require(ctx, node, key, "name").as<std::string>();
-    if (!is_valid_identifier(body.name)) ctx.fail(key + ".name", "expected a C++ identifier, got '" + body.name + "'");
-    if (seen_bodies.count(body.name)) ctx.fail(key + ".name", "duplicate body name '" + body.name + "'");
-    seen_bodies.insert(body.name);
-    const std::string parent = require(ctx, node, key, "parent").as<std::string>();
-    if (parent != "world" && !seen_bodies.count(parent))
-      ctx.fail(key + ".parent", "unknown body '" + parent + "' (parents must come before children)");
-    if (removed.count(body.name) || removed_bodies.count(parent)) {
-      removed_bodies.insert(body.name);
-      continue;
-    }
-    body.parent = parent == "world" ? -1 : body_index.at(parent);
-    body.origin = node["origin"] ? parse.vec3(node["origin"], key + ".origin") : Vec3{0, 0, 0};
+    BodyEntry entry;
+    entry.key = key;
+    Body& body = entry.body;
+    body.name = str(ctx, require(ctx, node, key, "name"), key + ".name");
+    require_identifier(ctx, key + ".name", body.name, "");
+    if (entry_index.count(body.name)) ctx.fail(key + ".name", "duplicate body name '" + body.name + "'");
+    entry.parent = str(ctx, require(ctx, node, key, "parent"), key + ".parent");
+    if (entry.parent == body.name) ctx.fail(key + ".parent", "a body cannot be its own parent");
+    if (entry.parent != "world" && !entry_index.count(entry.parent))
+      ctx.fail(key + ".parent", "unknown body '" + entry.parent + "' (parents must come before children)");
+    body.origin = node["origin"] ? vec3(node["origin"], key + ".origin") : Vec3{0, 0, 0};
     double yaw = 0;
     if (node["mount_yaw_deg"]) {
-      try {
-        yaw = node["mount_yaw_deg"].as<double>();
-      } catch (const YAML::Exception&) {
-        ctx.fail(key + ".mount_yaw_deg", "expected a number of degrees");
-      }
+      yaw = number(ctx, node["mount_yaw_deg"], key + ".mount_yaw_deg", "a finite number of degrees");
+      if (std::abs(yaw) > 360) ctx.fail(key + ".mount_yaw_deg", "expected a number of degrees in [-360, 360]");
     }
     body.R_parent_mount = rotation_z_degrees(yaw);
 
     const YAML::Node joint = require(ctx, node, key, "joint");
     const std::string jkey = key + ".joint";
     check_keys(ctx, joint, jkey, {"type", "axis", "coordinate", "actuated", "fast", "torque_limit"});
-    const std::string type = require(ctx, joint, jkey, "type").as<std::string>();
+    const std::string type = str(ctx, require(ctx, joint, jkey, "type"), jkey + ".type");
     if (type == "revolute") body.joint = JointType::Revolute;
     else if (type == "prismatic") body.joint = JointType::Prismatic;
     else if (type == "fixed") body.joint = JointType::Fixed;
@@ -447,83 +573,128 @@ Model load_model(const std::string& path, const std::string& variant_name,
       if (!axis.IsSequence() || axis.size() != 3) ctx.fail(jkey + ".axis", "expected a list of 3 numbers");
       double norm = 0;
       for (int i = 0; i < 3; ++i) {
-        try {
-          body.axis[i] = axis[i].as<double>();
-        } catch (const YAML::Exception&) {
-          ctx.fail(jkey + ".axis[" + std::to_string(i) + "]", "expected a number");
-        }
+        body.axis[i] = number(ctx, axis[i], jkey + ".axis[" + std::to_string(i) + "]", "a finite number");
         norm += body.axis[i] * body.axis[i];
       }
       // Axes along a frame axis keep the rotation exact; others must be unit vectors.
       if (std::abs(norm - 1.0) > 1e-12) ctx.fail(jkey + ".axis", "expected a unit vector");
-      const std::string cname = require(ctx, joint, jkey, "coordinate").as<std::string>();
-      if (!is_valid_identifier(cname) || collides_with_generated(cname))
+      const std::string cname = str(ctx, require(ctx, joint, jkey, "coordinate"), jkey + ".coordinate");
+      require_identifier(ctx, jkey + ".coordinate", cname, "");
+      if (collides_with_generated(cname))
         ctx.fail(jkey + ".coordinate", "expected a C++ identifier not of the forms t<k>, s_*, c_*, *_dot, got '" + cname + "'");
-      if (seen_coordinates.count(cname) || model.parameters.count(cname))
+      if (coordinate_names.count(cname) || model.parameters.count(cname))
         ctx.fail(jkey + ".coordinate", "duplicate name '" + cname + "'");
-      seen_coordinates.insert(cname);
-      if (fixed.count(cname)) {
-        fixed.erase(cname);
-        body.joint = JointType::Fixed;  // locked at 0
-      } else {
-        Coordinate c{cname, body.joint, realsymbol(cname), realsymbol(cname + "_dot"),
-                     realsymbol("s_" + cname), realsymbol("c_" + cname)};
-        c.actuated = joint["actuated"] && joint["actuated"].as<bool>();
-        c.fast = joint["fast"] && joint["fast"].as<bool>();
-        if (joint["torque_limit"]) {
-          c.torque_limit = joint["torque_limit"].as<std::string>();
-          if (!model.parameters.count(c.torque_limit))
-            ctx.fail(jkey + ".torque_limit", "unknown parameter '" + c.torque_limit + "'");
-        }
-        if (node["spin"]) {
-          const int spin = node["spin"].as<int>();
-          if (spin != 1 && spin != -1) ctx.fail(key + ".spin", "expected +1 or -1");
-          c.spin = spin;
-        }
-        body.coordinate = static_cast<int>(model.coordinates.size());
-        model.coordinates.push_back(c);
+      coordinate_names.insert(cname);
+      Coordinate c{cname, body.joint, realsymbol(cname), realsymbol(cname + "_dot"),
+                   realsymbol("s_" + cname), realsymbol("c_" + cname)};
+      c.actuated = joint["actuated"] && flag(ctx, joint["actuated"], jkey + ".actuated");
+      c.fast = joint["fast"] && flag(ctx, joint["fast"], jkey + ".fast");
+      if (joint["torque_limit"]) {
+        c.torque_limit = str(ctx, joint["torque_limit"], jkey + ".torque_limit");
+        if (!model.parameters.count(c.torque_limit))
+          ctx.fail(jkey + ".torque_limit", "unknown parameter '" + c.torque_limit + "'");
       }
+      if (node["spin"]) {
+        const std::string spin = str(ctx, node["spin"], key + ".spin");
+        if (spin != "1" && spin != "+1" && spin != "-1") ctx.fail(key + ".spin", "expected +1 or -1, got '" + spin + "'");
+        c.spin = spin == "-1" ? -1 : 1;
+      }
+      entry.coordinate = c;
     }
 
     if (node["mass"]) {
       body.massless = false;
-      body.mass = parse.expr(node["mass"], key + ".mass");
-      body.com = parse.vec3(require(ctx, node, key, "com"), key + ".com");
+      body.mass = expr(node["mass"], key + ".mass");
+      body.com = vec3(require(ctx, node, key, "com"), key + ".com");
       body.inertia = parse.mat3(require(ctx, node, key, "inertia"), key + ".inertia");
-      const GiNaC::exmap values = model.parameter_values();
-      const ex m = body.mass.subs(values).evalf();
-      if (!GiNaC::is_a<numeric>(m) || GiNaC::ex_to<numeric>(m).to_double() <= 0)
-        ctx.fail(key + ".mass", "expected a positive mass in parameter set '" + set_name + "', got " +
-                                   [&] { std::ostringstream os; os << m; return os.str(); }());
-      check_inertia(ctx, key + ".inertia", body.inertia, values);
+      for (const auto& row : body.inertia)
+        for (int j = 0; j < 3; ++j) check_expression(ctx, key + ".inertia", row[j], set_values);
+      for (const auto& [set, values] : set_values) {
+        const ex m = body.mass.subs(values).evalf();  // real and finite: checked above
+        if (GiNaC::ex_to<numeric>(m).to_double() <= 0)
+          ctx.fail(key + ".mass", "expected a positive mass in parameter set '" + set + "', got " + show(m));
+        check_inertia(ctx, key + ".inertia", body.inertia, values);
+      }
     } else if (node["com"] || node["inertia"]) {
       ctx.fail(key + ".mass", "missing key (a body with com/inertia needs a mass)");
     }
     if (node["propeller"]) {
       const YAML::Node p = node["propeller"];
-      check_keys(ctx, p, key + ".propeller", {"thrust", "drag"});
-      if (body.joint != JointType::Revolute) ctx.fail(key + ".propeller", "a propeller needs a revolute joint");
-      body.propeller = Propeller{parse.expr(require(ctx, p, key + ".propeller", "thrust"), key + ".propeller.thrust"),
-                                 parse.expr(require(ctx, p, key + ".propeller", "drag"), key + ".propeller.drag")};
-      for (const ex& k : {body.propeller->thrust, body.propeller->drag}) {
-        const ex v = k.subs(model.parameter_values()).evalf();
-        if (!GiNaC::is_a<numeric>(v) || GiNaC::ex_to<numeric>(v).to_double() < 0)
-          ctx.fail(key + ".propeller", "expected non-negative thrust and drag coefficients");
+      const std::string pkey = key + ".propeller";
+      check_keys(ctx, p, pkey, {"thrust", "drag"});
+      if (body.joint != JointType::Revolute) ctx.fail(pkey, "a propeller needs a revolute joint");
+      body.propeller = Propeller{expr(require(ctx, p, pkey, "thrust"), pkey + ".thrust"),
+                                 expr(require(ctx, p, pkey, "drag"), pkey + ".drag")};
+      for (const ex& k : {body.propeller->thrust, body.propeller->drag})
+        for (const double v : check_expression(ctx, pkey, k, set_values))
+          if (v < 0) ctx.fail(pkey, "expected non-negative thrust and drag coefficients");
+    }
+    entry_index[body.name] = static_cast<int>(entries.size());
+    entries.push_back(entry);
+  }
+
+  const std::string base = root["base_body"] ? str(ctx, root["base_body"], "base_body") : "";
+  if (!base.empty() && !entry_index.count(base)) ctx.fail("base_body", "unknown body '" + base + "'");
+
+  // Variants: fixed coordinates and removed subtrees, every variant checked against the bodies.
+  // removed_by[v][b] says whether variant v removes body b (itself or an ancestor named in `remove`).
+  const YAML::Node variants = require(ctx, root, "", "variants");
+  if (!variants.IsMap()) ctx.fail("variants", "expected a mapping");
+  std::map<std::string, std::pair<std::set<std::string>, std::vector<bool>>> variant_specs;  // fixed, removed
+  for (const auto& kv : variants) {
+    const std::string name = kv.first.Scalar();
+    const std::string vkey = "variants." + name;
+    // Variant and parameter-set names become part of generated file and namespace names.
+    require_identifier(ctx, vkey, name, " as variant name");
+    model.variant_names.push_back(name);
+    check_keys(ctx, kv.second, vkey, {"fixed", "remove"});
+    std::set<std::string> fixed, remove;
+    for (const auto& f : name_list(ctx, kv.second["fixed"], vkey + ".fixed")) {
+      if (!coordinate_names.count(f)) ctx.fail(vkey + ".fixed", "unknown coordinate '" + f + "'");
+      fixed.insert(f);
+    }
+    for (const auto& r : name_list(ctx, kv.second["remove"], vkey + ".remove")) {
+      if (!entry_index.count(r)) ctx.fail(vkey + ".remove", "unknown body '" + r + "'");
+      remove.insert(r);
+    }
+    std::vector<bool> removed(entries.size(), false);
+    int left = 0;
+    for (size_t b = 0; b < entries.size(); ++b) {
+      const BodyEntry& e = entries[b];
+      removed[b] = remove.count(e.body.name) || (e.parent != "world" && removed[entry_index.at(e.parent)]);
+      if (!removed[b] && e.coordinate && !fixed.count(e.coordinate->name)) ++left;
+    }
+    if (!base.empty() && removed[entry_index.at(base)])
+      ctx.fail(vkey + ".remove", "removes the base body '" + base + "'");
+    if (left == 0) ctx.fail(vkey, "the variant leaves no coordinates");
+    variant_specs[name] = {fixed, removed};
+  }
+  if (!variant_specs.count(variant_name)) {
+    std::string list;
+    for (const auto& v : model.variant_names) list += (list.empty() ? "" : ", ") + v;
+    throw InputError(path + ": variant '" + variant_name + "' is not defined (--variant expects one of: " + list + ")");
+  }
+  model.variant = variant_name;
+
+  // The chosen variant's tree: kept bodies in file order, parents before children.
+  const auto& [fixed, removed] = variant_specs.at(variant_name);
+  std::map<std::string, int> body_index;
+  for (size_t b = 0; b < entries.size(); ++b) {
+    if (removed[b]) continue;
+    Body body = entries[b].body;
+    body.parent = entries[b].parent == "world" ? -1 : body_index.at(entries[b].parent);
+    if (const auto& c = entries[b].coordinate) {
+      if (fixed.count(c->name)) {
+        body.joint = JointType::Fixed;  // locked at 0
+      } else {
+        body.coordinate = static_cast<int>(model.coordinates.size());
+        model.coordinates.push_back(*c);
       }
     }
     body_index[body.name] = static_cast<int>(model.bodies.size());
     model.bodies.push_back(body);
   }
-  for (const auto& f : fixed) ctx.fail(vkey + ".fixed", "unknown coordinate '" + f + "'");
-  for (const auto& r : removed)
-    if (!seen_bodies.count(r)) ctx.fail(vkey + ".remove", "unknown body '" + r + "'");
-
-  const std::string base = root["base_body"] ? root["base_body"].as<std::string>() : "";
-  if (!base.empty()) {
-    if (!body_index.count(base)) ctx.fail("base_body", "unknown body '" + base + "'");
-    model.base_body = body_index.at(base);
-  }
-  if (model.coordinates.empty()) ctx.fail(vkey, "the variant leaves no coordinates");
+  if (!base.empty()) model.base_body = body_index.at(base);
   return model;
 }
 

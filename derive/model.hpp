@@ -89,11 +89,17 @@ struct Model {
   std::vector<std::string> free_parameters() const;
 };
 
-// Reads and validates a model file, restricted to a variant, with a parameter set chosen.
+// Reads and validates a model file, restricted to a variant, with a parameter set chosen. The whole
+// file is validated whatever variant and set are chosen: every body, every variant, every set.
 Model load_model(const std::string& path, const std::string& variant, const std::string& parameter_set);
+// The same from the file's bytes; `file` only names it in messages and provenance (the fuzzer).
+Model load_model_text(const std::string& text, const std::string& file, const std::string& variant,
+                      const std::string& parameter_set);
 
 // True for a name that can be used verbatim as a C++ identifier in emitted code.
 bool is_valid_identifier(const std::string& name);
+// Why a name cannot be such an identifier ("" if it can): its form, a keyword, or reserved.
+std::string identifier_problem(const std::string& name);
 
 // The shortest decimal that round-trips v, as an exact rational (0.1 -> 1/10): numbers stay exact
 // through the derivation, so no inexact exponent or coefficient can reach the C printer.

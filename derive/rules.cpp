@@ -57,6 +57,11 @@ RuleSet parse_rule_set(const std::string& text) {
       const auto& rules = all_rules();
       const auto it = std::find_if(rules.begin(), rules.end(), [&](const RuleInfo& r) { return item == r.name; });
       if (it == rules.end()) {
+        // A set name inside a list is known, just misplaced: say so instead of "unknown".
+        std::vector<Rule> unused;
+        if (named_set(item, unused))
+          throw InputError("--rules: '" + item + "' is a rule set, not a rule: give a set alone (--rules " + item +
+                           "), or list rules joined by ','");
         std::string list = "exact, thesis-ch3, thesis";
         for (const auto& r : rules) list += std::string(", ") + r.name;
         throw InputError("--rules: unknown rule or rule set '" + item + "' (expected one of: " + list +

@@ -94,6 +94,7 @@ expect_error() {
   first=$(head -n 3 "$CASE_DIR/stderr" | tr '\n' ' ' | sed 's/ $//')
   if [ "$RC" -eq 0 ]; then why+=("exit code 0"); fi
   if [ "$RC" -ge 128 ]; then why+=("killed by signal (exit code $RC)"); fi
+  if [ "$RC" -ne 0 ] && [ "$RC" -ne 2 ] && [ "$RC" -lt 128 ]; then why+=("exit code $RC, expected 2"); fi
   if ! grep -q '^ttgen: error: ' "$CASE_DIR/stderr"; then why+=("stderr has no 'ttgen: error: ' line"); fi
   for n in "$@"; do
     if [[ $n == re:* ]]; then
@@ -202,7 +203,7 @@ expect_error "$MODEL" "bodies[0].name" "expected a C++ identifier" "'1arc'"
 new_case coordinate_cpp_keyword
 replace 'coordinate: x}' 'coordinate: int}'
 derive_bad "${BASE_ARGS[@]}"
-expect_error "$MODEL" "bodies[0].joint.coordinate" "expected a C++ identifier" "'int'"
+expect_error "$MODEL" "bodies[0].joint.coordinate" "expected a C++ identifier" "'int'" "a C++ keyword"
 
 new_case coordinate_generated_temporary
 replace 'coordinate: psi}' 'coordinate: t3}'
@@ -244,6 +245,140 @@ replace '    com: [0, 0, 0]' '    com: [l_Q, 0, 0]'
 derive_bad "${BASE_ARGS[@]}"
 expect_error "$MODEL" "bodies[5].com[0]" "declared parameters" "l_Q"
 
+# --- values of the wrong type (yaml-cpp would throw its own exception: an abort) -----------------
+new_case name_is_a_list
+replace 'name: twist_tilt' 'name: [a, b]'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" ": name: expected a single name or number, got a list"
+
+new_case spin_not_an_integer
+replace 'mount_yaw_deg: 0,   spin: +1}' 'mount_yaw_deg: 0,   spin: 0.5}'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "instances[0] (templates.arm[0]).spin" "expected +1 or -1" "'0.5'"
+
+new_case spin_a_word
+replace 'mount_yaw_deg: 0,   spin: +1}' 'mount_yaw_deg: 0,   spin: up}'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "instances[0] (templates.arm[0]).spin" "expected +1 or -1" "'up'"
+
+new_case actuated_not_a_bool
+replace 'coordinate: "alpha{i}", actuated: true' 'coordinate: "alpha{i}", actuated: maybe'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "instances[0] (templates.arm[0]).joint.actuated" "expected true or false" "'maybe'"
+
+new_case inherit_a_list
+replace '    inherit: cad' '    inherit: [cad]'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "parameter_sets.ideal.inherit" "got a list"
+
+# Also shows the whole file is validated: the quarter variant is asked for, spherical is broken.
+new_case fixed_a_mapping_in_another_variant
+replace 'spherical: {fixed: [x, y, z]}' 'spherical: {fixed: {x: 1}}'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "variants.spherical.fixed" "expected a list of names, got a mapping"
+
+new_case template_name_a_list
+replace '{template: arm, i: 1,' '{template: [arm], i: 1,'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "instances[0].template" "got a list"
+
+new_case instance_index_a_list
+replace '{template: arm, i: 2,' '{template: arm, i: [2],'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "instances[1].i" "got a list"
+
+new_case body_name_a_list
+replace '{name: base_x, ' '{name: [base_x], '
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "bodies[0].name" "got a list"
+
+new_case joint_type_a_list
+replace '{type: prismatic, axis: [1, 0, 0], coordinate: x}' '{type: [prismatic], axis: [1, 0, 0], coordinate: x}'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "bodies[0].joint.type" "got a list"
+
+new_case coordinate_a_list
+replace 'coordinate: psi}' 'coordinate: [psi]}'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "bodies[3].joint.coordinate" "got a list"
+
+new_case map_key_a_list
+replace '    g0: 9.80665' '    [g0]: 9.80665'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "parameter_sets.cad" "expected a name as key, got a list"
+
+# --- values that would break a later stage -------------------------------------------------------
+new_case axis_nan
+replace '{type: prismatic, axis: [1, 0, 0], coordinate: x}' '{type: prismatic, axis: [.nan, 0, 0], coordinate: x}'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "bodies[0].joint.axis[0]" "expected a finite number" "'.nan'"
+
+new_case mount_angle_inf
+replace 'mount_yaw_deg: 90,' 'mount_yaw_deg: .inf,'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "instances[1] (templates.arm[0]).mount_yaw_deg" "expected a finite number of degrees" "'.inf'"
+
+new_case body_its_own_parent
+replace '  - name: base
+    parent: base_pitch' '  - name: base
+    parent: base'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "bodies[5].parent" "own parent"
+
+# d_A_z is 0 in the ideal set: a structural zero, here a denominator.
+new_case structural_zero_denominator
+replace 'com: [l_A + d_A_x, d_A_y, d_A_z]' 'com: [l_A + d_A_x, d_A_y, 1/d_A_z]'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "instances[0] (templates.arm[0]).com[2]" "parameter set 'ideal'" "structural zero"
+
+new_case broken_template
+mkdir "$CASE_DIR/templates"
+printf '// {{file_name}}\n{{#functions}}\nvoid {{name}}();\n' >"$CASE_DIR/templates/dynamics.hpp.mustache"   # unclosed section
+run derive --model "$MODEL" "${BASE_ARGS[@]}" --out "$OUT" --templates "$CASE_DIR/templates"
+expect_error "$CASE_DIR/templates/dynamics.hpp.mustache" "template error"
+
+# --- wrongly accepted before ------------------------------------------------------------------
+new_case remove_a_single_name
+replace 'remove: [arc2, arc3, arc4]' 'remove: arc2'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "variants.quarter.remove" "expected a list of names, got 'arc2'"
+
+new_case fixed_a_single_name
+replace 'spherical: {fixed: [x, y, z]}' 'spherical: {fixed: x}'
+derive_bad --variant spherical --rules exact --params ideal
+expect_error "$MODEL" "variants.spherical.fixed" "expected a list of names, got 'x'"
+
+new_case duplicate_key
+replace '    m_A: 0.33921' '    m_A: 0.33921
+    m_A: 0.5'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "parameter_sets.cad.m_A" "duplicate key"
+
+new_case complex_mass
+replace '      mass: m_A' '      mass: m_A + sqrt(-1)'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "instances[0] (templates.arm[0]).mass" "expected a real expression"
+
+new_case number_beyond_float
+replace 'com: [d_S_x, d_S_y, d_S_z]' 'com: [d_S_x + 10^400, d_S_y, d_S_z]'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "instances[0] (templates.arm[1]).com[0]" "beyond the range of float"
+
+new_case parameter_beyond_float
+replace '    m_P: 0.049' '    m_P: 1e300'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "parameter_sets.cad.m_P" "range of float" "'1e300'"
+
+new_case parameter_name_reserved
+replace '    c_p: 9.14e-5' '    M: 9.14e-5'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "parameter_sets.cad.M" "expected a C++ identifier" "reserved by the generated code"
+
+new_case coordinate_reserved
+replace 'coordinate: psi}' 'coordinate: g}'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "bodies[3].joint.coordinate" "expected a C++ identifier" "'g'" "reserved by the generated code"
+
 new_case nonexistent_model_file
 MODEL=$CASE_DIR/no_such_model.yaml
 derive_bad "${BASE_ARGS[@]}"
@@ -278,6 +413,34 @@ new_case out_does_not_exist
 run derive --model "$MODEL" "${BASE_ARGS[@]}" --out "$OUT/missing"
 expect_error "--out" "$OUT/missing" "not a directory"
 
+new_case out_not_writable
+if [ "$(id -u)" -eq 0 ]; then
+  # root writes through any permission bits: use a directory no one can create files in.
+  unwritable=/sys
+else
+  chmod a-w "$OUT"
+  unwritable=$OUT
+fi
+run derive --model "$MODEL" "${BASE_ARGS[@]}" --out "$unwritable"
+chmod u+w "$OUT"
+expect_error "--out" "'$unwritable'" "not writable"
+
+new_case unknown_flag
+derive_bad "${BASE_ARGS[@]}" --frobnicate
+expect_error "--frobnicate"
+
+new_case repeated_flag
+derive_bad "${BASE_ARGS[@]}" --variant full
+expect_error "--variant"
+
+new_case rule_set_inside_a_list
+derive_bad --variant quarter --rules exact,thesis --params ideal
+expect_error "--rules" "'exact' is a rule set, not a rule"
+
+new_case eval_result_not_finite
+run eval --model "$MODEL" "${BASE_ARGS[@]}" --q 0,0,0 --qd 0,1e200,1e200
+expect_error "--q, --qd" "expected values whose result is finite"
+
 new_case eval_q_wrong_length
 run eval --model "$MODEL" "${BASE_ARGS[@]}" --q 0.1,0.2 --qd 0,0,0
 expect_error "--q:" "expected 3" "alpha1,beta1,gamma1" "got 2"
@@ -285,6 +448,17 @@ expect_error "--q:" "expected 3" "alpha1,beta1,gamma1" "got 2"
 new_case eval_qd_not_a_number
 run eval --model "$MODEL" "${BASE_ARGS[@]}" --q 0,0,0 --qd 0,abc,0
 expect_error "--qd:" "'abc'" "not a number"
+
+# --version prints the generator version the generated headers' provenance names, exit code 0.
+new_case version
+run --version
+why=()
+[ "$RC" -eq 0 ] || why+=("exit code $RC")
+version=$(cat "$CASE_DIR/stdout")
+[ -n "$version" ] || why+=("nothing printed")
+header=$(ls "$SRC"/generated/*.hpp | head -n 1)
+grep -Fq -- "$version" "$header" || why+=("'$version' is not in $header's provenance")
+if [ ${#why[@]} -eq 0 ]; then ok "$CASE"; else fail "$CASE" "$(printf '%s; ' "${why[@]}")"; fi
 
 echo "$passed passed, $failed failed"
 [ "$failed" -eq 0 ]
