@@ -8,6 +8,19 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
+# Checking builds, each in its own tree (scripts/test-sanitizers, scripts/fuzz); both off by default.
+# UBSan halts on the first error (-fno-sanitize-recover), so a report cannot scroll by unnoticed.
+option(TTGEN_SANITIZE "build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(TTGEN_FUZZ "build the libFuzzer target fuzz_model (needs clang: CXX=clang++-14)" OFF)
+if(TTGEN_SANITIZE OR TTGEN_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(TTGEN_FUZZ)
+  # The library gets coverage instrumentation; only the fuzz target links libFuzzer's main.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(GINAC REQUIRED IMPORTED_TARGET ginac)
 find_package(Eigen3 REQUIRED NO_MODULE)
@@ -46,3 +59,7 @@ target_compile_definitions(bench_dynamics PRIVATE TTGEN_SOURCE_DIR="${CMAKE_SOUR
 
 enable_testing()
 add_subdirectory(tests)
+
+if(TTGEN_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -663,6 +663,10 @@ Model load_model_text(const std::string& text, const std::string& path, const st
       const BodyEntry& e = entries[b];
       removed[b] = remove.count(e.body.name) || (e.parent != "world" && removed[entry_index.at(e.parent)]);
       if (!removed[b] && e.coordinate && !fixed.count(e.coordinate->name)) ++left;
+      // The propeller rules and forces act through the spin coordinate: a locked propeller has none.
+      if (e.body.propeller && e.coordinate && fixed.count(e.coordinate->name))
+        ctx.fail(vkey + ".fixed", "'" + e.coordinate->name + "' is the joint of propeller '" + e.body.name +
+                                      "' and cannot be fixed (remove the body instead)");
     }
     if (!base.empty() && removed[entry_index.at(base)])
       ctx.fail(vkey + ".remove", "removes the base body '" + base + "'");

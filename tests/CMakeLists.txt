@@ -1,13 +1,21 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Under the sanitizers the test binaries are listed when ctest runs them (DISCOVERY_MODE PRE_TEST),
+# not at build time: listing runs the binary, and it must run with the ASan/LSan/UBSan options
+# scripts/test-sanitizers exports (the leak suppressions), which a build step does not see.
+set(ttgen_discovery_mode "")
+if(TTGEN_SANITIZE OR TTGEN_FUZZ)
+  set(ttgen_discovery_mode DISCOVERY_MODE PRE_TEST)
+endif()
+
 # One test binary per stage or concern; each links the derive library.
 function(ttgen_test name)
   add_executable(${name} ${name}.cpp ${ARGN})
   target_link_libraries(${name} PRIVATE ttgen_derive ttgen_runtime GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE TTGEN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 ${ttgen_discovery_mode} PROPERTIES TIMEOUT 600)
 endfunction()
 
 ttgen_test(test_independent)

@@ -348,6 +348,12 @@ replace 'spherical: {fixed: [x, y, z]}' 'spherical: {fixed: x}'
 derive_bad --variant spherical --rules exact --params ideal
 expect_error "$MODEL" "variants.spherical.fixed" "expected a list of names, got 'x'"
 
+# The propeller stages need its spin coordinate (a locked one indexed coordinate -1).
+new_case fixed_propeller_joint
+replace 'spherical: {fixed: [x, y, z]}' 'spherical: {fixed: [x, y, z, gamma3]}'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "variants.spherical.fixed" "'gamma3' is the joint of propeller 'propeller3'"
+
 new_case duplicate_key
 replace '    m_A: 0.33921' '    m_A: 0.33921
     m_A: 0.5'
