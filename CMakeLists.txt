@@ -50,7 +50,8 @@ target_include_directories(ttgen_experiments PUBLIC experiments)
 target_link_libraries(ttgen_experiments PUBLIC ttgen_derive ttgen_runtime mujoco nlohmann_json::nlohmann_json)
 target_compile_options(ttgen_experiments PRIVATE -Wall -Wextra)
 
-add_executable(ttgen derive/main.cpp)
+# cli/: the ttgen program, above every layer (derive, experiments).
+add_executable(ttgen cli/main.cpp)
 target_link_libraries(ttgen PRIVATE ttgen_derive ttgen_experiments)
 
 # bench/: Google Benchmark (build/bench_dynamics); not part of the test run.

@@ -601,8 +601,11 @@ Model load_model_text(const std::string& text, const std::string& path, const st
       if (coordinate_names.count(cname) || model.parameters.count(cname))
         ctx.fail(jkey + ".coordinate", "duplicate name '" + cname + "'");
       coordinate_names.insert(cname);
-      Coordinate c{cname, body.joint, realsymbol(cname), realsymbol(cname + "_dot"),
-                   realsymbol("s_" + cname), realsymbol("c_" + cname)};
+      Coordinate c;
+      c.name = cname;
+      c.type = body.joint;
+      c.q = realsymbol(cname), c.qd = realsymbol(cname + "_dot");
+      c.s = realsymbol("s_" + cname), c.c = realsymbol("c_" + cname);
       c.actuated = joint["actuated"] && flag(ctx, joint["actuated"], jkey + ".actuated");
       c.fast = joint["fast"] && flag(ctx, joint["fast"], jkey + ".fast");
       if (joint["torque_limit"]) {

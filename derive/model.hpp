@@ -31,7 +31,7 @@ enum class JointType { Revolute, Prismatic, Fixed };
 // c^2 + s^2 = 1 can be applied exactly when an expression must be tested for zero.
 struct Coordinate {
   std::string name;          // e.g. "alpha1"; also the C++ local in emitted code
-  JointType type;
+  JointType type = JointType::Revolute;
   GiNaC::realsymbol q, qd;   // position and speed
   GiNaC::realsymbol s, c;    // sin q and cos q (revolute only)
   bool actuated = false;

@@ -3,6 +3,7 @@
 #include "emit.hpp"
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include <cerrno>
 #include <chrono>
@@ -170,10 +171,9 @@ int run_eval(const ModelFlags& f, const std::string& q_text, const std::string& 
   State st{parse_list("--q", q_text, n, model), parse_list("--qd", qd_text, n, model)};
   const Derivation d = derive(model, rules, /*run_checks=*/false);
   const auto in = state_inputs(model, st);
-  std::ostringstream js;
-  js << "{\"coordinates\": [";
-  for (int k = 0; k < n; ++k) js << (k ? ", " : "") << "\"" << model.coordinates[k].name << "\"";
-  js << "]";
+  nlohmann::ordered_json js;
+  js["coordinates"] = nlohmann::ordered_json::array();
+  for (const auto& c : model.coordinates) js["coordinates"].push_back(c.name);
   const std::map<std::string, std::string> keys = {{"mass_matrix", "M"}, {"coriolis_matrix", "C"},
                                                    {"coriolis_times_qd", "Cqd"}, {"thrust", "f"},
                                                    {"drag", "d"}, {"gravity", "g"}};
@@ -186,16 +186,17 @@ int run_eval(const ModelFlags& f, const std::string& q_text, const std::string& 
       if (!std::isfinite(v[e]))
         throw InputError("--q, --qd: " + keys.at(out.name) + "[" + std::to_string(e) + "] (row-major) is " +
                          json_number(v[e]) + " at this state: expected values whose result is finite in double");
-    js << ", \"" << keys.at(out.name) << "\": [";
+    nlohmann::ordered_json value = nlohmann::ordered_json::array();
     for (int i = 0; i < out.rows; ++i) {
-      if (out.cols > 1) js << (i ? ", " : "") << "[";
-      for (int j = 0; j < out.cols; ++j) js << ((out.cols > 1 ? j : i) ? ", " : "") << json_number(v[i * out.cols + j]);
-      if (out.cols > 1) js << "]";
+      if (out.cols == 1) {
+        value.push_back(v[i]);
+        continue;
+      }
+      value.push_back(std::vector<double>(v.begin() + i * out.cols, v.begin() + (i + 1) * out.cols));
     }
-    js << "]";
+    js[keys.at(out.name)] = value;
   }
-  js << "}";
-  std::cout << js.str() << std::endl;
+  std::cout << js.dump() << std::endl;
   return 0;
 }
 
