@@ -95,7 +95,7 @@ class Energy {
 // RK4 over 10 s; the drift of T + U relative to T is RK4's truncation error, O(h^4).
 double energy_drift(const Derived& r, Eigen::VectorXd q, Eigen::VectorXd qd, double h) {
   const Energy E(r);
-  const double E0 = E(q, qd), T0 = 0.5 * (E(q, qd) - E(q, Eigen::VectorXd::Zero(q.size())));
+  const double E0 = E(q, qd), T0 = E0 - E(q, Eigen::VectorXd::Zero(q.size()));  // E(q, 0) = U
   double worst = 0;
   const long steps = std::lround(10.0 / h);
   for (long k = 0; k < steps; ++k) {
@@ -118,7 +118,7 @@ TEST(EnergyConservation, QuarterCopterExactCad) {
   qd << 1.0, -1.5, 300.0;
   const double drift = energy_drift(r, q, qd, 1e-4);
   std::printf("quarter/exact/cad: max |E - E0| / T0 over 10 s = %.1e\n", drift);
-  EXPECT_LT(drift, 1e-10);  // measured 8.3e-12 (quarter), 3.2e-12 (pendulum)
+  EXPECT_LT(drift, 5e-11);  // measured 4.2e-12 (quarter), 1.6e-12 (pendulum)
 }
 
 // A model that is not the copter: the double pendulum, chaotic under gravity.
@@ -129,7 +129,7 @@ TEST(EnergyConservation, DoublePendulumExact) {
   qd << 0.0, 2.0;
   const double drift = energy_drift(r, q, qd, 1e-4);
   std::printf("double_pendulum/exact/offset: max |E - E0| / T0 over 10 s = %.1e\n", drift);
-  EXPECT_LT(drift, 1e-10);  // measured 8.3e-12 (quarter), 3.2e-12 (pendulum)
+  EXPECT_LT(drift, 5e-11);  // measured 4.2e-12 (quarter), 1.6e-12 (pendulum)
 }
 
 }  // namespace
