@@ -180,7 +180,8 @@ int run_eval(const ModelFlags& f, const std::string& q_text, const std::string& 
   const auto outputs = equation_outputs(d);
   for (size_t k = 0; k < outputs.size(); ++k) {
     const EquationOutputs& out = outputs[k];
-    const std::vector<double> v = evaluate_output(out, d.compiled[k], in);
+    std::vector<double> v = evaluate_output(out, d.compiled[k], in);
+    for (double& x : v) x += 0.0;  // -0 (a product with a zero speed) prints as 0
     // JSON has no inf or NaN: a state whose result overflows double (a huge speed) is refused.
     for (size_t e = 0; e < v.size(); ++e)
       if (!std::isfinite(v[e]))
