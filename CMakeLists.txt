@@ -43,11 +43,17 @@ add_library(ttgen_runtime INTERFACE)
 target_include_directories(ttgen_runtime INTERFACE runtime generated)
 target_link_libraries(ttgen_runtime INTERFACE Eigen3::Eigen)
 
+# control_design/: host-side design of the runtime's gains (LQR; allocates and throws).
+add_library(ttgen_control_design INTERFACE)
+target_include_directories(ttgen_control_design INTERFACE control_design)
+target_link_libraries(ttgen_control_design INTERFACE ttgen_runtime)
+
 # experiments/: subcommands around the pipeline (MJCF export, closed-loop simulation, validation).
 add_library(ttgen_experiments STATIC experiments/mjcf_command.cpp experiments/simulate.cpp experiments/compare.cpp
-  experiments/output_dir.cpp experiments/mujoco_model.cpp)
+  experiments/trajectory.cpp experiments/torque_comparison.cpp experiments/report_io.cpp experiments/output_dir.cpp
+  experiments/mujoco_model.cpp)
 target_include_directories(ttgen_experiments PUBLIC experiments)
-target_link_libraries(ttgen_experiments PUBLIC ttgen_derive ttgen_runtime mujoco nlohmann_json::nlohmann_json)
+target_link_libraries(ttgen_experiments PUBLIC ttgen_derive ttgen_runtime ttgen_control_design mujoco nlohmann_json::nlohmann_json)
 target_compile_options(ttgen_experiments PRIVATE -Wall -Wextra)
 
 # cli/: the ttgen program, above every layer (derive, experiments).

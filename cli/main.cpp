@@ -170,7 +170,8 @@ int run_eval(const ModelFlags& f, const std::string& q_text, const std::string& 
   const int n = model.size();
   State st{parse_list("--q", q_text, n, model), parse_list("--qd", qd_text, n, model)};
   const Derivation d = derive(model, rules, /*run_checks=*/false);
-  const auto in = state_inputs(model, st);
+  const std::vector<double> in = state_array(model, st);
+  const std::map<std::string, int> slots = state_slots(model);
   nlohmann::ordered_json js;
   js["coordinates"] = nlohmann::ordered_json::array();
   for (const auto& c : model.coordinates) js["coordinates"].push_back(c.name);
@@ -180,7 +181,7 @@ int run_eval(const ModelFlags& f, const std::string& q_text, const std::string& 
   const auto outputs = equation_outputs(d);
   for (size_t k = 0; k < outputs.size(); ++k) {
     const EquationOutputs& out = outputs[k];
-    std::vector<double> v = evaluate_output(out, d.compiled[k], in);
+    std::vector<double> v = evaluate_output(out, CompiledProgram(d.compiled[k], slots), in);
     for (double& x : v) x += 0.0;  // -0 (a product with a zero speed) prints as 0
     // JSON has no inf or NaN: a state whose result overflows double (a huge speed) is refused.
     for (size_t e = 0; e < v.size(); ++e)

@@ -37,19 +37,34 @@ std::map<std::string, double> state_inputs(const Model& model, const State& s) {
   return in;
 }
 
+std::map<std::string, int> state_slots(const Model& model) {
+  std::map<std::string, int> slots;
+  for (int i = 0; i < model.size(); ++i) {
+    const auto& c = model.coordinates[i];
+    slots[c.q.get_name()] = 4 * i;
+    slots[c.qd.get_name()] = 4 * i + 1;
+    slots[c.s.get_name()] = 4 * i + 2;
+    slots[c.c.get_name()] = 4 * i + 3;
+  }
+  return slots;
+}
+
+std::vector<double> state_array(const Model& model, const State& s) {
+  std::vector<double> in;
+  for (int i = 0; i < model.size(); ++i) in.insert(in.end(), {s.q[i], s.qd[i], std::sin(s.q[i]), std::cos(s.q[i])});
+  return in;
+}
+
 namespace {
 
 // The n x n matrix of a compiled program at given inputs (mirrored if only the upper triangle).
 template <typename S>
-Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic> matrix_of(const Program& p, int n, const std::map<std::string, S>& in,
-                                                          bool symmetric) {
-  Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic> m = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>::Zero(n, n);
-  const auto v = p.evaluate(in);
-  for (size_t k = 0; k < v.size(); ++k) {
-    const int i = p.outputs()[k].index / n, j = p.outputs()[k].index % n;
-    m(i, j) = v[k];
-    if (symmetric) m(j, i) = v[k];
-  }
+Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic> matrix_of(const BasicCompiledProgram<S>& p, int n,
+                                                          const std::vector<S>& in, bool symmetric) {
+  Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> m =
+      Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>::Zero(n, n);
+  p.run(in.data(), m.data());
+  if (symmetric) m.template triangularView<Eigen::StrictlyLower>() = m.transpose().template triangularView<Eigen::StrictlyLower>();
   return m;
 }
 
@@ -70,20 +85,19 @@ CheckReport run_checks(const Model& model, const Equations& eq, const Program& M
   const double h = 1e-30;  // complex step: no subtraction, so no cancellation error
   r.M_min_eigenvalue = INFINITY;
   double worst = 0, match = 0;
+  const std::map<std::string, int> slots = state_slots(model);
+  const CompiledProgram M_run(M_upper, slots), C_run(C_program, slots), dropped_run(dropped_program, slots);
+  const BasicCompiledProgram<std::complex<double>> M_step(M_upper, slots);
   for (const auto& st : sample_states(model, samples, 12345u)) {
-    const auto in = state_inputs(model, st);
-    std::map<std::string, std::complex<double>> in_step;
+    const std::vector<double> in = state_array(model, st);
+    std::vector<std::complex<double>> in_step;
     for (int k = 0; k < n; ++k) {
-      const auto& c = model.coordinates[k];
       const std::complex<double> q(st.q[k], h * st.qd[k]);
-      in_step[c.q.get_name()] = q;
-      in_step[c.qd.get_name()] = st.qd[k];
-      in_step[c.s.get_name()] = std::sin(q);
-      in_step[c.c.get_name()] = std::cos(q);
+      in_step.insert(in_step.end(), {q, st.qd[k], std::sin(q), std::cos(q)});
     }
-    const Eigen::MatrixXd M = matrix_of(M_upper, n, in, true);
-    const Eigen::MatrixXd Md = matrix_of(M_upper, n, in_step, true).imag() / h;
-    const Eigen::MatrixXd C = matrix_of(C_program, n, in, false), Cd = matrix_of(dropped_program, n, in, false);
+    const Eigen::MatrixXd M = matrix_of(M_run, n, in, true);
+    const Eigen::MatrixXd Md = matrix_of(M_step, n, in_step, true).imag() / h;
+    const Eigen::MatrixXd C = matrix_of(C_run, n, in, false), Cd = matrix_of(dropped_run, n, in, false);
     r.M_min_eigenvalue = std::min(r.M_min_eigenvalue, Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(M).eigenvalues().minCoeff());
     const double scale = std::max(Md.cwiseAbs().maxCoeff(), 1e-300);
     const Eigen::MatrixXd s = 2 * Md - 2 * C - 2 * C.transpose();

@@ -22,8 +22,13 @@ struct State {
 // 200-400 rad/s in their nominal spin direction.
 std::vector<State> sample_states(const Model& model, int count, unsigned seed);
 
-// Symbol name -> value for a state (q, qd, s_q, c_q).
+// Symbol name -> value for a state (q, qd, s_q, c_q), to substitute into expressions.
 std::map<std::string, double> state_inputs(const Model& model, const State& s);
+
+// The input slots of a model's state for a CompiledProgram: 4 per coordinate, q, qd, sin q, cos q,
+// and a state's values in that order.
+std::map<std::string, int> state_slots(const Model& model);
+std::vector<double> state_array(const Model& model, const State& s);
 
 struct CheckReport {
   bool M_positive_definite = false;

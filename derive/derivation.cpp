@@ -55,15 +55,11 @@ Program compile_output(const EquationOutputs& out, const GiNaC::exmap& values) {
   return Program(entries, values);
 }
 
-std::vector<double> evaluate_output(const EquationOutputs& out, const Program& p,
-                                    const std::map<std::string, double>& inputs) {
+std::vector<double> evaluate_output(const EquationOutputs& out, const CompiledProgram& p, const std::vector<double>& state) {
   std::vector<double> v(out.rows * out.cols, 0.0);
-  const std::vector<double> values = p.evaluate(inputs);
-  for (size_t i = 0; i < values.size(); ++i) {
-    const int index = p.outputs()[i].index;
-    v[index] = values[i];
-    if (out.symmetric) v[(index % out.cols) * out.cols + index / out.cols] = values[i];
-  }
+  p.run(state.data(), v.data());
+  if (out.symmetric)
+    for (const ProgramOutput& o : p.outputs()) v[(o.index % out.cols) * out.cols + o.index / out.cols] = v[o.index];
   return v;
 }
 

@@ -36,8 +36,8 @@ std::vector<EquationOutputs> equation_outputs(const Derivation& d);
 // The programs of the outputs: entries (flat index, expression), only the upper triangle of a
 // symmetric output; with `values`, the parameters are substituted first.
 Program compile_output(const EquationOutputs& out, const GiNaC::exmap& values);
-// All entries of an output's compiled program at a state (a symmetric output mirrored), row-major.
-std::vector<double> evaluate_output(const EquationOutputs& out, const Program& p,
-                                    const std::map<std::string, double>& inputs);
+// All entries of an output at a state (a symmetric output mirrored), row-major: its program
+// compiled with state_slots(model), run on state_array(model, s).
+std::vector<double> evaluate_output(const EquationOutputs& out, const CompiledProgram& p, const std::vector<double>& state);
 
 }  // namespace ttgen

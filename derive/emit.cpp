@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
 #include <unistd.h>
@@ -101,6 +102,18 @@ std::string read_template(const std::string& dir) {
   return os.str();
 }
 
+// The headers are templated on float too: a constant the derivation produced (a product of
+// parameters, each within float's range) must be within it as well, or T(c) is inf in float.
+void require_float_range(const Program& program, const std::string& file, const std::string& function) {
+  for (const ProgramNode& n : program.nodes()) {
+    const bool has_value = n.op == ProgramNode::Op::Const || n.op == ProgramNode::Op::Mul;
+    if (has_value && std::abs(n.value) > std::numeric_limits<float>::max())
+      throw InputError(file + ": " + function + " has the derived constant " + number(n.value) +
+                       ", beyond float's range (3.4e38), and the generated code runs in float too: rescale the "
+                       "parameters (units)");
+  }
+}
+
 std::string base_name(const std::string& path) {
   const auto slash = path.find_last_of('/');
   return slash == std::string::npos ? path : path.substr(slash + 1);
@@ -130,6 +143,7 @@ EmitResult render(const Derivation& d, const EmitOptions& options) {
   for (size_t f_index = 0; f_index < outputs.size(); ++f_index) {
     const EquationOutputs& out = outputs[f_index];
     const Program program = options.runtime_parameters ? compile_output(out, {}) : d.compiled[f_index];
+    require_float_range(program, model.file, out.name);
     CppPrinter printer(program, options.runtime_parameters, param_names);
 
     // Locals: speeds and sin/cos of the coordinates this function uses, each computed once.
@@ -210,6 +224,22 @@ EmitResult render(const Derivation& d, const EmitOptions& options) {
     c.set("index", std::to_string(k));
     coordinates.push_back(c);
   }
+  // Every parameter of the set (structural zeros too), for code that needs a value itself.
+  data set_values{data::type::list};
+  for (const auto& name : model.parameter_order) {
+    data p;
+    p.set("name", name);
+    p.set("value", number(model.parameter_set.values.at(name)));
+    set_values.push_back(p);
+  }
+  data torque_limits{data::type::list};
+  for (int k = 0; k < n; ++k) {
+    const Coordinate& c = model.coordinates[k];
+    data l;
+    l.set("value", c.torque_limit.empty() ? "kNoLimit" : "ParameterSet::" + c.torque_limit);
+    l.set("name", c.name);
+    torque_limits.push_back(l);
+  }
   data parameters{data::type::list};
   for (const auto& name : free) {
     data p;
@@ -232,6 +262,8 @@ EmitResult render(const Derivation& d, const EmitOptions& options) {
   ctx.set("coordinates", coordinates);
   ctx.set("functions", functions);
   ctx.set("parameters", parameters);
+  ctx.set("set_values", set_values);
+  ctx.set("torque_limits", torque_limits);
   if (options.runtime_parameters) ctx.set("runtime", true);
   else ctx.set("runtime", false);
 

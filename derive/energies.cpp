@@ -3,18 +3,15 @@
 namespace ttgen {
 
 std::vector<BodyEnergy> compute_energies(const Model& model) {
-  const GiNaC::exmap zeros = model.structural_zeros();
   std::vector<BodyEnergy> out;
   for (size_t b = 0; b < model.bodies.size(); ++b) {
     const Body& body = model.bodies[b];
     if (body.massless) continue;
     BodyEnergy e;
     e.body = static_cast<int>(b);
-    e.mass = body.mass.subs(zeros);
-    for (int i = 0; i < 3; ++i) {
-      e.com[i] = body.com[i].subs(zeros);
-      for (int j = 0; j < 3; ++j) e.inertia[i][j] = body.inertia[i][j].subs(zeros);
-    }
+    e.mass = body.mass;
+    e.com = body.com;
+    e.inertia = body.inertia;
     out.push_back(e);
   }
   return out;
@@ -29,7 +26,7 @@ Jacobian com_jacobian(const BodyEnergy& e, const BodyKinematics& bk) {
 Vec3 com_position_N(const BodyEnergy& e, const BodyKinematics& bk) { return bk.p_NB + bk.R_NB * e.com; }
 
 ex potential_energy(const BodyEnergy& e, const BodyKinematics& bk, const Model& model) {
-  return e.mass * model.gravity.subs(model.structural_zeros()) * com_position_N(e, bk)[2];
+  return e.mass * model.gravity * com_position_N(e, bk)[2];
 }
 
 }  // namespace ttgen

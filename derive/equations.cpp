@@ -113,7 +113,6 @@ Equations euler_lagrange(const Model& model, const Kinematics& kin, const std::v
   for (int k = 0; k < n; ++k) eq.g[k] = trig_canonical(d_dq(U, q[k]), model);
 
   // Thrust at the hub along the joint axis, drag about it: generalized forces by virtual work.
-  const GiNaC::exmap zeros_map = model.structural_zeros();
   eq.f.assign(n, ex(0));
   eq.d.assign(n, ex(0));
   for (size_t b = 0; b < model.bodies.size(); ++b) {
@@ -122,8 +121,8 @@ Equations euler_lagrange(const Model& model, const Kinematics& kin, const std::v
     const BodyKinematics& bk = kin.bodies[b];
     const Coordinate& spin = q[body.coordinate];
     const Vec3& a = bk.J_omega[body.coordinate];
-    const Vec3 F_B = (body.propeller->thrust.subs(zeros_map) * GiNaC::pow(spin.qd, 2)) * a;
-    const Vec3 tau_B = (-body.propeller->drag.subs(zeros_map) * spin.qd * GiNaC::abs(spin.qd)) * a;
+    const Vec3 F_B = (body.propeller->thrust * GiNaC::pow(spin.qd, 2)) * a;
+    const Vec3 tau_B = (-body.propeller->drag * spin.qd * GiNaC::abs(spin.qd)) * a;
     const Vec3 F_N = bk.R_NB * F_B;
     for (int j = 0; j < n; ++j) {
       eq.f[j] -= kin.is_inertial(j) ? dot(kin.inertial_axis_N[j], F_N) : dot(bk.J_v[j], F_B);

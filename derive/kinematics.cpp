@@ -69,7 +69,6 @@ Mat3 joint_rotation(const Vec3& a, const Coordinate& k) {
 
 Kinematics compute_kinematics(const Model& model) {
   const int n = model.size();
-  const GiNaC::exmap zeros = model.structural_zeros();
   Kinematics kin;
   kin.inertial_axis_N.assign(n, zero3());
   std::vector<bool> below_revolute(model.bodies.size(), false);
@@ -82,8 +81,7 @@ Kinematics compute_kinematics(const Model& model) {
     const Vec3 p_NP = has_parent ? parent->p_NB : zero3();
 
     // Pivot position in parent axes; a prismatic joint slides it along the mounted axis.
-    Vec3 r_PB_P;
-    for (int i = 0; i < 3; ++i) r_PB_P[i] = body.origin[i].subs(zeros);
+    Vec3 r_PB_P = body.origin;
     Mat3 R_joint = identity3();
     const Vec3 a = axis_vector(body.axis);
     if (body.coordinate >= 0) {

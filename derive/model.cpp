@@ -139,6 +139,12 @@ bool collides_with_generated(const std::string& name) {
   return std::regex_match(name, generated);
 }
 
+std::string show(const ex& e) {
+  std::ostringstream os;
+  os << e;
+  return os.str();
+}
+
 class Parser {
  public:
   Parser(const Context& ctx, const std::map<std::string, realsymbol>& params) : ctx_(ctx) {
@@ -148,8 +154,10 @@ class Parser {
   ex expr(const YAML::Node& n, const std::string& key) const {
     if (!n || !n.IsScalar()) ctx_.fail(key, "expected a number or an expression in the parameters");
     const std::string text = n.Scalar();
+    if (const std::string why = unbounded_number(text); !why.empty())
+      ctx_.fail(key, "cannot read '" + text + "': " + why);
     try {
-      GiNaC::parser reader(table_, /*strict=*/true);
+      GiNaC::parser reader(table_, /*strict=*/true, functions());
       ex e = reader(text);
       // The parser reads "0.5" as an inexact float: make every number an exact rational so no
       // inexact exponent or coefficient enters the derivation (GiNaC's C printer trap).
@@ -158,6 +166,44 @@ class Parser {
       ctx_.fail(key, "cannot read '" + text + "' as an expression in the declared parameters (" +
                          err.what() + ")");
     }
+  }
+  // The functions an expression may call. GiNaC's full table has factorial, pow, zeta and
+  // others whose exact value can take forever (factorial(10^9)); a model needs none of them.
+  static const GiNaC::prototype_table& functions() {
+    static const GiNaC::prototype_table table = [] {
+      static const std::set<std::string> allowed = {"sqrt", "sin", "cos", "tan", "asin", "acos", "atan"};
+      GiNaC::prototype_table t;
+      for (const auto& [proto, read] : GiNaC::get_default_reader())
+        if (allowed.count(proto.first)) t[proto] = read;
+      return t;
+    }();
+    return table;
+  }
+  // GiNaC evaluates a number raised to a number exactly while parsing, so 2^(10^10) never
+  // returns. Every exponent must be a short literal (l_P^2, x^(-1/2)) and a power is not raised
+  // again; then every number of the text is bounded by its length. Empty if the text is fine.
+  static std::string unbounded_number(const std::string& text) {
+    static const std::regex exponent(R"(^\s*(\(\s*[-+]?\d{1,2}(\s*/\s*\d{1,2})?\s*\)|[-+]?\d{1,2}(?![\d.eE])))");
+    const char* rule = "an exponent must be an integer or a fraction of at most two digits (l_P^2, x^(1/2)), "
+                       "and a power cannot be raised again";
+    for (size_t i = text.find('^'); i != std::string::npos; i = text.find('^', i + 1)) {
+      std::smatch m;
+      const std::string after = text.substr(i + 1);
+      if (!std::regex_search(after, m, exponent)) return rule;
+      if (after.find_first_not_of(" \t", m.length()) < after.size() && after[after.find_first_not_of(" \t", m.length())] == '^')
+        return rule;
+      // The base: a parenthesized group must not hold a power itself ((2^99)^99).
+      size_t j = text.find_last_not_of(" \t", i == 0 ? std::string::npos : i - 1);
+      if (j != std::string::npos && text[j] == ')') {
+        int depth = 0;
+        for (size_t k = j + 1; k-- > 0;) {
+          if (text[k] == ')') ++depth;
+          else if (text[k] == '(' && --depth == 0) break;
+          else if (text[k] == '^') return rule;
+        }
+      }
+    }
+    return "";
   }
   Vec3 vec3(const YAML::Node& n, const std::string& key) const {
     if (!n || !n.IsSequence() || n.size() != 3) ctx_.fail(key, "expected a list of 3 entries");
@@ -175,7 +221,10 @@ class Parser {
     if (GiNaC::is_a<numeric>(e)) {
       const numeric& x = GiNaC::ex_to<numeric>(e);
       // A complex number stays as it is (to_double would drop its imaginary part): refused later.
-      return x.is_rational() || !x.is_real() ? e : decimal_to_rational(x.to_double());
+      if (x.is_rational() || !x.is_real()) return e;
+      if (!std::isfinite(x.to_double()))
+        throw std::domain_error("the number " + show(e) + " is beyond the range of float");
+      return decimal_to_rational(x.to_double());
     }
     return e.map([](const ex& s) { return rationalize(s); });
   }
@@ -325,12 +374,6 @@ void check_inertia(const Context& ctx, const std::string& key, const Mat3& I,
 // The parameter sets an expression is evaluated in: the chosen one first (so its name is the one
 // reported when several fail), then the others.
 using SetValues = std::vector<std::pair<std::string, GiNaC::exmap>>;
-
-std::string show(const ex& e) {
-  std::ostringstream os;
-  os << e;
-  return os.str();
-}
 
 // An expression of the model as the emitted code will meet it: every number in it real and within
 // float's range (10^400 would print as T(inf); sqrt(-1) is I), and its value in every parameter
@@ -727,6 +770,26 @@ Model load_model_text(const std::string& text, const std::string& path, const st
     model.bodies.push_back(body);
   }
   if (!base.empty()) model.base_body = body_index.at(base);
+
+  // The chosen set's structural zeros are folded in once, here: every later stage sees the ideal
+  // geometry's products of inertia and offsets as plain zeros, and never substitutes again.
+  const GiNaC::exmap zeros = model.structural_zeros();
+  for (Body& body : model.bodies) {
+    body.mass = body.mass.subs(zeros);
+    for (int i = 0; i < 3; ++i) {
+      body.origin[i] = body.origin[i].subs(zeros);
+      body.com[i] = body.com[i].subs(zeros);
+      for (int j = 0; j < 3; ++j) {
+        body.inertia[i][j] = body.inertia[i][j].subs(zeros);
+        body.R_parent_mount[i][j] = body.R_parent_mount[i][j].subs(zeros);
+      }
+    }
+    if (body.propeller) {
+      body.propeller->thrust = body.propeller->thrust.subs(zeros);
+      body.propeller->drag = body.propeller->drag.subs(zeros);
+    }
+  }
+  model.gravity = model.gravity.subs(zeros);
   return model;
 }
 

@@ -63,8 +63,8 @@ struct Body {
   std::optional<Propeller> propeller;
 };
 
-// A named set of parameter values. Values exactly 0 are structural zeros: substituted before the
-// derivation (the ideal geometry has no products of inertia), all others stay symbols.
+// A named set of parameter values. Values exactly 0 are structural zeros: folded into the model's
+// bodies when it is loaded (the ideal geometry has no products of inertia), all others stay symbols.
 struct ParameterSet {
   std::string name;
   std::map<std::string, double> values;

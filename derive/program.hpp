@@ -51,12 +51,6 @@ class Program {
   bool is_temporary(int node) const;
   OpCount op_count() const;
 
-  // Evaluates with the given input values; returns values per output (same order as outputs()).
-  // S is double, or std::complex<double> for complex-step derivatives (|x| continues as
-  // sign(Re x) x there, the analytic continuation away from 0).
-  template <typename S>
-  std::vector<S> evaluate(const std::map<std::string, S>& inputs) const;
-
  private:
   struct Term {  // coefficient * prod atom^exponent
     GiNaC::numeric coefficient;
@@ -69,47 +63,91 @@ class Program {
   std::vector<ProgramOutput> outputs_;
 };
 
+// A Program ready to run: its nodes flattened into one array and its inputs resolved to slots once,
+// at construction, so a run is a single pass with no lookups and no allocation. This is the one
+// numeric evaluator of derived equations (eval, the checks, simulate, compare, the tests).
+// S is double, or std::complex<double> for complex-step derivatives (|x| continues as
+// sign(Re x) x there, the analytic continuation away from 0).
 template <typename S>
-std::vector<S> Program::evaluate(const std::map<std::string, S>& inputs) const {
-  std::vector<S> v(nodes_.size());
-  for (size_t i = 0; i < nodes_.size(); ++i) {
-    const auto& n = nodes_[i];
-    switch (n.op) {
-      case ProgramNode::Op::Const: v[i] = S(n.value); break;
-      case ProgramNode::Op::Input: {
-        const auto it = inputs.find(n.name);
-        if (it == inputs.end()) throw std::logic_error("no value for input " + n.name);
-        v[i] = it->second;
-        break;
+class BasicCompiledProgram {
+ public:
+  // slots: input symbol name -> index into the `in` array of run(). Throws std::logic_error for an
+  // input the program needs and `slots` lacks.
+  BasicCompiledProgram(const Program& p, const std::map<std::string, int>& slots) {
+    for (const auto& n : p.nodes()) {
+      Node c;
+      c.op = n.op;
+      c.value = n.value;
+      c.exponent = n.exponent;
+      c.begin = static_cast<int>(args_.size());
+      for (size_t k = 0; k < n.args.size(); ++k) {
+        args_.push_back(n.args[k]);
+        signs_.push_back(n.signs.empty() ? 1.0 : static_cast<double>(n.signs[k]));
       }
-      case ProgramNode::Op::Add: {
-        S s(0);
-        for (size_t k = 0; k < n.args.size(); ++k) s += double(n.signs[k]) * v[n.args[k]];
-        v[i] = s;
-        break;
+      c.end = static_cast<int>(args_.size());
+      if (n.op == ProgramNode::Op::Input) {
+        const auto it = slots.find(n.name);
+        if (it == slots.end()) throw std::logic_error("the equations depend on '" + n.name + "', which is not an input");
+        c.slot = it->second;
       }
-      case ProgramNode::Op::Mul: {
-        S p(n.value);
-        for (int a : n.args) p *= v[a];
-        v[i] = p;
-        break;
-      }
-      case ProgramNode::Op::Pow: {
-        S p(1);
-        for (int k = 0; k < std::abs(n.exponent); ++k) p *= v[n.args[0]];
-        v[i] = n.exponent < 0 ? S(1) / p : p;
-        break;
-      }
-      case ProgramNode::Op::Abs: {
-        const S& x = v[n.args[0]];
-        v[i] = std::real(x) < 0 ? -x : x;
-        break;
+      nodes_.push_back(c);
+    }
+    outputs_ = p.outputs();
+    work_.resize(nodes_.size());
+  }
+
+  const std::vector<ProgramOutput>& outputs() const { return outputs_; }
+
+  // out[output.index] = value; entries that are not outputs are left untouched.
+  void run(const S* in, S* out) const {
+    S* v = work_.data();
+    for (size_t i = 0; i < nodes_.size(); ++i) {
+      const Node& n = nodes_[i];
+      switch (n.op) {
+        case ProgramNode::Op::Const: v[i] = S(n.value); break;
+        case ProgramNode::Op::Input: v[i] = in[n.slot]; break;
+        case ProgramNode::Op::Add: {
+          S s(0);
+          for (int k = n.begin; k < n.end; ++k) s += signs_[k] * v[args_[k]];
+          v[i] = s;
+          break;
+        }
+        case ProgramNode::Op::Mul: {
+          S p(n.value);
+          for (int k = n.begin; k < n.end; ++k) p *= v[args_[k]];
+          v[i] = p;
+          break;
+        }
+        case ProgramNode::Op::Pow: {
+          const S x = v[args_[n.begin]];
+          S p(1);
+          for (int k = 0, e = n.exponent < 0 ? -n.exponent : n.exponent; k < e; ++k) p *= x;
+          v[i] = n.exponent < 0 ? S(1) / p : p;
+          break;
+        }
+        case ProgramNode::Op::Abs: {
+          const S& x = v[args_[n.begin]];
+          v[i] = std::real(x) < 0 ? -x : x;
+          break;
+        }
       }
     }
+    for (const auto& o : outputs_) out[o.index] = double(o.sign) * v[o.node];
   }
-  std::vector<S> out;
-  for (const auto& o : outputs_) out.push_back(double(o.sign) * v[o.node]);
-  return out;
-}
+
+ private:
+  struct Node {
+    ProgramNode::Op op;
+    double value = 0;
+    int exponent = 0, begin = 0, end = 0, slot = -1;
+  };
+  std::vector<Node> nodes_;
+  std::vector<int> args_;
+  std::vector<double> signs_;
+  std::vector<ProgramOutput> outputs_;
+  mutable std::vector<S> work_;
+};
+
+using CompiledProgram = BasicCompiledProgram<double>;
 
 }  // namespace ttgen

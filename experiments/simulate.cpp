@@ -11,6 +11,7 @@
 #include "evaluator.hpp"
 #include "model.hpp"
 #include "output_dir.hpp"
+#include "report_io.hpp"
 
 // lqr.hpp's Eigen decompositions trip GCC's -Wmaybe-uninitialized inside Eigen itself.
 #pragma GCC diagnostic push
@@ -166,12 +167,6 @@ std::string num(double v, const char* fmt = "%.6g") {
   return b;
 }
 
-std::string shell_quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
 // ---- CSV ------------------------------------------------------------------------------------
 
 void write_csv(const std::string& path, const sim::Result& r) {
@@ -194,8 +189,6 @@ void write_csv(const std::string& path, const sim::Result& r) {
 // ---- Plots (gnuplot) --------------------------------------------------------------------------
 // CSV columns (1-based): 1 t, 2-4 references, 5 alpha, 6 beta, 7 gamma, 8-9 rates, 10 gamma_dot,
 // 11-13 commanded torques, 14-16 applied torques, 17-19 state-feedback torques.
-
-bool have_pngcairo() { return std::system("gnuplot -e 'set terminal pngcairo' >/dev/null 2>&1") == 0; }
 
 std::string plot_header(const std::string& png, int width, int height, bool cairo) {
   std::ostringstream g;
@@ -263,7 +256,7 @@ std::string torque_script(const std::string& csv, const std::string& png, const 
 // Writes the script next to the CSV and runs gnuplot in DIR; returns the PNG names made.
 std::vector<std::string> plot(const std::string& dir, const std::string& stem, const sim::Experiment& e,
                               const std::string& controller, const rt::TorqueLimits<double>& lim) {
-  const bool cairo = have_pngcairo();
+  const bool cairo = gnuplot_png_terminal() == "pngcairo";
   const std::string csv = stem + ".csv", ctrl = controller == "siso" ? "SISO" : "MIMO";
   std::string script;
   std::vector<std::string> pngs;
@@ -280,13 +273,7 @@ std::vector<std::string> plot(const std::string& dir, const std::string& stem, c
   }
   const std::string gp = stem + ".gp";
   std::ofstream(dir + "/" + gp) << script;
-  const std::string cmd = "cd " + shell_quote(dir) + " && gnuplot " + shell_quote(gp) + " 2>&1";
-  if (std::system(cmd.c_str()) != 0) {
-    std::fprintf(stderr, "ttgen: warning: gnuplot failed on %s/%s (is gnuplot installed?); no PNG written\n",
-                 dir.c_str(), gp.c_str());
-    return {};
-  }
-  return pngs;
+  return run_gnuplot(dir, gp) ? pngs : std::vector<std::string>{};
 }
 
 // ---- Report ---------------------------------------------------------------------------------

@@ -11,7 +11,10 @@
 #pragma once
 
 #include "controllers.hpp"
+#include "gains.hpp"
+#include "profiles.hpp"
 #include "equations_of_motion.hpp"
+#include "twist_tilt_quarter_thesis_ch3_ideal.hpp"
 
 #include <Eigen/Dense>
 
@@ -25,13 +28,27 @@
 
 namespace ttgen::runtime::sim {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;          // rad per degree
-constexpr double kRpm = 2.0 * kPi / 60.0;     // rad/s per RPM
+using experiments::kDeg;
+using experiments::kPi;
+using experiments::kRpm;
 constexpr double kHoverRpm = 2600.0;          // 3.1.2, footnote: steady level flight
 
 using Vec3 = Eigen::Vector3d;
 using Reference = JointReference<double>;
+
+// The thesis's controllers of ch. 3 run on the thesis-ch3 model with the ideal parameters: the
+// MIMO law on its equations, the SISO laws on its simplified models, both within its limits.
+using ThesisCh3Ideal = ttgen_generated::twist_tilt_quarter_thesis_ch3_ideal::Equations;
+template <typename T = double>
+using MimoController = ComputedTorqueController<ThesisCh3Ideal, T>;
+template <typename T = double>
+MimoController<T> thesis_mimo_controller() {
+  return MimoController<T>(design_mimo_gains().template cast<T>());
+}
+template <typename T = double>
+SisoController<T> thesis_siso_controller() {
+  return SisoController<T>(design_siso_gains().template cast<T>(), simplified_model_of<ThesisCh3Ideal, T>());
+}
 
 // ---- Plants: qdd = plant(q, qd, tau) ------------------------------------------------------
 
@@ -45,7 +62,7 @@ struct GeneratedPlant {
 
 // Eq. 3.1-3.3: three uncoupled axes, I_i qdd_i = tau_i - n_i (what Figs. 3.4-3.6 simulated).
 struct SimplifiedPlant {
-  SimplifiedModel<double> m = thesis_simplified_model<double>();
+  SimplifiedModel<double> m = simplified_model_of<ThesisCh3Ideal>();
   Vec3 acceleration(const Vec3&, const Vec3& qd, const Vec3& tau) const {
     return {tau(0) / m.inertia[0], tau(1) / m.inertia[1],
             (tau(2) - m.c_t * qd(2) * std::abs(qd(2))) / m.inertia[2]};
@@ -54,9 +71,7 @@ struct SimplifiedPlant {
 
 // ---- References ---------------------------------------------------------------------------
 
-// Eq. 3.13, a move from ri to rf in time T with a cycloid velocity profile,
-//   r = ri + (rf - ri) (t/T - sin(2 pi t/T) / (2 pi)),  rdot = (rf - ri)/T (1 - cos(2 pi t/T)).
-// (The printed 3.13 lacks the 1/(2 pi) on the sine; without it r is not a cycloid and rdot(0) != 0.)
+// A move to `to` over [t0, t0 + T] with the cycloid profile of eq. 3.13 (experiments::cycloid).
 struct Move {
   double t0, T, to;
 };
@@ -75,10 +90,10 @@ struct CycloidPath {
         r = m.to;
         continue;
       }
-      const double s = (t - m.t0) / m.T, w = 2.0 * kPi / m.T, d = m.to - from;
-      r = from + d * (s - std::sin(2.0 * kPi * s) / (2.0 * kPi));
-      rd = d / m.T * (1.0 - std::cos(2.0 * kPi * s));
-      rdd = d / m.T * w * std::sin(2.0 * kPi * s);
+      const experiments::CycloidFraction c = experiments::cycloid(t, m.t0, m.T);
+      r = from + (m.to - from) * c.r;
+      rd = (m.to - from) * c.rd;
+      rdd = (m.to - from) * c.rdd;
       break;
     }
   }
@@ -206,7 +221,7 @@ struct Options {
   double controller_hz = 1000.0;  // zero-order hold between samples; must divide plant_hz
   bool saturate = true;           // clip torques at Appendix A's limits
   bool full_reference = false;    // give the controller the full reference instead of the thesis's
-  TorqueLimits<double> limits = appendix_a_torque_limits<double>();  // motor torque limits (N m)
+  TorqueLimits<double> limits = torque_limits_of<ThesisCh3Ideal>();  // motor torque limits (N m)
 };
 
 struct Sample {

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
 
 namespace ttgen_generated {
 namespace double_pendulum_two_links_exact_offset {
@@ -19,6 +20,34 @@ constexpr int kSize = 2;
 enum Coordinate : int {
   k_q1 = 0,
   k_q2 = 1,
+};
+
+// The values of parameter set 'offset' as the model file gives them (SI units, structural
+// zeros included), for code that needs a parameter itself, such as a controller's simplified model.
+struct ParameterSet {
+  static constexpr double g0 = 9.81;
+  static constexpr double tau_max = 5;
+  static constexpr double l1 = 0.5;
+  static constexpr double l2 = 0.4;
+  static constexpr double m1 = 1.2;
+  static constexpr double m2 = 0.8;
+  static constexpr double d1_x = 0.012;
+  static constexpr double d1_y = -0.008;
+  static constexpr double I1_xx = 0.025;
+  static constexpr double I1_yy = 0.025;
+  static constexpr double I1_zz = 0.004;
+  static constexpr double I1_xy = 0.0011;
+  static constexpr double I2_xx = 0.010667;
+  static constexpr double I2_yy = 0.010667;
+  static constexpr double I2_zz = 4e-04;
+};
+
+// Each coordinate's motor torque limit (N m), from its joint's torque_limit parameter; kNoLimit
+// where the joint has no motor or no limit.
+constexpr double kNoLimit = std::numeric_limits<double>::infinity();
+constexpr double kTorqueLimit[kSize] = {
+    ParameterSet::tau_max,  // q1
+    ParameterSet::tau_max,  // q2
 };
 
 // M(q), row-major n x n, symmetric positive definite
@@ -95,6 +124,8 @@ inline void gravity([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T
 struct Equations {
   static constexpr int kSize = 2;
   static constexpr bool kRuntimeParams = false;
+  using Parameters = double_pendulum_two_links_exact_offset::ParameterSet;
+  static constexpr double torque_limit(int k) { return kTorqueLimit[k]; }
   template <typename T>
   static void mass_matrix(const T* q, const T* qd, T* out) {
     double_pendulum_two_links_exact_offset::mass_matrix(q, qd, out);

@@ -12,7 +12,7 @@ endif()
 # One test binary per stage or concern; each links the derive library.
 function(ttgen_test name)
   add_executable(${name} ${name}.cpp ${ARGN})
-  target_link_libraries(${name} PRIVATE ttgen_derive ttgen_runtime GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ttgen_derive ttgen_runtime ttgen_control_design GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/experiments)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE TTGEN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
@@ -44,7 +44,7 @@ set_tests_properties(bad_input cli_contract model_files generated_is_current tab
 
 # The generated code as firmware compiles it: float, no exceptions, no RTTI, no double promotion.
 add_executable(firmware_float firmware_float.cpp)
-target_include_directories(firmware_float PRIVATE ${CMAKE_SOURCE_DIR}/generated)
+target_link_libraries(firmware_float PRIVATE ttgen_runtime)
 target_compile_options(firmware_float PRIVATE -fno-exceptions -fno-rtti -Wall -Wextra -Wdouble-promotion -Wfloat-conversion -Werror)
 add_test(NAME firmware_float COMMAND firmware_float)
 ttgen_test(test_thesis_ch4)

@@ -366,7 +366,7 @@ derive_bad "${BASE_ARGS[@]}"
 expect_error "$MODEL" "instances[0] (templates.arm[0]).mass" "expected a real expression"
 
 new_case number_beyond_float
-replace 'com: [d_S_x, d_S_y, d_S_z]' 'com: [d_S_x + 10^400, d_S_y, d_S_z]'
+replace 'com: [d_S_x, d_S_y, d_S_z]' 'com: [d_S_x + 1e400, d_S_y, d_S_z]'
 derive_bad "${BASE_ARGS[@]}"
 expect_error "$MODEL" "instances[0] (templates.arm[1]).com[0]" "beyond the range of float"
 
@@ -374,6 +374,26 @@ new_case parameter_beyond_float
 replace '    m_P: 0.049' '    m_P: 1e300'
 derive_bad "${BASE_ARGS[@]}"
 expect_error "$MODEL" "parameter_sets.cad.m_P" "range of float" "'1e300'"
+
+new_case derived_constant_beyond_float
+replace '    l_P: 0.02859' '    l_P: 1e20'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "mass_matrix" "derived constant" "beyond float's range"
+
+new_case exponent_tower
+replace '      mass: m_A' '      mass: m_A*2^(10^10)'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "instances[0] (templates.arm[0]).mass" "an exponent must be"
+
+new_case power_of_power
+replace '      mass: m_A' '      mass: m_A*(2^99)^99'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "instances[0] (templates.arm[0]).mass" "cannot be raised again"
+
+new_case function_not_allowed
+replace '      mass: m_A' '      mass: m_A*factorial(10)'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "instances[0] (templates.arm[0]).mass" "cannot read 'm_A*factorial(10)'"
 
 new_case parameter_name_reserved
 replace '    c_p: 9.14e-5' '    M: 9.14e-5'

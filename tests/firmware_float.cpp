@@ -1,5 +1,7 @@
 // Built with -fno-exceptions -fno-rtti -Wdouble-promotion -Wfloat-conversion -Werror: the
-// generated code must compile as firmware would use it, in float, and produce finite numbers.
+// generated code and the runtime's controllers must compile as firmware would use them, in float,
+// and produce finite numbers.
+#include "controllers.hpp"
 #include "twist_tilt_full_thesis_ideal.hpp"
 #include "twist_tilt_quarter_thesis_ch3_ideal.hpp"
 #include "twist_tilt_quarter_thesis_ch3_ideal_runtime.hpp"
@@ -24,8 +26,32 @@ static bool finite_outputs(const P&... p) {
   return ok;
 }
 
+// The ch. 3 controllers in float, with gains as firmware would hold them (designed on the host):
+// one step from a small error must give finite torques within the header's limits' order.
+static bool controllers_run() {
+  namespace rt = ttgen::runtime;
+  using Model = gen::twist_tilt_quarter_thesis_ch3_ideal::Equations;
+  rt::PdGains<float> gains;
+  gains.Kp.diagonal() << 10.0f, 100.0f, 0.0f;
+  gains.Kd.diagonal() << 4.6f, 14.0f, 31.6f;
+  const rt::SisoController<float> siso(gains, rt::simplified_model_of<Model, float>());
+  const rt::ComputedTorqueController<Model, float> mimo(gains);
+  rt::JointReference<float> r;
+  r.q[0] = 0.1f;
+  r.qd[2] = 270.0f;
+  const float q[3] = {0.0f, 0.05f, 1.0f}, qd[3] = {0.0f, 0.0f, 272.0f};
+  rt::ControlOutput<float> a{}, b{};
+  siso.compute(r, q, qd, a);
+  mimo.compute(r, q, qd, b);
+  constexpr auto limits = rt::torque_limits_of<Model, float>();
+  bool ok = true;
+  for (int i = 0; i < 3; ++i)
+    ok = ok && std::isfinite(a.tau[i]) && std::isfinite(b.tau[i]) && std::abs(b.tau[i]) < 10.0f * limits.max[i];
+  return ok;
+}
+
 int main() {
-  const bool ok = finite_outputs<gen::twist_tilt_quarter_thesis_ch3_ideal::Equations>() &&
+  const bool ok = controllers_run() && finite_outputs<gen::twist_tilt_quarter_thesis_ch3_ideal::Equations>() &&
                   finite_outputs<gen::twist_tilt_full_thesis_ideal::Equations>() &&
                   finite_outputs<gen::twist_tilt_quarter_thesis_ch3_ideal_runtime::Equations>(
                       gen::twist_tilt_quarter_thesis_ch3_ideal_runtime::default_params<float>());

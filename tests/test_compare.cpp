@@ -12,7 +12,8 @@
 //     errors during multi-axis base motion (sec. 4.8);
 //   - the command writes its files, ends with one JSON line, and skips the plots without gnuplot.
 #include "commands.hpp"
-#include "compare.hpp"
+#include "torque_comparison.hpp"
+#include "trajectory.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>

@@ -42,7 +42,7 @@ using ExactCadPlant = sim::GeneratedPlant<ExactCad>;
 TEST(Gains, SisoGainsAreTheDoubleIntegratorClosedForm) {
   const SisoWeights w;
   const AxisWeights axes[3] = {w.alpha, w.beta, w.gamma};
-  const SisoController<double> c;
+  const auto c = sim::thesis_siso_controller();
   for (int i = 0; i < 3; ++i) {
     const double kp = std::sqrt(axes[i].q_pos / axes[i].r), kd = std::sqrt(axes[i].q_vel / axes[i].r + 2.0 * kp);
     const Eigen::RowVector2d k = design_axis(axes[i]);
@@ -75,7 +75,7 @@ TEST(Gains, MimoDesignEqualsTheSisoDesigns) {
 // With plant = the controller's model, 3.65 makes the error obey e_ddot = -Kp e - Kd e_dot exactly
 // (3.63-3.64): checked algebraically at random states and references.
 TEST(ComputedTorque, LinearizesItsOwnModelExactly) {
-  const MimoController<double> c;
+  const auto c = sim::thesis_mimo_controller();
   std::mt19937 gen(7);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   double worst = 0.0, worst_mismatch = 0.0;
@@ -106,7 +106,7 @@ TEST(ComputedTorque, LinearizesItsOwnModelExactly) {
 
 // The SISO law linearizes the simplified models 3.1-3.3 the same way.
 TEST(Siso, LinearizesTheSimplifiedModelsExactly) {
-  const SisoController<double> c;
+  const auto c = sim::thesis_siso_controller();
   std::mt19937 gen(3);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (int k = 0; k < 50; ++k) {
@@ -125,10 +125,10 @@ TEST(Siso, LinearizesTheSimplifiedModelsExactly) {
 
 // compute() is heap-free (fixed-size storage only) and works in float as in double.
 TEST(ControlLaw, HeapFreeAndFloat) {
-  const SisoController<double> sd;
-  const MimoController<double> md;
-  const SisoController<float> sf(design_siso_gains().cast<float>(), thesis_simplified_model<float>());
-  const MimoController<float> mf(design_mimo_gains().cast<float>());
+  const auto sd = sim::thesis_siso_controller();
+  const auto md = sim::thesis_mimo_controller();
+  const auto sf = sim::thesis_siso_controller<float>();
+  const auto mf = sim::thesis_mimo_controller<float>();
   JointReference<double> rd;
   JointReference<float> rf;
   rd.q[0] = 0.3, rd.q[1] = -0.2, rd.qd[2] = 3000.0 * kRpm;
@@ -158,7 +158,7 @@ TEST(ControlLaw, HeapFreeAndFloat) {
 // initial error. (The residual is the zero-order hold over one 0.1 ms step.) On the CAD plant the
 // same run departs from it, which is what the test would see if the law were wrong.
 TEST(ClosedLoop, MimoTrackingErrorObeysTheLinearErrorDynamics) {
-  const MimoController<double> c;
+  const auto c = sim::thesis_mimo_controller();
   sim::Experiment e = sim::square_experiment();
   e.duration = 8.0;  // covers the first twist and tilt moves
   e.q0 = Vec3(5.0 * kDeg, -5.0 * kDeg, 0.0);
@@ -206,8 +206,8 @@ struct SquareRuns {
 const SquareRuns& square_runs() {
   static const SquareRuns r = [] {
     const sim::Experiment e = sim::square_experiment();
-    return SquareRuns{sim::simulate<ExactCadPlant>(SisoController<double>(), e),
-                      sim::simulate<ExactCadPlant>(MimoController<double>(), e)};
+    return SquareRuns{sim::simulate<ExactCadPlant>(sim::thesis_siso_controller(), e),
+                      sim::simulate<ExactCadPlant>(sim::thesis_mimo_controller(), e)};
   }();
   return r;
 }
@@ -226,7 +226,7 @@ TEST(ClosedLoop, SquareMimoCutsTheBetaDeviationDuringAlphaMotionFivefold) {
 
 TEST(ClosedLoop, SquareMimoStaysBoundedAndWithinTorqueLimits) {
   const auto& m = square_runs().mimo;
-  const auto lim = appendix_a_torque_limits<double>();
+  const auto lim = torque_limits_of<sim::ThesisCh3Ideal>();
   EXPECT_TRUE(m.metrics.bounded());
   EXPECT_DOUBLE_EQ(m.simulated_s, sim::square_experiment().duration);
   for (int i = 0; i < 3; ++i) {
@@ -242,7 +242,7 @@ TEST(ClosedLoop, SquareMimoStaysBoundedAndWithinTorqueLimits) {
 
 // RK4 at 10 kHz is converged: 20 kHz changes the square run by far less than the effects measured.
 TEST(ClosedLoop, IntegrationIsConverged) {
-  const MimoController<double> c;
+  const auto c = sim::thesis_mimo_controller();
   const sim::Experiment e = sim::square_experiment();
   sim::Options fine;
   fine.plant_hz = 20000.0;
@@ -279,9 +279,9 @@ double static_offset(const sim::Result& r, int c, bool mimo, double inertia_kp) 
 }
 
 TEST(StepResponse, SettlesToTheSetPoint) {
-  const SisoController<double> siso;
-  const MimoController<double> mimo;
-  const auto simplified = thesis_simplified_model<double>();
+  const auto siso = sim::thesis_siso_controller();
+  const auto mimo = sim::thesis_mimo_controller();
+  const auto simplified = simplified_model_of<sim::ThesisCh3Ideal>();
   for (const char* name : {"step-propeller", "step-tilt", "step-twist"}) {
     const sim::Experiment e = sim::make_experiment(name);
     const int c = e.step_coordinate;

@@ -66,7 +66,7 @@ class Energy {
   explicit Energy(const Derived& r) : r_(r), eq_(r.d) {
     GiNaC::ex U = 0;
     for (const auto& e : r.d.energies) U += potential_energy(e, r.d.kinematics.bodies[e.body], *r.model);
-    U_ = std::make_unique<Program>(std::vector<std::pair<int, GiNaC::ex>>{{0, U}}, r.model->parameter_values());
+    U_ = std::make_unique<CompiledProgram>(Program({{0, U}}, r.model->parameter_values()), state_slots(*r.model));
   }
   double operator()(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) const {
     const int n = r_.model->size();
@@ -74,8 +74,9 @@ class Energy {
     Eigen::VectorXd unused(n);
     eq_.evaluate(q.data(), qd.data(), M.data(), unused.data(), unused.data(), unused.data(), unused.data());
     const State s{{q.data(), q.data() + n}, {qd.data(), qd.data() + n}};
-    const auto u = U_->evaluate(state_inputs(*r_.model, s));
-    return 0.5 * qd.dot(M * qd) + (u.empty() ? 0.0 : u[0]);
+    double u = 0.0;  // stays 0 if U is 0 (no output)
+    U_->run(state_array(*r_.model, s).data(), &u);
+    return 0.5 * qd.dot(M * qd) + u;
   }
   // qdd of the unforced plant: M qdd = -(C qd + g).
   Eigen::VectorXd acceleration(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) const {
@@ -89,7 +90,7 @@ class Energy {
  private:
   const Derived& r_;
   NumericEquations eq_;
-  std::unique_ptr<Program> U_;
+  std::unique_ptr<CompiledProgram> U_;
 };
 
 // RK4 over 10 s; the drift of T + U relative to T is RK4's truncation error, O(h^4).

@@ -58,15 +58,15 @@ std::string case_name(const testing::TestParamInfo<Case>& info) {
 }
 
 
-// A numeric evaluator for a list of expressions (parameters substituted), flat index -> value.
+// A numeric evaluator for a list of expressions (parameters substituted), flat index -> value,
+// on a state's input array (ttgen::state_array).
 class Evaluator {
  public:
-  Evaluator(const std::vector<GiNaC::ex>& entries, const GiNaC::exmap& values)
-      : size_(entries.size()), program_(pairs(entries), values) {}
-  Eigen::VectorXd operator()(const std::map<std::string, double>& in) const {
+  Evaluator(const std::vector<GiNaC::ex>& entries, const GiNaC::exmap& values, const std::map<std::string, int>& slots)
+      : size_(entries.size()), program_(ttgen::Program(pairs(entries), values), slots) {}
+  Eigen::VectorXd operator()(const std::vector<double>& in) const {
     Eigen::VectorXd out = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(size_));
-    const std::vector<double> v = program_.evaluate(in);
-    for (size_t k = 0; k < v.size(); ++k) out(program_.outputs()[k].index) = v[k];
+    program_.run(in.data(), out.data());
     return out;
   }
 
@@ -77,7 +77,7 @@ class Evaluator {
     return out;
   }
   size_t size_;
-  ttgen::Program program_;
+  ttgen::CompiledProgram program_;
 };
 
 double relative_error(const Eigen::VectorXd& ours, const Eigen::VectorXd& theirs) {
@@ -125,7 +125,8 @@ TEST_P(MujocoEquivalence, MatchesDerivedEquations) {
     bias.push_back(eq.Cqd[i] + eq.g[i]);
     forces.push_back(eq.f[i] + eq.d[i]);
   }
-  const Evaluator M_of(M_flat, values), bias_of(bias, values), forces_of(forces, values);
+  const std::map<std::string, int> slots = ttgen::state_slots(model);
+  const Evaluator M_of(M_flat, values, slots), bias_of(bias, values, slots), forces_of(forces, values, slots);
 
   // Body frames present in MuJoCo (merged massless frames are not): R_NB and p_NB.
   struct Frame {
@@ -144,7 +145,7 @@ TEST_P(MujocoEquivalence, MatchesDerivedEquations) {
     for (int r = 0; r < 3; ++r)
       for (int s = 0; s < 3; ++s) e.push_back(bk.R_NB[r][s]);
     for (int r = 0; r < 3; ++r) e.push_back(bk.p_NB[r]);
-    frames.push_back({id, Evaluator(e, values)});
+    frames.push_back({id, Evaluator(e, values, slots)});
   }
 
   // Propellers: each has its hub site (where the thrust acts).
@@ -156,7 +157,7 @@ TEST_P(MujocoEquivalence, MatchesDerivedEquations) {
   const auto states = ttgen::sample_states(model, kStates, kSeed);
   for (size_t s = 0; s < states.size(); ++s) {
     const auto& st = states[s];
-    const auto in = ttgen::state_inputs(model, st);
+    const std::vector<double> in = ttgen::state_array(model, st);
     mj_resetData(m, d);
     for (int i = 0; i < n; ++i) {
       d->qpos[i] = st.q[i];

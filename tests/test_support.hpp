@@ -39,12 +39,14 @@ struct Numeric {
 // The derivation's own compiled programs (parameters folded in), evaluated at a state.
 class Evaluator {
  public:
-  explicit Evaluator(const Derived& r) : r_(r), outputs_(equation_outputs(r.d)) {}
+  explicit Evaluator(const Derived& r) : r_(r), outputs_(equation_outputs(r.d)) {
+    for (const Program& p : r.d.compiled) programs_.emplace_back(p, state_slots(*r.model));
+  }
   Numeric operator()(const State& s) const {
-    const auto in = state_inputs(*r_.model, s);
+    const std::vector<double> in = state_array(*r_.model, s);
     const int n = r_.model->size();
     std::vector<Eigen::VectorXd> v;
-    for (size_t k = 0; k < outputs_.size(); ++k) v.push_back(to_eigen(evaluate_output(outputs_[k], r_.d.compiled[k], in)));
+    for (size_t k = 0; k < outputs_.size(); ++k) v.push_back(to_eigen(evaluate_output(outputs_[k], programs_[k], in)));
     using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
     Numeric out;
     out.M = Eigen::Map<RowMajor>(v[0].data(), n, n);
@@ -59,6 +61,7 @@ class Evaluator {
  private:
   const Derived& r_;
   std::vector<EquationOutputs> outputs_;
+  std::vector<CompiledProgram> programs_;
 };
 
 // max |a - b| / max(|b|_max, floor): relative error of a whole matrix or vector.

@@ -1,11 +1,12 @@
-// ttgen compare: the joint torques a prescribed trajectory needs, from MuJoCo's inverse dynamics
-// with the CAD parameters (the "measured" torques, as Simscape was in the thesis, sec. 3.2.6 and
-// 4.8) and from our models (exact or with the thesis's rules, ideal or CAD parameters), and the
-// error of each model per coordinate, instantaneous and averaged over a propeller revolution.
-// Implemented in experiments/compare.cpp; docs/VALIDATION.md describes the experiment.
+// The joint torques a prescribed trajectory needs, from MuJoCo's inverse dynamics with the
+// measured (CAD) parameters, as Simscape was in the thesis (sec. 3.2.6 and 4.8), and from our
+// models (exact or with the thesis's rules, either parameter set); the error of each model per
+// coordinate, instantaneous and averaged over a propeller revolution. docs/VALIDATION.md
+// describes the experiment; experiments/compare.cpp is the command around it.
 #pragma once
 
 #include "model.hpp"
+#include "trajectory.hpp"
 
 #include <iosfwd>
 #include <memory>
@@ -13,37 +14,6 @@
 #include <vector>
 
 namespace ttgen::experiments {
-
-// A trajectory sampled at times t: q, qd, qdd per sample, coordinates in model order.
-struct Trajectory {
-  std::vector<std::string> coordinates;
-  std::vector<double> t;
-  std::vector<std::vector<double>> q, qd, qdd;  // [sample][coordinate]
-  int samples() const { return static_cast<int>(t.size()); }
-};
-
-// The thesis's validation trajectories, sampled every dt seconds (docs/VALIDATION.md):
-//   quarter (no base angles): Fig. 3.8, 10 s — the thrust vector traces a square: alpha 0->30 deg,
-//     beta 0->30 deg, alpha 30->0 deg, beta 30->0 deg, each a cycloid (eq. 3.13) of 2 s with 0.4 s
-//     holds between; propeller speed 2600 RPM + 300 RPM sin(2 pi t / 5 s), in its spin direction;
-//   spherical (psi, theta, phi present): Fig. 4.1, 20 s — the same square stretched to 20 s on all
-//     four arms, and psi, theta, phi each 0->90->0 deg by two 5 s cycloids, psi on [0, 10] s,
-//     theta on [5, 15] s, phi on [10, 20] s (overlapping: two base axes move at once on 5-15 s);
-//   full (x, y, z present): the spherical trajectory plus a gentle translation (x 0->1->0 m on
-//     [0, 20] s, y 0->0.5->0 m on [5, 15] s, z 0->0.5->0 m on [0, 20] s).
-// Throws InputError for a coordinate it has no motion for.
-Trajectory thesis_trajectory(const Model& model, double dt = 1e-3);
-
-// CSV: a header row "t,q_<c>...,qd_<c>...,qdd_<c>..." (coordinates in model order), then one row
-// per sample. Values are written so that they read back exactly.
-std::string trajectory_csv(const Trajectory& trajectory);
-
-// Reads a trajectory CSV: a header row naming t and q_<c>, qd_<c>, qdd_<c> for every coordinate c of
-// the model (any column order; blank lines and lines starting with '#' are skipped), then at least
-// two rows of finite numbers with t strictly increasing. `source` names the file in errors.
-// Throws InputError naming the file, the column and the line.
-Trajectory parse_trajectory_csv(const std::string& text, const std::string& source, const Model& model);
-Trajectory read_trajectory_csv(const std::string& path, const Model& model);
 
 // One of our models as an inverse-dynamics function tau = M qdd + C qd + f + d + g, evaluated by
 // the straight-line Program of its equations with the parameter values substituted.
