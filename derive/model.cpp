@@ -130,7 +130,9 @@ const std::set<std::string> kCppKeywords = {
     "static_cast", "struct", "switch", "template", "this", "throw", "true", "try", "typedef",
     "typeid", "typename", "union", "unsigned", "using", "virtual", "void", "volatile", "while",
     "xor", "std", "main"};
-const std::set<std::string> kGeneratedNames = {"T", "q", "qd", "p", "out", "M", "C", "Cqd", "f", "d", "g", "Params"};
+const std::set<std::string> kGeneratedNames = {"T", "q", "qd", "p", "out", "M", "C", "Cqd", "f", "d", "g", "Params",
+                                                "ParameterSet", "Parameters", "Equations", "Coordinate", "kSize",
+                                                "kNoLimit", "kTorqueLimit", "kRuntimeParams"};
 
 // Names the emitted code itself uses for locals: temporaries t<k>, sin/cos s_<q>/c_<q>, speeds
 // <q>_dot. A model name of that shape could collide, so it is refused.

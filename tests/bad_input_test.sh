@@ -395,6 +395,11 @@ replace '      mass: m_A' '      mass: m_A*factorial(10)'
 derive_bad "${BASE_ARGS[@]}"
 expect_error "$MODEL" "instances[0] (templates.arm[0]).mass" "cannot read 'm_A*factorial(10)'"
 
+new_case parameter_name_of_the_header
+replace '    c_p: 9.14e-5' '    ParameterSet: 9.14e-5'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "parameter_sets.cad.ParameterSet" "reserved by the generated code"
+
 new_case parameter_name_reserved
 replace '    c_p: 9.14e-5' '    M: 9.14e-5'
 derive_bad "${BASE_ARGS[@]}"
