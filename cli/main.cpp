@@ -86,8 +86,10 @@ void print_checks(const Derivation& d) {
                                               : "origin not attributed to dropped terms");
 }
 
-int run_derive(const ModelFlags& f, const std::string& out_dir, bool runtime, const std::string& template_dir) {
+int run_derive(const ModelFlags& f, const std::string& out_dir, bool runtime, const std::string& template_dir,
+               const std::string& language_name) {
   using clock = std::chrono::steady_clock;
+  const Language language = parse_language(language_name);
   struct stat st{};
   if (stat(out_dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
     throw InputError("--out: '" + out_dir + "' is not a directory");
@@ -102,11 +104,14 @@ int run_derive(const ModelFlags& f, const std::string& out_dir, bool runtime, co
   const RuleSet rules = parse_rule_set(f.rules);
   // The provenance names what was derived, defaults resolved.
   const std::string command = "ttgen derive --model " + f.model + " --variant " + model.variant + " --rules " +
-                              f.rules + " --params " + model.parameter_set.name + (runtime ? " --runtime-params" : "");
+                              f.rules + " --params " + model.parameter_set.name + (runtime ? " --runtime-params" : "") +
+                              (language == Language::C ? " --language c" : "");
   const Derivation d = derive(model, rules);
   const auto t0 = clock::now();
-  EmitOptions opts{runtime, template_dir_for(template_dir), command};
+  EmitOptions opts{runtime, template_dir_for(template_dir), command, language};
   const EmitResult r = render(d, opts);
+  // C: the source first, so a header never names a definition file that is not there.
+  if (!r.source_name.empty()) write_atomically(out_dir + "/" + r.source_name, r.source_text);
   write_atomically(out_dir + "/" + r.file_name, r.text);
   const double emit_s = std::chrono::duration<double>(clock::now() - t0).count();
 
@@ -119,7 +124,9 @@ int run_derive(const ModelFlags& f, const std::string& out_dir, bool runtime, co
   for (const auto& info : all_rules())
     if (rules.has(info.rule)) std::printf("  %-28s eq. %s\n", info.name, info.cites);
   print_checks(d);
-  std::printf("emitted      %s/%s\n", out_dir.c_str(), r.file_name.c_str());
+  std::printf("emitted      %s/%s", out_dir.c_str(), r.file_name.c_str());
+  if (!r.source_name.empty()) std::printf(" + %s", r.source_name.c_str());
+  std::printf("\n");
   for (const auto& fn : r.functions)
     std::printf("  %-20s %7ld ops (%ld add, %ld mul, %ld div), %d sin/cos, %d temporaries\n", fn.name.c_str(),
                 fn.ops.total(), fn.ops.adds, fn.ops.muls, fn.ops.divs, fn.trig, fn.temporaries);
@@ -207,7 +214,7 @@ int main(int argc, char** argv) {
   CLI::App app{"ttgen: equations of motion of the twist-tilt copter, derived symbolically and emitted as C++"};
   app.require_subcommand(1);
   ModelFlags f;
-  std::string out_dir = "generated", template_dir, q_text, qd_text;
+  std::string out_dir = "generated", template_dir, q_text, qd_text, language = "cpp";
   bool runtime = false;
 
   CLI::App* derive_cmd = app.add_subcommand("derive", "derive, check and emit C++ into --out; print a summary");
@@ -215,6 +222,8 @@ int main(int argc, char** argv) {
   derive_cmd->add_option("--out", out_dir, "output directory")->capture_default_str();
   derive_cmd->add_flag("--runtime-params", runtime, "take parameters at run time (Params struct) instead of baking them in");
   derive_cmd->add_option("--templates", template_dir, "template directory (default: the source tree's templates/)");
+  derive_cmd->add_option("--language", language, "cpp (NAME.hpp, templated on the scalar) or c (C99 NAME.h + NAME.c)")
+      ->capture_default_str();
 
   CLI::App* eval_cmd = app.add_subcommand("eval", "evaluate M, C, Cqd, f, d, g at one state; print JSON");
   add_model_flags(eval_cmd, f);
@@ -245,7 +254,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    if (*derive_cmd) return run_derive(f, out_dir, runtime, template_dir);
+    if (*derive_cmd) return run_derive(f, out_dir, runtime, template_dir, language);
     if (*eval_cmd) return run_eval(f, q_text, qd_text);
     if (*table_cmd) return run_check_table(table_model, table_variants, table_rules, table_params);
     for (const auto& [cmd, run] : more)

@@ -2,12 +2,15 @@
 
 #include <kainjow/mustache.hpp>
 
+#include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 #include <unistd.h>
 
 namespace ttgen {
@@ -27,12 +30,29 @@ std::string number(double v) {
   return s;
 }
 
-// Prints a Program's nodes as C++ expressions over T. Temporaries print as their names;
+// How the target language spells what the printed programs need.
+struct Syntax {
+  bool c = false;
+  std::string prefix;  // C: the functions' and enumerators' prefix (the generated name)
+  std::string real() const { return c ? "ttgen_real" : "T"; }
+  std::string constant(double v) const { return c ? "(ttgen_real)" + number(v) : "T(" + number(v) + ")"; }
+  std::string parameter(const std::string& name) const { return (c ? "p->" : "p.") + name; }
+  std::string call(const std::string& f, const std::string& arg) const {
+    return (c ? "TTGEN_" + upper(f) : "std::" + f) + "(" + arg + ")";
+  }
+  std::string coordinate(const std::string& name) const { return (c ? prefix + "_k_" : "k_") + name; }
+  static std::string upper(std::string s) {
+    for (char& ch : s) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+    return s;
+  }
+};
+
+// Prints a Program's nodes as C++ (or C) expressions over T. Temporaries print as their names;
 // single-use nodes are inlined.
 class CppPrinter {
  public:
-  CppPrinter(const Program& p, bool runtime, const std::set<std::string>& params)
-      : p_(p), runtime_(runtime), params_(params) {}
+  CppPrinter(const Program& p, bool runtime, const std::set<std::string>& params, const Syntax& syntax)
+      : p_(p), runtime_(runtime), params_(params), syntax_(syntax) {}
 
   std::string name(int node) const { return "t" + std::to_string(temp_index_.at(node)); }
   void declare(int node) { temp_index_[node] = static_cast<int>(temp_index_.size()); }
@@ -42,8 +62,8 @@ class CppPrinter {
     if (!top && declared(node)) return name(node);
     const ProgramNode& n = p_.nodes()[node];
     switch (n.op) {
-      case ProgramNode::Op::Const: return constant(n.value);
-      case ProgramNode::Op::Input: return (runtime_ && params_.count(n.name)) ? "p." + n.name : n.name;
+      case ProgramNode::Op::Const: return syntax_.constant(n.value);
+      case ProgramNode::Op::Input: return (runtime_ && params_.count(n.name)) ? syntax_.parameter(n.name) : n.name;
       case ProgramNode::Op::Add: {
         std::string s;
         for (size_t i = 0; i < n.args.size(); ++i) {
@@ -60,15 +80,21 @@ class CppPrinter {
       case ProgramNode::Op::Pow: {
         std::string base = factor(n.args[0]), s = base;
         for (int k = 1; k < std::abs(n.exponent); ++k) s += "*" + base;
-        return n.exponent < 0 ? "T(1)/(" + s + ")" : s;
+        return n.exponent < 0 ? syntax_.constant(1) + "/(" + s + ")" : s;
       }
-      case ProgramNode::Op::Abs: return "std::abs(" + expr(n.args[0], false) + ")";
+      case ProgramNode::Op::Abs: return syntax_.call(syntax_.c ? "fabs" : "abs", expr(n.args[0], false));
     }
     return "";
   }
 
+  // An output's value: the node times the output's sign.
+  std::string output(const ProgramOutput& o) const {
+    const std::string text = expr(o.node, false);
+    const bool sum = p_.nodes()[o.node].op == ProgramNode::Op::Add && !declared(o.node);
+    return o.sign > 0 ? text : (sum ? "-(" + text + ")" : "-" + text);
+  }
+
  private:
-  static std::string constant(double v) { return "T(" + number(v) + ")"; }
   // An operand of a product: parenthesized if it is a sum or a reciprocal.
   std::string factor(int node) const {
     if (declared(node)) return name(node);
@@ -79,7 +105,7 @@ class CppPrinter {
   }
   std::string product(const ProgramNode& n) const {
     std::string s;
-    if (n.value != 1.0) s = constant(n.value);
+    if (n.value != 1.0) s = syntax_.constant(n.value);
     for (int a : n.args) s += (s.empty() ? "" : "*") + factor(a);
     return s;
   }
@@ -89,16 +115,82 @@ class CppPrinter {
   const Program& p_;
   bool runtime_;
   const std::set<std::string>& params_;
+  Syntax syntax_;
   std::map<int, int> temp_index_;
 };
 
-std::string read_template(const std::string& dir) {
-  const std::string path = dir + "/dynamics.hpp.mustache";
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open the template");
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
+// The start of a function body: the speeds and sin/cos of the coordinates the program uses (each
+// computed once), then its shared temporaries.
+struct FunctionBody {
+  data locals{data::type::list}, temporaries{data::type::list};
+  int temps = 0, trig = 0;
+};
+
+FunctionBody program_body(const Program& program, CppPrinter& printer, const Model& model, const Syntax& syntax) {
+  FunctionBody b;
+  const std::vector<std::string> used = program.inputs();
+  const std::set<std::string> used_set(used.begin(), used.end());
+  for (const Coordinate& c : model.coordinates) {
+    const std::string idx = syntax.coordinate(c.name);
+    const auto local = [&](const std::string& name, const std::string& value) {
+      if (!used_set.count(name)) return;
+      data l;
+      l.set("name", name);
+      l.set("value", value);
+      b.locals.push_back(l);
+    };
+    local(c.q.get_name(), "q[" + idx + "]");
+    local(c.qd.get_name(), "qd[" + idx + "]");
+    if (used_set.count(c.s.get_name())) ++b.trig;
+    if (used_set.count(c.c.get_name())) ++b.trig;
+    local(c.s.get_name(), syntax.call("sin", "q[" + idx + "]"));
+    local(c.c.get_name(), syntax.call("cos", "q[" + idx + "]"));
+  }
+  for (size_t node = 0; node < program.nodes().size(); ++node) {
+    if (!program.is_temporary(static_cast<int>(node))) continue;
+    data t;
+    const std::string text = printer.expr(static_cast<int>(node));
+    printer.declare(static_cast<int>(node));
+    t.set("name", printer.name(static_cast<int>(node)));
+    t.set("expr", text);
+    b.temporaries.push_back(t);
+    ++b.temps;
+  }
+  return b;
+}
+
+std::string summary_text(const OpCount& ops, int trig, int temps, const std::string& tail) {
+  std::ostringstream summary;
+  summary << ops.total() << " operations (" << ops.adds << " add, " << ops.muls << " mul, " << ops.divs
+          << " div, " << ops.other << " abs), " << trig << " sin/cos, " << temps << " temporaries, " << tail;
+  return summary.str();
+}
+
+// The statements after the temporaries of a fused function: `const T lhs = expr;` (constant),
+// `T lhs = expr;` (variable) or `lhs op expr;`.
+class Statements {
+ public:
+  void add(const std::string& kind, const std::string& lhs, const std::string& op, const std::string& expr) {
+    data s;
+    s.set("const", kind == "const");
+    s.set("var", kind == "var");
+    s.set("lhs", lhs);
+    s.set("op", op);
+    s.set("expr", expr);
+    list_.push_back(s);
+  }
+  data list_{data::type::list};
+};
+
+data names(const std::vector<std::string>& v) {
+  data list{data::type::list};
+  for (size_t i = 0; i < v.size(); ++i) {
+    data d;
+    d.set("name", v[i]);
+    d.set("last", i + 1 == v.size());
+    list.push_back(d);
+  }
+  return list;
 }
 
 std::string base_name(const std::string& path) {
@@ -113,12 +205,221 @@ std::string generated_name(const Derivation& d, bool runtime_parameters) {
          (runtime_parameters ? "_runtime" : "");
 }
 
+Language parse_language(const std::string& name) {
+  if (name == "cpp") return Language::Cpp;
+  if (name == "c") return Language::C;
+  throw InputError("--language: '" + name + "' is not a language ttgen emits: expected cpp (a C++ header) or c (C99 .h + .c)");
+}
+
+namespace {
+
+// dynamics, inverse_dynamics and forward_dynamics: programs combined from the equations' own
+// (M, C qd, f, d, g), so one CSE runs over all their outputs and nothing is expanded again.
+struct Fused {
+  data functions{data::type::list};
+  std::vector<EmittedFunction> emitted;
+};
+
+Fused fused_functions(const Model& model, const std::vector<Program>& programs, const Syntax& syntax, bool runtime,
+                      const std::set<std::string>& param_names) {
+  const int n = model.size();
+  const Program &M = programs[0], &Cqd = programs[2], &f = programs[3], &dr = programs[4], &g = programs[5];
+  std::vector<Program::Sum> dyn_sums, full_sums;
+  for (int i = 0; i < n; ++i)
+    for (int j = i; j < n; ++j) {
+      dyn_sums.push_back({i * n + j, {{&M, i * n + j}}});
+      full_sums.push_back({i * n + j, {{&M, i * n + j}}});
+    }
+  for (int i = 0; i < n; ++i) {
+    dyn_sums.push_back({n * n + i, {{&Cqd, i}, {&g, i}}});
+    full_sums.push_back({n * n + i, {{&Cqd, i}, {&f, i}, {&dr, i}, {&g, i}}});
+  }
+  const Program dyn = Program::combine(dyn_sums), full = Program::combine(full_sums);
+  const std::string I = std::to_string(n);
+  const auto at = [](int i, int j) { return std::to_string(i) + "_" + std::to_string(j); };
+  Fused result;
+  const auto add = [&](const std::string& name, const std::string& doc, const std::vector<std::string>& inputs,
+                       const std::vector<std::string>& outputs, const FunctionBody& body, data zero, const Statements& st,
+                       OpCount ops, const std::string& tail) {
+    data fn;
+    fn.set("name", name);
+    fn.set("doc", doc);
+    fn.set("op_summary", summary_text(ops, body.trig, body.temps, tail));
+    fn.set("inputs", names(inputs));
+    fn.set("outputs", names(outputs));
+    fn.set("locals", body.locals);
+    fn.set("temporaries", body.temporaries);
+    fn.set("zero", zero);
+    fn.set("statements", st.list_);
+    result.functions.push_back(fn);
+    result.emitted.push_back({name, ops, body.temps, body.trig});
+  };
+  const auto zero_fill = [](const std::vector<std::pair<std::string, int>>& arrays) {
+    data list{data::type::list};
+    for (const auto& [name, size] : arrays) {
+      data z;
+      z.set("name", name);
+      z.set("size", std::to_string(size));
+      list.push_back(z);
+    }
+    return list;
+  };
+
+  {  // dynamics: M and bias = C qd + g
+    CppPrinter printer(dyn, runtime, param_names, syntax);
+    const FunctionBody body = program_body(dyn, printer, model, syntax);
+    Statements st;
+    for (const auto& o : dyn.outputs())
+      st.add("", o.index < n * n ? "M[" + std::to_string(o.index) + "]" : "bias[" + std::to_string(o.index - n * n) + "]",
+             "=", printer.output(o));
+    for (const auto& o : dyn.outputs()) {
+      const int i = o.index / n, j = o.index % n;
+      if (o.index < n * n && i != j) st.add("", "M[" + std::to_string(j * n + i) + "]", "=", "M[" + std::to_string(o.index) + "]");
+    }
+    add("dynamics",
+        "M(q) (row-major n x n) and bias = C(q, qd) qd + g(q) (MuJoCo's qfrc_bias) in one pass: one CSE over both",
+        {"q", "qd"}, {"M", "bias"}, body, zero_fill({{"M", n * n}, {"bias", n}}), st, dyn.op_count(),
+        std::to_string(dyn.outputs().size()) + " nonzero entries");
+  }
+
+  // The nonzero pattern of M (upper outputs mirrored) and of h = C qd + f + d + g.
+  std::vector<std::vector<bool>> nz(n, std::vector<bool>(n, false));
+  std::vector<bool> has_h(n, false);
+  for (const auto& o : full.outputs()) {
+    if (o.index < n * n) nz[o.index / n][o.index % n] = nz[o.index % n][o.index / n] = true;
+    else has_h[o.index - n * n] = true;
+  }
+  const std::string h_doc = "h = C(q, qd) qd + f(q, qd) + d(q, qd) + g(q)";
+
+  {  // inverse_dynamics: tau = M qdd + h
+    CppPrinter printer(full, runtime, param_names, syntax);
+    const FunctionBody body = program_body(full, printer, model, syntax);
+    Statements st;
+    for (const auto& o : full.outputs())
+      st.add("const", o.index < n * n ? "m_" + at(o.index / n, o.index % n) : "h_" + std::to_string(o.index - n * n), "=",
+             printer.output(o));
+    OpCount ops = full.op_count();
+    for (int i = 0; i < n; ++i) {
+      std::vector<std::string> terms;
+      if (has_h[i]) terms.push_back("h_" + std::to_string(i));
+      for (int j = 0; j < n; ++j)
+        if (nz[i][j]) {
+          terms.push_back("m_" + at(std::min(i, j), std::max(i, j)) + "*qdd[" + std::to_string(j) + "]");
+          ++ops.muls;
+        }
+      std::string e;
+      for (const auto& t : terms) e += (e.empty() ? "" : " + ") + t;
+      ops.adds += terms.empty() ? 0 : static_cast<long>(terms.size()) - 1;
+      st.add("", "tau[" + std::to_string(i) + "]", "=", e.empty() ? syntax.constant(0) : e);
+    }
+    add("inverse_dynamics", "tau = M(q) qdd + " + h_doc.substr(4) + " (structural zeros of M skipped)",
+        {"q", "qd", "qdd"}, {"tau"}, body, data{data::type::list}, st, ops,
+        std::to_string(full.outputs().size()) + " nonzero entries of M and h");
+  }
+
+  {  // forward_dynamics: LDL^T of M over its nonzeros, then the two triangular solves
+    CppPrinter printer(full, runtime, param_names, syntax);
+    const FunctionBody body = program_body(full, printer, model, syntax);
+    Statements st;
+    OpCount ops = full.op_count();
+    // a_i_j (i >= j): the lower triangle of M, overwritten by the factorization.
+    for (const auto& o : full.outputs()) {
+      if (o.index < n * n) st.add("var", "a_" + at(o.index % n, o.index / n), "=", printer.output(o));
+      else st.add("const", "h_" + std::to_string(o.index - n * n), "=", printer.output(o));
+    }
+    // M = L^T D L with L unit lower triangular, eliminating the last coordinate first: on a tree
+    // in parent-before-child order, fill-in only lands between a coordinate's ancestors (the
+    // entries MuJoCo's mj_factorM keeps), e.g. the base's x-y entry, zero in M; each fill-in
+    // entry gets a variable of its own.
+    std::vector<std::vector<bool>> l(n, std::vector<bool>(n, false));
+    int fill = 0;
+    for (int k = n - 1; k >= 0; --k) {
+      if (!nz[k][k]) throw std::logic_error("M has a structural zero on its diagonal");
+      const std::string K = std::to_string(k);
+      st.add("const", "inv_d_" + K, "=", syntax.constant(1) + "/a_" + at(k, k));
+      ++ops.divs;
+      for (int i = 0; i < k; ++i)
+        if (nz[k][i]) {
+          st.add("const", "l_" + at(k, i), "=", "a_" + at(k, i) + "*inv_d_" + K);
+          l[k][i] = true;
+          ++ops.muls;
+        }
+      for (int i = 0; i < k; ++i) {
+        if (!nz[k][i]) continue;
+        for (int j = 0; j <= i; ++j) {
+          if (!nz[k][j]) continue;
+          ++ops.muls;
+          if (nz[i][j]) {
+            st.add("", "a_" + at(i, j), "-=", "l_" + at(k, i) + "*a_" + at(k, j));
+            ++ops.adds;
+          } else {
+            st.add("var", "a_" + at(i, j), "=", "-l_" + at(k, i) + "*a_" + at(k, j));
+            nz[i][j] = nz[j][i] = true;
+            ++fill;
+          }
+        }
+      }
+    }
+    // L^T z = tau - h (from the last coordinate up), then L qdd = D^-1 z (from the first down).
+    for (int k = n - 1; k >= 0; --k) {
+      std::string e = "tau[" + std::to_string(k) + "]";
+      if (has_h[k]) e += " - h_" + std::to_string(k), ++ops.adds;
+      for (int i = k + 1; i < n; ++i)
+        if (l[i][k]) e += " - l_" + at(i, k) + "*z_" + std::to_string(i), ++ops.adds, ++ops.muls;
+      st.add("const", "z_" + std::to_string(k), "=", e);
+    }
+    for (int k = 0; k < n; ++k) {
+      std::string e = "z_" + std::to_string(k) + "*inv_d_" + std::to_string(k);
+      ++ops.muls;
+      for (int i = 0; i < k; ++i)
+        if (l[k][i]) e += " - l_" + at(k, i) + "*qdd[" + std::to_string(i) + "]", ++ops.adds, ++ops.muls;
+      st.add("", "qdd[" + std::to_string(k) + "]", "=", e);
+    }
+    int l_count = 0;
+    for (const auto& row : l)
+      for (bool b : row) l_count += b;
+    add("forward_dynamics",
+        "qdd solving M(q) qdd = tau - h, " + h_doc +
+            ": M = L^T D L unrolled over M's structural nonzeros (the last coordinate eliminated first, as "
+            "MuJoCo's mj_factorM), then two triangular solves",
+        {"q", "qd", "tau"}, {"qdd"}, body, data{data::type::list}, st, ops,
+        std::to_string(l_count) + " off-diagonal factor entries, " + std::to_string(fill) + " fill-in");
+  }
+  return result;
+}
+
+mustache load_template(const std::string& dir, const std::string& file) {
+  const std::string path = dir + "/" + file;
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open the template");
+  std::ostringstream os;
+  os << in.rdbuf();
+  mustache tmpl(os.str());
+  if (!tmpl.is_valid()) throw InputError(path + ": template error: " + tmpl.error_message());
+  return tmpl;
+}
+
+std::string render_template(const std::string& dir, const std::string& file, const data& ctx) {
+  mustache tmpl = load_template(dir, file);
+  const std::string text = tmpl.render(ctx);
+  // A template can come from the user (--templates): a broken one is bad input, named by its path.
+  if (!tmpl.is_valid()) throw InputError(dir + "/" + file + ": template error: " + tmpl.error_message());
+  return text;
+}
+
+}  // namespace
+
 EmitResult render(const Derivation& d, const EmitOptions& options) {
   const Model& model = *d.model;
   const int n = model.size();
   EmitResult result;
   const std::string ns = generated_name(d, options.runtime_parameters);
-  result.file_name = ns + ".hpp";
+  const bool c = options.language == Language::C;
+  result.file_name = ns + (c ? ".h" : ".hpp");
+  if (c) result.source_name = ns + ".c";
+  Syntax syntax;
+  syntax.c = c;
+  syntax.prefix = ns;
 
   // Baked: the derivation's compiled programs (values folded in). Run time: the free parameters
   // stay symbols, read from the Params struct.
@@ -127,53 +428,19 @@ EmitResult render(const Derivation& d, const EmitOptions& options) {
 
   data functions{data::type::list};
   const std::vector<EquationOutputs> outputs = equation_outputs(d);
+  std::vector<Program> programs;
+  for (size_t f_index = 0; f_index < outputs.size(); ++f_index)
+    programs.push_back(options.runtime_parameters ? compile_output(outputs[f_index], {}) : d.compiled[f_index]);
   for (size_t f_index = 0; f_index < outputs.size(); ++f_index) {
     const EquationOutputs& out = outputs[f_index];
-    const Program program = options.runtime_parameters ? compile_output(out, {}) : d.compiled[f_index];
-    CppPrinter printer(program, options.runtime_parameters, param_names);
-
-    // Locals: speeds and sin/cos of the coordinates this function uses, each computed once.
-    data locals{data::type::list};
-    const std::vector<std::string> used = program.inputs();
-    const std::set<std::string> used_set(used.begin(), used.end());
-    int trig = 0;
-    for (int k = 0; k < n; ++k) {
-      const Coordinate& c = model.coordinates[k];
-      const std::string idx = "k_" + c.name;
-      const auto local = [&](const std::string& name, const std::string& value) {
-        if (!used_set.count(name)) return;
-        data l;
-        l.set("name", name);
-        l.set("value", value);
-        locals.push_back(l);
-      };
-      local(c.q.get_name(), "q[" + idx + "]");
-      local(c.qd.get_name(), "qd[" + idx + "]");
-      if (used_set.count(c.s.get_name())) ++trig;
-      if (used_set.count(c.c.get_name())) ++trig;
-      local(c.s.get_name(), "std::sin(q[" + idx + "])");
-      local(c.c.get_name(), "std::cos(q[" + idx + "])");
-    }
-
-    data temporaries{data::type::list};
-    int temps = 0;
-    for (size_t node = 0; node < program.nodes().size(); ++node) {
-      if (!program.is_temporary(static_cast<int>(node))) continue;
-      data t;
-      const std::string text = printer.expr(static_cast<int>(node));
-      printer.declare(static_cast<int>(node));
-      t.set("name", printer.name(static_cast<int>(node)));
-      t.set("expr", text);
-      temporaries.push_back(t);
-      ++temps;
-    }
+    const Program& program = programs[f_index];
+    CppPrinter printer(program, options.runtime_parameters, param_names, syntax);
+    const FunctionBody body = program_body(program, printer, model, syntax);
     data assignments{data::type::list};
     for (const auto& o : program.outputs()) {
       data a;
       a.set("index", std::to_string(o.index));
-      const std::string text = printer.expr(o.node, false);
-      const bool sum = program.nodes()[o.node].op == ProgramNode::Op::Add && !printer.declared(o.node);
-      a.set("expr", o.sign > 0 ? text : (sum ? "-(" + text + ")" : "-" + text));
+      a.set("expr", printer.output(o));
       assignments.push_back(a);
     }
     if (out.symmetric) {
@@ -187,39 +454,40 @@ EmitResult render(const Derivation& d, const EmitOptions& options) {
       }
     }
     const OpCount ops = program.op_count();
-    std::ostringstream summary;
-    summary << ops.total() << " operations (" << ops.adds << " add, " << ops.muls << " mul, " << ops.divs
-            << " div, " << ops.other << " abs), " << trig << " sin/cos, " << temps << " temporaries, "
-            << program.outputs().size() << " nonzero entries";
     data f;
     f.set("name", out.name);
     f.set("doc", out.doc);
-    f.set("op_summary", summary.str());
+    f.set("op_summary", summary_text(ops, body.trig, body.temps, std::to_string(program.outputs().size()) + " nonzero entries"));
     f.set("out_size", std::to_string(out.rows * out.cols));
-    f.set("locals", locals);
-    f.set("temporaries", temporaries);
+    f.set("locals", body.locals);
+    f.set("temporaries", body.temporaries);
     f.set("assignments", assignments);
     functions.push_back(f);
-    result.functions.push_back({out.name, ops, temps, trig});
+    result.functions.push_back({out.name, ops, body.temps, body.trig});
   }
+  Fused fused = fused_functions(model, programs, syntax, options.runtime_parameters, param_names);
+  result.functions.insert(result.functions.end(), fused.emitted.begin(), fused.emitted.end());
 
   data coordinates{data::type::list};
   for (int k = 0; k < n; ++k) {
-    data c;
-    c.set("name", model.coordinates[k].name);
-    c.set("index", std::to_string(k));
-    coordinates.push_back(c);
+    data co;
+    co.set("name", model.coordinates[k].name);
+    co.set("index", std::to_string(k));
+    co.set("last", k + 1 == n);
+    coordinates.push_back(co);
   }
   data parameters{data::type::list};
-  for (const auto& name : free) {
+  for (size_t k = 0; k < free.size(); ++k) {
     data p;
-    p.set("name", name);
-    p.set("value", number(model.parameter_set.values.at(name)));
+    p.set("name", free[k]);
+    p.set("value", number(model.parameter_set.values.at(free[k])));
+    p.set("last", k + 1 == free.size());
     parameters.push_back(p);
   }
 
   data ctx;
   ctx.set("file_name", result.file_name);
+  ctx.set("source_name", result.source_name);
   ctx.set("generator", kGeneratorVersion);
   ctx.set("command", options.command);
   ctx.set("model_file", base_name(model.file));
@@ -228,19 +496,22 @@ EmitResult render(const Derivation& d, const EmitOptions& options) {
   ctx.set("rules", d.rules.name);
   ctx.set("params", model.parameter_set.name);
   ctx.set("namespace", ns);
+  ctx.set("prefix", ns);
+  ctx.set("guard", Syntax::upper(ns) + "_H");
   ctx.set("size", std::to_string(n));
   ctx.set("coordinates", coordinates);
   ctx.set("functions", functions);
+  ctx.set("dynamics_functions", fused.functions);
   ctx.set("parameters", parameters);
   if (options.runtime_parameters) ctx.set("runtime", true);
   else ctx.set("runtime", false);
 
-  // A template can come from the user (--templates): a broken one is bad input, named by its path.
-  const std::string template_path = options.template_dir + "/dynamics.hpp.mustache";
-  mustache tmpl(read_template(options.template_dir));
-  if (!tmpl.is_valid()) throw InputError(template_path + ": template error: " + tmpl.error_message());
-  result.text = tmpl.render(ctx);
-  if (!tmpl.is_valid()) throw InputError(template_path + ": template error: " + tmpl.error_message());
+  if (c) {
+    result.text = render_template(options.template_dir, "dynamics.h.mustache", ctx);
+    result.source_text = render_template(options.template_dir, "dynamics.c.mustache", ctx);
+  } else {
+    result.text = render_template(options.template_dir, "dynamics.hpp.mustache", ctx);
+  }
   return result;
 }
 

@@ -7,10 +7,15 @@
 
 namespace ttgen {
 
+enum class Language { Cpp, C };
+// "cpp" or "c"; anything else is bad input (InputError naming --language).
+Language parse_language(const std::string& name);
+
 struct EmitOptions {
   bool runtime_parameters = false;  // take a Params struct instead of baking the values in
-  std::string template_dir;         // holds dynamics.hpp.mustache
+  std::string template_dir;         // holds dynamics.hpp.mustache (C: dynamics.h/.c.mustache)
   std::string command;              // the command line that regenerates the file (provenance)
+  Language language = Language::Cpp;
 };
 
 struct EmittedFunction {
@@ -21,8 +26,10 @@ struct EmittedFunction {
 };
 
 struct EmitResult {
-  std::string file_name;  // e.g. twist_tilt_quarter_thesis_ch3_ideal.hpp
+  std::string file_name;  // e.g. twist_tilt_quarter_thesis_ch3_ideal.hpp (C: .h)
   std::string text;
+  std::string source_name;  // C only: the .c file beside the header (empty for C++)
+  std::string source_text;
   std::vector<EmittedFunction> functions;
 };
 

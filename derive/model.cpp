@@ -130,12 +130,14 @@ const std::set<std::string> kCppKeywords = {
     "static_cast", "struct", "switch", "template", "this", "throw", "true", "try", "typedef",
     "typeid", "typename", "union", "unsigned", "using", "virtual", "void", "volatile", "while",
     "xor", "std", "main"};
-const std::set<std::string> kGeneratedNames = {"T", "q", "qd", "p", "out", "M", "C", "Cqd", "f", "d", "g", "Params"};
+const std::set<std::string> kGeneratedNames = {"T", "q", "qd", "p", "out", "M", "C", "Cqd", "f", "d", "g", "Params",
+                                                "qdd", "tau", "bias", "ttgen_real", "restrict"};
 
 // Names the emitted code itself uses for locals: temporaries t<k>, sin/cos s_<q>/c_<q>, speeds
-// <q>_dot. A model name of that shape could collide, so it is refused.
+// <q>_dot, and in the fused functions the entries m_<i>_<j>, a_<i>_<j>, l_<i>_<j> of M and its
+// factor, h_<i>, z_<i>, inv_d_<i>. A model name of that shape could collide, so it is refused.
 bool collides_with_generated(const std::string& name) {
-  static const std::regex generated(R"((t[0-9]+)|([sc]_.*)|(.*_dot)|(__.*)|(_[A-Z].*))");
+  static const std::regex generated(R"((t[0-9]+)|([sc]_.*)|(.*_dot)|(__.*)|(_[A-Z].*)|([malhz]_[0-9]+(_[0-9]+)?)|(inv_d_[0-9]+))");
   return std::regex_match(name, generated);
 }
 

@@ -40,8 +40,52 @@ Program::Program(const std::vector<std::pair<int, ex>>& outputs, const GiNaC::ex
     const int node = polynomial_node(e, values);
     if (node >= 0) raw_outputs.push_back({index, node, 1});
   }
-  const std::vector<ProgramNode> raw = std::move(nodes_);
+  std::vector<ProgramNode> raw = std::move(nodes_);
   nodes_.clear();
+  finish(std::move(raw), raw_outputs);
+}
+
+Program Program::combine(const std::vector<Sum>& outputs) {
+  // The programs' nodes one after the other (already normalized: they carry their signs), then
+  // one sum node per output of several terms; finish() shares what the programs have in common.
+  std::vector<ProgramNode> raw;
+  std::map<const Program*, int> offset;
+  for (const auto& o : outputs)
+    for (const auto& [program, index] : o.terms) {
+      if (offset.count(program)) continue;
+      offset[program] = static_cast<int>(raw.size());
+      for (ProgramNode n : program->nodes_) {
+        for (int& a : n.args) a += offset[program];
+        raw.push_back(std::move(n));
+      }
+    }
+  std::vector<ProgramOutput> raw_outputs;
+  for (const auto& o : outputs) {
+    std::vector<std::pair<int, int>> terms;  // (raw node, sign)
+    for (const auto& [program, index] : o.terms)
+      for (const auto& po : program->outputs_)
+        if (po.index == index) terms.emplace_back(offset[program] + po.node, po.sign);
+    if (terms.empty()) continue;
+    if (terms.size() == 1) {
+      raw_outputs.push_back({o.index, terms[0].first, terms[0].second});
+      continue;
+    }
+    ProgramNode sum{ProgramNode::Op::Add};
+    for (const auto& [node, sign] : terms) {
+      sum.args.push_back(node);
+      sum.signs.push_back(sign);
+    }
+    raw.push_back(std::move(sum));
+    raw_outputs.push_back({o.index, static_cast<int>(raw.size()) - 1, 1});
+  }
+  Program p;
+  p.finish(std::move(raw), raw_outputs);
+  return p;
+}
+
+void Program::finish(std::vector<ProgramNode> raw, const std::vector<ProgramOutput>& raw_outputs) {
+  nodes_.clear();
+  outputs_.clear();
 
   // GiNaC orders the operands of sums and products by hash values that change from run to run
   // (they start from type_info addresses), and with the order it picks which sign a sum
@@ -76,7 +120,8 @@ Program::Program(const std::vector<std::pair<int, ex>>& outputs, const GiNaC::ex
     ProgramNode n = raw[i];
     int s = 1;
     std::vector<std::pair<int, int>> operands;
-    for (int a : n.args) operands.emplace_back(norm[a], sign[a]);
+    for (size_t k = 0; k < n.args.size(); ++k)  // a normalized sum's operand carries its own sign
+      operands.emplace_back(norm[n.args[k]], sign[n.args[k]] * (n.signs.empty() ? 1 : n.signs[k]));
     switch (n.op) {
       case ProgramNode::Op::Const:
         s = n.value < 0 ? -1 : 1;
@@ -125,7 +170,7 @@ Program::Program(const std::vector<std::pair<int, ex>>& outputs, const GiNaC::ex
     ordered.push_back(n);
     return new_id[i] = static_cast<int>(ordered.size()) - 1;
   };
-  for (const auto& o : raw_outputs) outputs_.push_back({o.index, visit(norm[o.node]), sign[o.node]});
+  for (const auto& o : raw_outputs) outputs_.push_back({o.index, visit(norm[o.node]), o.sign * sign[o.node]});
   nodes_ = std::move(ordered);
   for (const auto& n : nodes_)
     for (int a : n.args) ++nodes_[a].uses;

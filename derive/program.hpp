@@ -44,6 +44,16 @@ class Program {
   // than substituting them into large expressions first).
   explicit Program(const std::vector<std::pair<int, GiNaC::ex>>& outputs, const GiNaC::exmap& constants = {});
 
+  // One program over sums of other programs' outputs, with one CSE over all of them (nothing is
+  // expanded again): output `index` = the sum of the listed outputs, each named by its program
+  // and its flat index there (an index a program does not output is a structural zero). Outputs
+  // whose terms are all zero are skipped. The same inputs give the same program byte for byte.
+  struct Sum {
+    int index;
+    std::vector<std::pair<const Program*, int>> terms;
+  };
+  static Program combine(const std::vector<Sum>& outputs);
+
   const std::vector<ProgramNode>& nodes() const { return nodes_; }
   const std::vector<ProgramOutput>& outputs() const { return outputs_; }
   std::vector<std::string> inputs() const;  // symbol names used, sorted
@@ -62,6 +72,10 @@ class Program {
     GiNaC::numeric coefficient;
     std::vector<std::pair<int, int>> powers;  // (atom, exponent), by atom
   };
+  Program() = default;
+  // Normalizes raw nodes (signs into sums, operands in a structural-hash order, shared
+  // subexpressions merged) and renumbers them depth-first from the outputs.
+  void finish(std::vector<ProgramNode> raw, const std::vector<ProgramOutput>& raw_outputs);
   int polynomial_node(const GiNaC::ex& e, const std::map<std::string, GiNaC::numeric>& constants);
   int horner(std::vector<Term> terms, const std::vector<int>& atom_nodes);
   int add_node(ProgramNode n);

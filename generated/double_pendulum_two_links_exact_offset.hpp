@@ -90,6 +90,70 @@ inline void gravity([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T
   out[1] = T(1.5696)*c_q1*s_q2 + T(1.25568)*c_q2*s_q1;
 }
 
+// M(q) (row-major n x n) and bias = C(q, qd) qd + g(q) (MuJoCo's qfrc_bias) in one pass: one CSE over both
+// 33 operations (12 add, 21 mul, 0 div, 0 abs), 4 sin/cos, 0 temporaries, 5 nonzero entries
+template <typename T>
+inline void dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* M, T* bias) {
+  const T q1_dot = qd[k_q1];
+  const T s_q1 = std::sin(q[k_q1]);
+  const T c_q1 = std::cos(q[k_q1]);
+  const T q2_dot = qd[k_q2];
+  const T s_q2 = std::sin(q[k_q2]);
+  const T c_q2 = std::cos(q[k_q2]);
+  for (int k = 0; k < 4; ++k) M[k] = T(0);
+  for (int k = 0; k < 2; ++k) bias[k] = T(0);
+  M[0] = -(T(0.01521612)*s_q2*s_q2 - T(0.16)*c_q2 - T(0.3428398));
+  M[1] = T(0.0341336) + T(0.064)*c_q2;
+  M[3] = T(0.042667);
+  bias[0] = -(q2_dot*s_q2*(q1_dot*(T(0.16) + T(0.03043224)*c_q2) + T(0.064)*q2_dot) - (c_q1*(T(1.25568)*s_q2 - T(0.141264)) + s_q1*(T(6.867) + T(1.5696)*c_q2)));
+  bias[1] = T(1.5696)*c_q1*s_q2 + T(1.25568)*c_q2*s_q1 + q1_dot*q1_dot*s_q2*(T(0.01521612)*c_q2 + T(0.08));
+  M[2] = M[1];
+}
+
+// tau = M(q) qdd + C(q, qd) qd + f(q, qd) + d(q, qd) + g(q) (structural zeros of M skipped)
+// 41 operations (16 add, 25 mul, 0 div, 0 abs), 4 sin/cos, 0 temporaries, 5 nonzero entries of M and h
+template <typename T>
+inline void inverse_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const T* qdd, T* tau) {
+  const T q1_dot = qd[k_q1];
+  const T s_q1 = std::sin(q[k_q1]);
+  const T c_q1 = std::cos(q[k_q1]);
+  const T q2_dot = qd[k_q2];
+  const T s_q2 = std::sin(q[k_q2]);
+  const T c_q2 = std::cos(q[k_q2]);
+  const T m_0_0 = -(T(0.01521612)*s_q2*s_q2 - T(0.16)*c_q2 - T(0.3428398));
+  const T m_0_1 = T(0.0341336) + T(0.064)*c_q2;
+  const T m_1_1 = T(0.042667);
+  const T h_0 = -(q2_dot*s_q2*(q1_dot*(T(0.16) + T(0.03043224)*c_q2) + T(0.064)*q2_dot) - (c_q1*(T(1.25568)*s_q2 - T(0.141264)) + s_q1*(T(6.867) + T(1.5696)*c_q2)));
+  const T h_1 = T(1.5696)*c_q1*s_q2 + T(1.25568)*c_q2*s_q1 + q1_dot*q1_dot*s_q2*(T(0.01521612)*c_q2 + T(0.08));
+  tau[0] = h_0 + m_0_0*qdd[0] + m_0_1*qdd[1];
+  tau[1] = h_1 + m_0_1*qdd[0] + m_1_1*qdd[1];
+}
+
+// qdd solving M(q) qdd = tau - h, h = C(q, qd) qd + f(q, qd) + d(q, qd) + g(q): M = L^T D L unrolled over M's structural nonzeros (the last coordinate eliminated first, as MuJoCo's mj_factorM), then two triangular solves
+// 46 operations (17 add, 27 mul, 2 div, 0 abs), 4 sin/cos, 0 temporaries, 1 off-diagonal factor entries, 0 fill-in
+template <typename T>
+inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const T* tau, T* qdd) {
+  const T q1_dot = qd[k_q1];
+  const T s_q1 = std::sin(q[k_q1]);
+  const T c_q1 = std::cos(q[k_q1]);
+  const T q2_dot = qd[k_q2];
+  const T s_q2 = std::sin(q[k_q2]);
+  const T c_q2 = std::cos(q[k_q2]);
+  T a_0_0 = -(T(0.01521612)*s_q2*s_q2 - T(0.16)*c_q2 - T(0.3428398));
+  T a_1_0 = T(0.0341336) + T(0.064)*c_q2;
+  T a_1_1 = T(0.042667);
+  const T h_0 = -(q2_dot*s_q2*(q1_dot*(T(0.16) + T(0.03043224)*c_q2) + T(0.064)*q2_dot) - (c_q1*(T(1.25568)*s_q2 - T(0.141264)) + s_q1*(T(6.867) + T(1.5696)*c_q2)));
+  const T h_1 = T(1.5696)*c_q1*s_q2 + T(1.25568)*c_q2*s_q1 + q1_dot*q1_dot*s_q2*(T(0.01521612)*c_q2 + T(0.08));
+  const T inv_d_1 = T(1)/a_1_1;
+  const T l_1_0 = a_1_0*inv_d_1;
+  a_0_0 -= l_1_0*a_1_0;
+  const T inv_d_0 = T(1)/a_0_0;
+  const T z_1 = tau[1] - h_1;
+  const T z_0 = tau[0] - h_0 - l_1_0*z_1;
+  qdd[0] = z_0*inv_d_0;
+  qdd[1] = z_1*inv_d_1 - l_1_0*qdd[0];
+}
+
 // The functions above as one type, so generic code (runtime/) can take the model as a template
 // argument.
 struct Equations {
@@ -118,6 +182,18 @@ struct Equations {
   template <typename T>
   static void gravity(const T* q, const T* qd, T* out) {
     double_pendulum_two_links_exact_offset::gravity(q, qd, out);
+  }
+  template <typename T>
+  static void dynamics(const T* q, const T* qd, T* M, T* bias) {
+    double_pendulum_two_links_exact_offset::dynamics(q, qd, M, bias);
+  }
+  template <typename T>
+  static void inverse_dynamics(const T* q, const T* qd, const T* qdd, T* tau) {
+    double_pendulum_two_links_exact_offset::inverse_dynamics(q, qd, qdd, tau);
+  }
+  template <typename T>
+  static void forward_dynamics(const T* q, const T* qd, const T* tau, T* qdd) {
+    double_pendulum_two_links_exact_offset::forward_dynamics(q, qd, tau, qdd);
   }
 };
 

@@ -132,6 +132,134 @@ inline void gravity([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T
   out[2] = T(4.8052585e-06)*c_gamma1*s_alpha1 + T(4.8052585e-06)*c_alpha1*s_beta1*s_gamma1;
 }
 
+// M(q) (row-major n x n) and bias = C(q, qd) qd + g(q) (MuJoCo's qfrc_bias) in one pass: one CSE over both
+// 127 operations (45 add, 82 mul, 0 div, 0 abs), 6 sin/cos, 10 temporaries, 9 nonzero entries
+template <typename T>
+inline void dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* M, T* bias) {
+  const T alpha1_dot = qd[k_alpha1];
+  const T s_alpha1 = std::sin(q[k_alpha1]);
+  const T c_alpha1 = std::cos(q[k_alpha1]);
+  const T beta1_dot = qd[k_beta1];
+  const T s_beta1 = std::sin(q[k_beta1]);
+  const T c_beta1 = std::cos(q[k_beta1]);
+  const T gamma1_dot = qd[k_gamma1];
+  const T s_gamma1 = std::sin(q[k_gamma1]);
+  const T c_gamma1 = std::cos(q[k_gamma1]);
+  for (int k = 0; k < 9; ++k) M[k] = T(0);
+  for (int k = 0; k < 3; ++k) bias[k] = T(0);
+  const T t0 = s_gamma1*s_gamma1;
+  const T t1 = T(0.0005104299951)*t0;
+  const T t2 = T(1.3420182e-06)*c_gamma1 - T(4.38e-07);
+  const T t3 = t1 + T(0.000704312391937);
+  const T t4 = T(4.1687e-05) - T(0.0005104299951)*c_gamma1*s_gamma1;
+  const T t5 = T(6.710091e-07)*s_gamma1;
+  const T t6 = t5 + T(0.000328246764009);
+  const T t7 = s_beta1*s_beta1;
+  const T t8 = T(0.0010208599902)*t0;
+  const T t9 = T(1.3420182e-06)*c_gamma1*s_beta1;
+  M[0] = -(t1 - T(1.567984757206647) + s_beta1*(c_beta1*t2 - s_beta1*t3));
+  M[1] = -(c_beta1*t4 + s_beta1*t6);
+  M[2] = -(T(6.710091e-07)*c_beta1*c_gamma1 - T(0.0005199180049)*s_beta1);
+  M[4] = T(0.003980135617863) + t1;
+  M[5] = -t5;
+  M[8] = T(0.0005199180049);
+  bias[0] = -(gamma1_dot*s_gamma1*(alpha1_dot*(c_gamma1*(T(0.0010208599902) - T(0.0010208599902)*t7) - T(1.3420182e-06)*c_beta1*s_beta1) - T(6.710091e-07)*c_beta1*gamma1_dot) - beta1_dot*(beta1_dot*(s_beta1*t4 - c_beta1*t6) + c_beta1*gamma1_dot*(T(0.001030348) - t8) + alpha1_dot*(s_beta1*(c_beta1*(T(0.001408624783874) + t8) + s_beta1*(T(2.6840364e-06)*c_gamma1 - T(8.76e-07))) - t2)) - (c_alpha1*(T(0.186969816281745) + T(4.8052585e-06)*s_gamma1) + s_alpha1*(T(4.8052585e-06)*c_gamma1*s_beta1 - T(0.016484065650885)*c_beta1 + T(3.3265137465e-05))));
+  bias[1] = -(c_alpha1*(T(0.016484065650885)*s_beta1 + T(4.8052585e-06)*c_beta1*c_gamma1) + alpha1_dot*(gamma1_dot*(c_beta1*(T(9.4880098e-06) + t8) + t9) + alpha1_dot*(s_beta1*(s_beta1*t2 + c_beta1*t3) - (T(6.710091e-07)*c_gamma1 - T(2.19e-07)))) - c_gamma1*gamma1_dot*(T(0.0010208599902)*beta1_dot*s_gamma1 - T(6.710091e-07)*gamma1_dot));
+  bias[2] = alpha1_dot*(beta1_dot*(T(9.4880098e-06)*c_beta1 + t9) + s_gamma1*(T(0.0010208599902)*beta1_dot*c_beta1*s_gamma1 + alpha1_dot*(c_gamma1*(T(0.0005104299951) - T(0.0005104299951)*t7) - T(6.710091e-07)*c_beta1*s_beta1))) - T(0.0005104299951)*c_gamma1*s_gamma1*beta1_dot*beta1_dot + T(4.8052585e-06)*c_gamma1*s_alpha1 + T(4.8052585e-06)*c_alpha1*s_beta1*s_gamma1;
+  M[3] = M[1];
+  M[6] = M[2];
+  M[7] = M[5];
+}
+
+// tau = M(q) qdd + C(q, qd) qd + f(q, qd) + d(q, qd) + g(q) (structural zeros of M skipped)
+// 153 operations (56 add, 96 mul, 0 div, 1 abs), 6 sin/cos, 11 temporaries, 9 nonzero entries of M and h
+template <typename T>
+inline void inverse_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const T* qdd, T* tau) {
+  const T alpha1_dot = qd[k_alpha1];
+  const T s_alpha1 = std::sin(q[k_alpha1]);
+  const T c_alpha1 = std::cos(q[k_alpha1]);
+  const T beta1_dot = qd[k_beta1];
+  const T s_beta1 = std::sin(q[k_beta1]);
+  const T c_beta1 = std::cos(q[k_beta1]);
+  const T gamma1_dot = qd[k_gamma1];
+  const T s_gamma1 = std::sin(q[k_gamma1]);
+  const T c_gamma1 = std::cos(q[k_gamma1]);
+  const T t0 = s_gamma1*s_gamma1;
+  const T t1 = T(0.0005104299951)*t0;
+  const T t2 = T(1.3420182e-06)*c_gamma1 - T(4.38e-07);
+  const T t3 = t1 + T(0.000704312391937);
+  const T t4 = T(4.1687e-05) - T(0.0005104299951)*c_gamma1*s_gamma1;
+  const T t5 = T(6.710091e-07)*s_gamma1;
+  const T t6 = t5 + T(0.000328246764009);
+  const T t7 = s_beta1*s_beta1;
+  const T t8 = T(0.0010208599902)*t0;
+  const T t9 = std::abs(gamma1_dot);
+  const T t10 = T(1.3420182e-06)*c_gamma1*s_beta1;
+  const T m_0_0 = -(t1 - T(1.567984757206647) + s_beta1*(c_beta1*t2 - s_beta1*t3));
+  const T m_0_1 = -(c_beta1*t4 + s_beta1*t6);
+  const T m_0_2 = -(T(6.710091e-07)*c_beta1*c_gamma1 - T(0.0005199180049)*s_beta1);
+  const T m_1_1 = T(0.003980135617863) + t1;
+  const T m_1_2 = -t5;
+  const T m_2_2 = T(0.0005199180049);
+  const T h_0 = -(gamma1_dot*s_gamma1*(alpha1_dot*(c_gamma1*(T(0.0010208599902) - T(0.0010208599902)*t7) - T(1.3420182e-06)*c_beta1*s_beta1) - T(6.710091e-07)*c_beta1*gamma1_dot) - beta1_dot*(beta1_dot*(s_beta1*t4 - c_beta1*t6) + c_beta1*gamma1_dot*(T(0.001030348) - t8) + alpha1_dot*(s_beta1*(c_beta1*(T(0.001408624783874) + t8) + s_beta1*(T(2.6840364e-06)*c_gamma1 - T(8.76e-07))) - t2)) - (c_alpha1*(T(0.186969816281745) + T(4.8052585e-06)*s_gamma1) + s_alpha1*(T(4.8052585e-06)*c_gamma1*s_beta1 - T(0.016484065650885)*c_beta1 + T(3.3265137465e-05))) - T(4.04e-06)*gamma1_dot*s_beta1*t9);
+  const T h_1 = -(c_alpha1*(T(0.016484065650885)*s_beta1 + T(4.8052585e-06)*c_beta1*c_gamma1) + alpha1_dot*(gamma1_dot*(c_beta1*(T(9.4880098e-06) + t8) + t10) + alpha1_dot*(s_beta1*(s_beta1*t2 + c_beta1*t3) - (T(6.710091e-07)*c_gamma1 - T(2.19e-07)))) - c_gamma1*gamma1_dot*(T(0.0010208599902)*beta1_dot*s_gamma1 - T(6.710091e-07)*gamma1_dot));
+  const T h_2 = alpha1_dot*(beta1_dot*(T(9.4880098e-06)*c_beta1 + t10) + s_gamma1*(T(0.0010208599902)*beta1_dot*c_beta1*s_gamma1 + alpha1_dot*(c_gamma1*(T(0.0005104299951) - T(0.0005104299951)*t7) - T(6.710091e-07)*c_beta1*s_beta1))) - T(0.0005104299951)*c_gamma1*s_gamma1*beta1_dot*beta1_dot + T(4.04e-06)*gamma1_dot*t9 + T(4.8052585e-06)*c_gamma1*s_alpha1 + T(4.8052585e-06)*c_alpha1*s_beta1*s_gamma1;
+  tau[0] = h_0 + m_0_0*qdd[0] + m_0_1*qdd[1] + m_0_2*qdd[2];
+  tau[1] = h_1 + m_0_1*qdd[0] + m_1_1*qdd[1] + m_1_2*qdd[2];
+  tau[2] = h_2 + m_0_2*qdd[0] + m_1_2*qdd[1] + m_2_2*qdd[2];
+}
+
+// qdd solving M(q) qdd = tau - h, h = C(q, qd) qd + f(q, qd) + d(q, qd) + g(q): M = L^T D L unrolled over M's structural nonzeros (the last coordinate eliminated first, as MuJoCo's mj_factorM), then two triangular solves
+// 167 operations (60 add, 103 mul, 3 div, 1 abs), 6 sin/cos, 11 temporaries, 3 off-diagonal factor entries, 0 fill-in
+template <typename T>
+inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const T* tau, T* qdd) {
+  const T alpha1_dot = qd[k_alpha1];
+  const T s_alpha1 = std::sin(q[k_alpha1]);
+  const T c_alpha1 = std::cos(q[k_alpha1]);
+  const T beta1_dot = qd[k_beta1];
+  const T s_beta1 = std::sin(q[k_beta1]);
+  const T c_beta1 = std::cos(q[k_beta1]);
+  const T gamma1_dot = qd[k_gamma1];
+  const T s_gamma1 = std::sin(q[k_gamma1]);
+  const T c_gamma1 = std::cos(q[k_gamma1]);
+  const T t0 = s_gamma1*s_gamma1;
+  const T t1 = T(0.0005104299951)*t0;
+  const T t2 = T(1.3420182e-06)*c_gamma1 - T(4.38e-07);
+  const T t3 = t1 + T(0.000704312391937);
+  const T t4 = T(4.1687e-05) - T(0.0005104299951)*c_gamma1*s_gamma1;
+  const T t5 = T(6.710091e-07)*s_gamma1;
+  const T t6 = t5 + T(0.000328246764009);
+  const T t7 = s_beta1*s_beta1;
+  const T t8 = T(0.0010208599902)*t0;
+  const T t9 = std::abs(gamma1_dot);
+  const T t10 = T(1.3420182e-06)*c_gamma1*s_beta1;
+  T a_0_0 = -(t1 - T(1.567984757206647) + s_beta1*(c_beta1*t2 - s_beta1*t3));
+  T a_1_0 = -(c_beta1*t4 + s_beta1*t6);
+  T a_2_0 = -(T(6.710091e-07)*c_beta1*c_gamma1 - T(0.0005199180049)*s_beta1);
+  T a_1_1 = T(0.003980135617863) + t1;
+  T a_2_1 = -t5;
+  T a_2_2 = T(0.0005199180049);
+  const T h_0 = -(gamma1_dot*s_gamma1*(alpha1_dot*(c_gamma1*(T(0.0010208599902) - T(0.0010208599902)*t7) - T(1.3420182e-06)*c_beta1*s_beta1) - T(6.710091e-07)*c_beta1*gamma1_dot) - beta1_dot*(beta1_dot*(s_beta1*t4 - c_beta1*t6) + c_beta1*gamma1_dot*(T(0.001030348) - t8) + alpha1_dot*(s_beta1*(c_beta1*(T(0.001408624783874) + t8) + s_beta1*(T(2.6840364e-06)*c_gamma1 - T(8.76e-07))) - t2)) - (c_alpha1*(T(0.186969816281745) + T(4.8052585e-06)*s_gamma1) + s_alpha1*(T(4.8052585e-06)*c_gamma1*s_beta1 - T(0.016484065650885)*c_beta1 + T(3.3265137465e-05))) - T(4.04e-06)*gamma1_dot*s_beta1*t9);
+  const T h_1 = -(c_alpha1*(T(0.016484065650885)*s_beta1 + T(4.8052585e-06)*c_beta1*c_gamma1) + alpha1_dot*(gamma1_dot*(c_beta1*(T(9.4880098e-06) + t8) + t10) + alpha1_dot*(s_beta1*(s_beta1*t2 + c_beta1*t3) - (T(6.710091e-07)*c_gamma1 - T(2.19e-07)))) - c_gamma1*gamma1_dot*(T(0.0010208599902)*beta1_dot*s_gamma1 - T(6.710091e-07)*gamma1_dot));
+  const T h_2 = alpha1_dot*(beta1_dot*(T(9.4880098e-06)*c_beta1 + t10) + s_gamma1*(T(0.0010208599902)*beta1_dot*c_beta1*s_gamma1 + alpha1_dot*(c_gamma1*(T(0.0005104299951) - T(0.0005104299951)*t7) - T(6.710091e-07)*c_beta1*s_beta1))) - T(0.0005104299951)*c_gamma1*s_gamma1*beta1_dot*beta1_dot + T(4.04e-06)*gamma1_dot*t9 + T(4.8052585e-06)*c_gamma1*s_alpha1 + T(4.8052585e-06)*c_alpha1*s_beta1*s_gamma1;
+  const T inv_d_2 = T(1)/a_2_2;
+  const T l_2_0 = a_2_0*inv_d_2;
+  const T l_2_1 = a_2_1*inv_d_2;
+  a_0_0 -= l_2_0*a_2_0;
+  a_1_0 -= l_2_1*a_2_0;
+  a_1_1 -= l_2_1*a_2_1;
+  const T inv_d_1 = T(1)/a_1_1;
+  const T l_1_0 = a_1_0*inv_d_1;
+  a_0_0 -= l_1_0*a_1_0;
+  const T inv_d_0 = T(1)/a_0_0;
+  const T z_2 = tau[2] - h_2;
+  const T z_1 = tau[1] - h_1 - l_2_1*z_2;
+  const T z_0 = tau[0] - h_0 - l_1_0*z_1 - l_2_0*z_2;
+  qdd[0] = z_0*inv_d_0;
+  qdd[1] = z_1*inv_d_1 - l_1_0*qdd[0];
+  qdd[2] = z_2*inv_d_2 - l_2_0*qdd[0] - l_2_1*qdd[1];
+}
+
 // The functions above as one type, so generic code (runtime/) can take the model as a template
 // argument.
 struct Equations {
@@ -160,6 +288,18 @@ struct Equations {
   template <typename T>
   static void gravity(const T* q, const T* qd, T* out) {
     twist_tilt_quarter_exact_cad::gravity(q, qd, out);
+  }
+  template <typename T>
+  static void dynamics(const T* q, const T* qd, T* M, T* bias) {
+    twist_tilt_quarter_exact_cad::dynamics(q, qd, M, bias);
+  }
+  template <typename T>
+  static void inverse_dynamics(const T* q, const T* qd, const T* qdd, T* tau) {
+    twist_tilt_quarter_exact_cad::inverse_dynamics(q, qd, qdd, tau);
+  }
+  template <typename T>
+  static void forward_dynamics(const T* q, const T* qd, const T* tau, T* qdd) {
+    twist_tilt_quarter_exact_cad::forward_dynamics(q, qd, tau, qdd);
   }
 };
 

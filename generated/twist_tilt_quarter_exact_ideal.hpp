@@ -122,6 +122,112 @@ inline void gravity([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T
   out[1] = -T(0.0137382340515)*c_alpha1*s_beta1;
 }
 
+// M(q) (row-major n x n) and bias = C(q, qd) qd + g(q) (MuJoCo's qfrc_bias) in one pass: one CSE over both
+// 69 operations (19 add, 50 mul, 0 div, 0 abs), 6 sin/cos, 5 temporaries, 8 nonzero entries
+template <typename T>
+inline void dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* M, T* bias) {
+  const T alpha1_dot = qd[k_alpha1];
+  const T s_alpha1 = std::sin(q[k_alpha1]);
+  const T c_alpha1 = std::cos(q[k_alpha1]);
+  const T beta1_dot = qd[k_beta1];
+  const T s_beta1 = std::sin(q[k_beta1]);
+  const T c_beta1 = std::cos(q[k_beta1]);
+  const T gamma1_dot = qd[k_gamma1];
+  const T s_gamma1 = std::sin(q[k_gamma1]);
+  const T c_gamma1 = std::cos(q[k_gamma1]);
+  for (int k = 0; k < 9; ++k) M[k] = T(0);
+  for (int k = 0; k < 3; ++k) bias[k] = T(0);
+  const T t0 = s_gamma1*s_gamma1;
+  const T t1 = T(0.00051043)*t0;
+  const T t2 = s_beta1*(t1 + T(0.0007046679831));
+  const T t3 = T(0.00102086)*t0;
+  const T t4 = s_beta1*s_beta1;
+  M[0] = s_beta1*t2 - (t1 - T(1.5671515040169));
+  M[1] = T(0.00051043)*c_beta1*c_gamma1*s_gamma1;
+  M[2] = T(0.000519918)*s_beta1;
+  M[4] = T(0.0039797800169) + t1;
+  M[8] = T(0.000519918);
+  bias[0] = -(T(0.0137382340515)*c_beta1*s_alpha1 - (beta1_dot*(c_beta1*(alpha1_dot*s_beta1*(t3 + T(0.0014093359662)) + gamma1_dot*(T(0.001030348) - t3)) - T(0.00051043)*beta1_dot*c_gamma1*s_beta1*s_gamma1) + alpha1_dot*c_gamma1*gamma1_dot*s_gamma1*(T(0.00102086)*t4 - T(0.00102086))));
+  bias[1] = -(T(0.0137382340515)*c_alpha1*s_beta1 + alpha1_dot*c_beta1*(gamma1_dot*(T(9.488e-06) + t3) + alpha1_dot*t2) - T(0.00102086)*beta1_dot*c_gamma1*gamma1_dot*s_gamma1);
+  bias[2] = -(T(0.00051043)*c_gamma1*s_gamma1*beta1_dot*beta1_dot - alpha1_dot*(s_gamma1*(T(0.00102086)*beta1_dot*c_beta1*s_gamma1 - alpha1_dot*c_gamma1*(T(0.00051043)*t4 - T(0.00051043))) + T(9.488e-06)*beta1_dot*c_beta1));
+  M[3] = M[1];
+  M[6] = M[2];
+}
+
+// tau = M(q) qdd + C(q, qd) qd + f(q, qd) + d(q, qd) + g(q) (structural zeros of M skipped)
+// 91 operations (28 add, 62 mul, 0 div, 1 abs), 6 sin/cos, 6 temporaries, 8 nonzero entries of M and h
+template <typename T>
+inline void inverse_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const T* qdd, T* tau) {
+  const T alpha1_dot = qd[k_alpha1];
+  const T s_alpha1 = std::sin(q[k_alpha1]);
+  const T c_alpha1 = std::cos(q[k_alpha1]);
+  const T beta1_dot = qd[k_beta1];
+  const T s_beta1 = std::sin(q[k_beta1]);
+  const T c_beta1 = std::cos(q[k_beta1]);
+  const T gamma1_dot = qd[k_gamma1];
+  const T s_gamma1 = std::sin(q[k_gamma1]);
+  const T c_gamma1 = std::cos(q[k_gamma1]);
+  const T t0 = s_gamma1*s_gamma1;
+  const T t1 = T(0.00051043)*t0;
+  const T t2 = s_beta1*(t1 + T(0.0007046679831));
+  const T t3 = T(0.00102086)*t0;
+  const T t4 = s_beta1*s_beta1;
+  const T t5 = std::abs(gamma1_dot);
+  const T m_0_0 = s_beta1*t2 - (t1 - T(1.5671515040169));
+  const T m_0_1 = T(0.00051043)*c_beta1*c_gamma1*s_gamma1;
+  const T m_0_2 = T(0.000519918)*s_beta1;
+  const T m_1_1 = T(0.0039797800169) + t1;
+  const T m_2_2 = T(0.000519918);
+  const T h_0 = -(T(0.0137382340515)*c_beta1*s_alpha1 - (beta1_dot*(c_beta1*(alpha1_dot*s_beta1*(t3 + T(0.0014093359662)) + gamma1_dot*(T(0.001030348) - t3)) - T(0.00051043)*beta1_dot*c_gamma1*s_beta1*s_gamma1) + alpha1_dot*c_gamma1*gamma1_dot*s_gamma1*(T(0.00102086)*t4 - T(0.00102086))) - T(4.04e-06)*gamma1_dot*s_beta1*t5);
+  const T h_1 = -(T(0.0137382340515)*c_alpha1*s_beta1 + alpha1_dot*c_beta1*(gamma1_dot*(T(9.488e-06) + t3) + alpha1_dot*t2) - T(0.00102086)*beta1_dot*c_gamma1*gamma1_dot*s_gamma1);
+  const T h_2 = -(T(0.00051043)*c_gamma1*s_gamma1*beta1_dot*beta1_dot - alpha1_dot*(s_gamma1*(T(0.00102086)*beta1_dot*c_beta1*s_gamma1 - alpha1_dot*c_gamma1*(T(0.00051043)*t4 - T(0.00051043))) + T(9.488e-06)*beta1_dot*c_beta1) - T(4.04e-06)*gamma1_dot*t5);
+  tau[0] = h_0 + m_0_0*qdd[0] + m_0_1*qdd[1] + m_0_2*qdd[2];
+  tau[1] = h_1 + m_0_1*qdd[0] + m_1_1*qdd[1];
+  tau[2] = h_2 + m_0_2*qdd[0] + m_2_2*qdd[2];
+}
+
+// qdd solving M(q) qdd = tau - h, h = C(q, qd) qd + f(q, qd) + d(q, qd) + g(q): M = L^T D L unrolled over M's structural nonzeros (the last coordinate eliminated first, as MuJoCo's mj_factorM), then two triangular solves
+// 100 operations (30 add, 66 mul, 3 div, 1 abs), 6 sin/cos, 6 temporaries, 2 off-diagonal factor entries, 0 fill-in
+template <typename T>
+inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const T* tau, T* qdd) {
+  const T alpha1_dot = qd[k_alpha1];
+  const T s_alpha1 = std::sin(q[k_alpha1]);
+  const T c_alpha1 = std::cos(q[k_alpha1]);
+  const T beta1_dot = qd[k_beta1];
+  const T s_beta1 = std::sin(q[k_beta1]);
+  const T c_beta1 = std::cos(q[k_beta1]);
+  const T gamma1_dot = qd[k_gamma1];
+  const T s_gamma1 = std::sin(q[k_gamma1]);
+  const T c_gamma1 = std::cos(q[k_gamma1]);
+  const T t0 = s_gamma1*s_gamma1;
+  const T t1 = T(0.00051043)*t0;
+  const T t2 = s_beta1*(t1 + T(0.0007046679831));
+  const T t3 = T(0.00102086)*t0;
+  const T t4 = s_beta1*s_beta1;
+  const T t5 = std::abs(gamma1_dot);
+  T a_0_0 = s_beta1*t2 - (t1 - T(1.5671515040169));
+  T a_1_0 = T(0.00051043)*c_beta1*c_gamma1*s_gamma1;
+  T a_2_0 = T(0.000519918)*s_beta1;
+  T a_1_1 = T(0.0039797800169) + t1;
+  T a_2_2 = T(0.000519918);
+  const T h_0 = -(T(0.0137382340515)*c_beta1*s_alpha1 - (beta1_dot*(c_beta1*(alpha1_dot*s_beta1*(t3 + T(0.0014093359662)) + gamma1_dot*(T(0.001030348) - t3)) - T(0.00051043)*beta1_dot*c_gamma1*s_beta1*s_gamma1) + alpha1_dot*c_gamma1*gamma1_dot*s_gamma1*(T(0.00102086)*t4 - T(0.00102086))) - T(4.04e-06)*gamma1_dot*s_beta1*t5);
+  const T h_1 = -(T(0.0137382340515)*c_alpha1*s_beta1 + alpha1_dot*c_beta1*(gamma1_dot*(T(9.488e-06) + t3) + alpha1_dot*t2) - T(0.00102086)*beta1_dot*c_gamma1*gamma1_dot*s_gamma1);
+  const T h_2 = -(T(0.00051043)*c_gamma1*s_gamma1*beta1_dot*beta1_dot - alpha1_dot*(s_gamma1*(T(0.00102086)*beta1_dot*c_beta1*s_gamma1 - alpha1_dot*c_gamma1*(T(0.00051043)*t4 - T(0.00051043))) + T(9.488e-06)*beta1_dot*c_beta1) - T(4.04e-06)*gamma1_dot*t5);
+  const T inv_d_2 = T(1)/a_2_2;
+  const T l_2_0 = a_2_0*inv_d_2;
+  a_0_0 -= l_2_0*a_2_0;
+  const T inv_d_1 = T(1)/a_1_1;
+  const T l_1_0 = a_1_0*inv_d_1;
+  a_0_0 -= l_1_0*a_1_0;
+  const T inv_d_0 = T(1)/a_0_0;
+  const T z_2 = tau[2] - h_2;
+  const T z_1 = tau[1] - h_1;
+  const T z_0 = tau[0] - h_0 - l_1_0*z_1 - l_2_0*z_2;
+  qdd[0] = z_0*inv_d_0;
+  qdd[1] = z_1*inv_d_1 - l_1_0*qdd[0];
+  qdd[2] = z_2*inv_d_2 - l_2_0*qdd[0];
+}
+
 // The functions above as one type, so generic code (runtime/) can take the model as a template
 // argument.
 struct Equations {
@@ -150,6 +256,18 @@ struct Equations {
   template <typename T>
   static void gravity(const T* q, const T* qd, T* out) {
     twist_tilt_quarter_exact_ideal::gravity(q, qd, out);
+  }
+  template <typename T>
+  static void dynamics(const T* q, const T* qd, T* M, T* bias) {
+    twist_tilt_quarter_exact_ideal::dynamics(q, qd, M, bias);
+  }
+  template <typename T>
+  static void inverse_dynamics(const T* q, const T* qd, const T* qdd, T* tau) {
+    twist_tilt_quarter_exact_ideal::inverse_dynamics(q, qd, qdd, tau);
+  }
+  template <typename T>
+  static void forward_dynamics(const T* q, const T* qd, const T* tau, T* qdd) {
+    twist_tilt_quarter_exact_ideal::forward_dynamics(q, qd, tau, qdd);
   }
 };
 

@@ -96,6 +96,81 @@ inline void gravity([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T
   out[1] = -T(0.0137382340515)*c_alpha1*s_beta1;
 }
 
+// M(q) (row-major n x n) and bias = C(q, qd) qd + g(q) (MuJoCo's qfrc_bias) in one pass: one CSE over both
+// 20 operations (5 add, 15 mul, 0 div, 0 abs), 4 sin/cos, 1 temporaries, 5 nonzero entries
+template <typename T>
+inline void dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* M, T* bias) {
+  const T alpha1_dot = qd[k_alpha1];
+  const T s_alpha1 = std::sin(q[k_alpha1]);
+  const T c_alpha1 = std::cos(q[k_alpha1]);
+  const T beta1_dot = qd[k_beta1];
+  const T s_beta1 = std::sin(q[k_beta1]);
+  const T c_beta1 = std::cos(q[k_beta1]);
+  const T gamma1_dot = qd[k_gamma1];
+  for (int k = 0; k < 9; ++k) M[k] = T(0);
+  for (int k = 0; k < 3; ++k) bias[k] = T(0);
+  const T t0 = T(0.000519918)*gamma1_dot;
+  M[0] = T(1.5666352930169) - T(4.00520169e-05)*s_beta1*s_beta1;
+  M[4] = T(0.0039739990169);
+  M[8] = T(0.000519918);
+  bias[0] = -(beta1_dot*c_beta1*(T(8.01040338e-05)*alpha1_dot*s_beta1 - t0) + T(0.0137382340515)*c_beta1*s_alpha1);
+  bias[1] = -(T(0.0137382340515)*c_alpha1*s_beta1 - alpha1_dot*c_beta1*(T(4.00520169e-05)*alpha1_dot*s_beta1 - t0));
+}
+
+// tau = M(q) qdd + C(q, qd) qd + f(q, qd) + d(q, qd) + g(q) (structural zeros of M skipped)
+// 33 operations (9 add, 23 mul, 0 div, 1 abs), 4 sin/cos, 2 temporaries, 6 nonzero entries of M and h
+template <typename T>
+inline void inverse_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const T* qdd, T* tau) {
+  const T alpha1_dot = qd[k_alpha1];
+  const T s_alpha1 = std::sin(q[k_alpha1]);
+  const T c_alpha1 = std::cos(q[k_alpha1]);
+  const T beta1_dot = qd[k_beta1];
+  const T s_beta1 = std::sin(q[k_beta1]);
+  const T c_beta1 = std::cos(q[k_beta1]);
+  const T gamma1_dot = qd[k_gamma1];
+  const T t0 = T(0.000519918)*gamma1_dot;
+  const T t1 = std::abs(gamma1_dot);
+  const T m_0_0 = T(1.5666352930169) - T(4.00520169e-05)*s_beta1*s_beta1;
+  const T m_1_1 = T(0.0039739990169);
+  const T m_2_2 = T(0.000519918);
+  const T h_0 = -(beta1_dot*c_beta1*(T(8.01040338e-05)*alpha1_dot*s_beta1 - t0) + T(0.0137382340515)*c_beta1*s_alpha1 - T(4.04e-06)*gamma1_dot*s_beta1*t1);
+  const T h_1 = -(T(0.0137382340515)*c_alpha1*s_beta1 - alpha1_dot*c_beta1*(T(4.00520169e-05)*alpha1_dot*s_beta1 - t0));
+  const T h_2 = T(4.04e-06)*gamma1_dot*t1;
+  tau[0] = h_0 + m_0_0*qdd[0];
+  tau[1] = h_1 + m_1_1*qdd[1];
+  tau[2] = h_2 + m_2_2*qdd[2];
+}
+
+// qdd solving M(q) qdd = tau - h, h = C(q, qd) qd + f(q, qd) + d(q, qd) + g(q): M = L^T D L unrolled over M's structural nonzeros (the last coordinate eliminated first, as MuJoCo's mj_factorM), then two triangular solves
+// 36 operations (9 add, 23 mul, 3 div, 1 abs), 4 sin/cos, 2 temporaries, 0 off-diagonal factor entries, 0 fill-in
+template <typename T>
+inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const T* tau, T* qdd) {
+  const T alpha1_dot = qd[k_alpha1];
+  const T s_alpha1 = std::sin(q[k_alpha1]);
+  const T c_alpha1 = std::cos(q[k_alpha1]);
+  const T beta1_dot = qd[k_beta1];
+  const T s_beta1 = std::sin(q[k_beta1]);
+  const T c_beta1 = std::cos(q[k_beta1]);
+  const T gamma1_dot = qd[k_gamma1];
+  const T t0 = T(0.000519918)*gamma1_dot;
+  const T t1 = std::abs(gamma1_dot);
+  T a_0_0 = T(1.5666352930169) - T(4.00520169e-05)*s_beta1*s_beta1;
+  T a_1_1 = T(0.0039739990169);
+  T a_2_2 = T(0.000519918);
+  const T h_0 = -(beta1_dot*c_beta1*(T(8.01040338e-05)*alpha1_dot*s_beta1 - t0) + T(0.0137382340515)*c_beta1*s_alpha1 - T(4.04e-06)*gamma1_dot*s_beta1*t1);
+  const T h_1 = -(T(0.0137382340515)*c_alpha1*s_beta1 - alpha1_dot*c_beta1*(T(4.00520169e-05)*alpha1_dot*s_beta1 - t0));
+  const T h_2 = T(4.04e-06)*gamma1_dot*t1;
+  const T inv_d_2 = T(1)/a_2_2;
+  const T inv_d_1 = T(1)/a_1_1;
+  const T inv_d_0 = T(1)/a_0_0;
+  const T z_2 = tau[2] - h_2;
+  const T z_1 = tau[1] - h_1;
+  const T z_0 = tau[0] - h_0;
+  qdd[0] = z_0*inv_d_0;
+  qdd[1] = z_1*inv_d_1;
+  qdd[2] = z_2*inv_d_2;
+}
+
 // The functions above as one type, so generic code (runtime/) can take the model as a template
 // argument.
 struct Equations {
@@ -124,6 +199,18 @@ struct Equations {
   template <typename T>
   static void gravity(const T* q, const T* qd, T* out) {
     twist_tilt_quarter_thesis_ch3_ideal::gravity(q, qd, out);
+  }
+  template <typename T>
+  static void dynamics(const T* q, const T* qd, T* M, T* bias) {
+    twist_tilt_quarter_thesis_ch3_ideal::dynamics(q, qd, M, bias);
+  }
+  template <typename T>
+  static void inverse_dynamics(const T* q, const T* qd, const T* qdd, T* tau) {
+    twist_tilt_quarter_thesis_ch3_ideal::inverse_dynamics(q, qd, qdd, tau);
+  }
+  template <typename T>
+  static void forward_dynamics(const T* q, const T* qd, const T* tau, T* qdd) {
+    twist_tilt_quarter_thesis_ch3_ideal::forward_dynamics(q, qd, tau, qdd);
   }
 };
 

@@ -160,6 +160,84 @@ inline void gravity([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [
   out[1] = -c_alpha1*p.g0*p.l_P*p.m_P*s_beta1;
 }
 
+// M(q) (row-major n x n) and bias = C(q, qd) qd + g(q) (MuJoCo's qfrc_bias) in one pass: one CSE over both
+// 34 operations (8 add, 26 mul, 0 div, 0 abs), 4 sin/cos, 2 temporaries, 5 nonzero entries
+template <typename T>
+inline void dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const Params<T>& p, T* M, T* bias) {
+  const T alpha1_dot = qd[k_alpha1];
+  const T s_alpha1 = std::sin(q[k_alpha1]);
+  const T c_alpha1 = std::cos(q[k_alpha1]);
+  const T beta1_dot = qd[k_beta1];
+  const T s_beta1 = std::sin(q[k_beta1]);
+  const T c_beta1 = std::cos(q[k_beta1]);
+  const T gamma1_dot = qd[k_gamma1];
+  for (int k = 0; k < 9; ++k) M[k] = T(0);
+  for (int k = 0; k < 3; ++k) bias[k] = T(0);
+  const T t0 = p.l_P*p.l_P;
+  const T t1 = p.I_P_zz*gamma1_dot;
+  M[0] = p.l_P*p.l_P*p.m_P*(T(1) - s_beta1*s_beta1) + p.I_A_xx + p.I_S_xx;
+  M[4] = p.I_S_yy + p.m_P*t0;
+  M[8] = p.I_P_zz;
+  bias[0] = -(c_beta1*p.g0*p.l_P*p.m_P*s_alpha1 + beta1_dot*c_beta1*(T(2)*alpha1_dot*p.m_P*s_beta1*t0 - t1));
+  bias[1] = alpha1_dot*c_beta1*(alpha1_dot*p.m_P*s_beta1*t0 - t1) - c_alpha1*p.g0*p.l_P*p.m_P*s_beta1;
+}
+
+// tau = M(q) qdd + C(q, qd) qd + f(q, qd) + d(q, qd) + g(q) (structural zeros of M skipped)
+// 47 operations (12 add, 34 mul, 0 div, 1 abs), 4 sin/cos, 3 temporaries, 6 nonzero entries of M and h
+template <typename T>
+inline void inverse_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const T* qdd, [[maybe_unused]] const Params<T>& p, T* tau) {
+  const T alpha1_dot = qd[k_alpha1];
+  const T s_alpha1 = std::sin(q[k_alpha1]);
+  const T c_alpha1 = std::cos(q[k_alpha1]);
+  const T beta1_dot = qd[k_beta1];
+  const T s_beta1 = std::sin(q[k_beta1]);
+  const T c_beta1 = std::cos(q[k_beta1]);
+  const T gamma1_dot = qd[k_gamma1];
+  const T t0 = p.l_P*p.l_P;
+  const T t1 = std::abs(gamma1_dot);
+  const T t2 = p.I_P_zz*gamma1_dot;
+  const T m_0_0 = p.l_P*p.l_P*p.m_P*(T(1) - s_beta1*s_beta1) + p.I_A_xx + p.I_S_xx;
+  const T m_1_1 = p.I_S_yy + p.m_P*t0;
+  const T m_2_2 = p.I_P_zz;
+  const T h_0 = -(c_beta1*p.g0*p.l_P*p.m_P*s_alpha1 - p.c_t*gamma1_dot*s_beta1*t1 + beta1_dot*c_beta1*(T(2)*alpha1_dot*p.m_P*s_beta1*t0 - t2));
+  const T h_1 = alpha1_dot*c_beta1*(alpha1_dot*p.m_P*s_beta1*t0 - t2) - c_alpha1*p.g0*p.l_P*p.m_P*s_beta1;
+  const T h_2 = p.c_t*gamma1_dot*t1;
+  tau[0] = h_0 + m_0_0*qdd[0];
+  tau[1] = h_1 + m_1_1*qdd[1];
+  tau[2] = h_2 + m_2_2*qdd[2];
+}
+
+// qdd solving M(q) qdd = tau - h, h = C(q, qd) qd + f(q, qd) + d(q, qd) + g(q): M = L^T D L unrolled over M's structural nonzeros (the last coordinate eliminated first, as MuJoCo's mj_factorM), then two triangular solves
+// 50 operations (12 add, 34 mul, 3 div, 1 abs), 4 sin/cos, 3 temporaries, 0 off-diagonal factor entries, 0 fill-in
+template <typename T>
+inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const T* tau, [[maybe_unused]] const Params<T>& p, T* qdd) {
+  const T alpha1_dot = qd[k_alpha1];
+  const T s_alpha1 = std::sin(q[k_alpha1]);
+  const T c_alpha1 = std::cos(q[k_alpha1]);
+  const T beta1_dot = qd[k_beta1];
+  const T s_beta1 = std::sin(q[k_beta1]);
+  const T c_beta1 = std::cos(q[k_beta1]);
+  const T gamma1_dot = qd[k_gamma1];
+  const T t0 = p.l_P*p.l_P;
+  const T t1 = std::abs(gamma1_dot);
+  const T t2 = p.I_P_zz*gamma1_dot;
+  T a_0_0 = p.l_P*p.l_P*p.m_P*(T(1) - s_beta1*s_beta1) + p.I_A_xx + p.I_S_xx;
+  T a_1_1 = p.I_S_yy + p.m_P*t0;
+  T a_2_2 = p.I_P_zz;
+  const T h_0 = -(c_beta1*p.g0*p.l_P*p.m_P*s_alpha1 - p.c_t*gamma1_dot*s_beta1*t1 + beta1_dot*c_beta1*(T(2)*alpha1_dot*p.m_P*s_beta1*t0 - t2));
+  const T h_1 = alpha1_dot*c_beta1*(alpha1_dot*p.m_P*s_beta1*t0 - t2) - c_alpha1*p.g0*p.l_P*p.m_P*s_beta1;
+  const T h_2 = p.c_t*gamma1_dot*t1;
+  const T inv_d_2 = T(1)/a_2_2;
+  const T inv_d_1 = T(1)/a_1_1;
+  const T inv_d_0 = T(1)/a_0_0;
+  const T z_2 = tau[2] - h_2;
+  const T z_1 = tau[1] - h_1;
+  const T z_0 = tau[0] - h_0;
+  qdd[0] = z_0*inv_d_0;
+  qdd[1] = z_1*inv_d_1;
+  qdd[2] = z_2*inv_d_2;
+}
+
 // The functions above as one type, so generic code (runtime/) can take the model as a template
 // argument.
 struct Equations {
@@ -188,6 +266,18 @@ struct Equations {
   template <typename T>
   static void gravity(const T* q, const T* qd, const Params<T>& p, T* out) {
     twist_tilt_quarter_thesis_ch3_ideal_runtime::gravity(q, qd, p, out);
+  }
+  template <typename T>
+  static void dynamics(const T* q, const T* qd, const Params<T>& p, T* M, T* bias) {
+    twist_tilt_quarter_thesis_ch3_ideal_runtime::dynamics(q, qd, p, M, bias);
+  }
+  template <typename T>
+  static void inverse_dynamics(const T* q, const T* qd, const T* qdd, const Params<T>& p, T* tau) {
+    twist_tilt_quarter_thesis_ch3_ideal_runtime::inverse_dynamics(q, qd, qdd, p, tau);
+  }
+  template <typename T>
+  static void forward_dynamics(const T* q, const T* qd, const T* tau, const Params<T>& p, T* qdd) {
+    twist_tilt_quarter_thesis_ch3_ideal_runtime::forward_dynamics(q, qd, tau, p, qdd);
   }
 };
 

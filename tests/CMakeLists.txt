@@ -48,3 +48,6 @@ target_include_directories(firmware_float PRIVATE ${CMAKE_SOURCE_DIR}/generated)
 target_compile_options(firmware_float PRIVATE -fno-exceptions -fno-rtti -Wall -Wextra -Wdouble-promotion -Wfloat-conversion -Werror)
 add_test(NAME firmware_float COMMAND firmware_float)
 ttgen_test(test_thesis_ch4)
+# The fused functions (dynamics, inverse_dynamics, forward_dynamics) of the committed headers.
+ttgen_test(test_dynamics)
+target_link_libraries(test_dynamics PRIVATE ttgen_experiments)

@@ -337,6 +337,17 @@ printf '// {{file_name}}\n{{#functions}}\nvoid {{name}}();\n' >"$CASE_DIR/templa
 run derive --model "$MODEL" "${BASE_ARGS[@]}" --out "$OUT" --templates "$CASE_DIR/templates"
 expect_error "$CASE_DIR/templates/dynamics.hpp.mustache" "template error"
 
+new_case unknown_language
+derive_bad "${BASE_ARGS[@]}" --language c++
+expect_error "--language" "'c++'" "expected cpp" "or c"
+
+# C: both templates are rendered before either file is written.
+new_case missing_c_source_template
+mkdir "$CASE_DIR/templates"
+cp "$SRC/templates/dynamics.h.mustache" "$CASE_DIR/templates/"
+run derive --model "$MODEL" "${BASE_ARGS[@]}" --out "$OUT" --templates "$CASE_DIR/templates" --language c
+expect_error "$CASE_DIR/templates/dynamics.c.mustache" "cannot open the template"
+
 # --- wrongly accepted before ------------------------------------------------------------------
 new_case remove_a_single_name
 replace 'remove: [arc2, arc3, arc4]' 'remove: arc2'

@@ -1,0 +1,262 @@
+// The fused functions of every committed header — dynamics (M and bias = C qd + g),
+// inverse_dynamics (tau = M qdd + C qd + f + d + g) and forward_dynamics (M qdd = tau - h by the
+// unrolled sparse L^T D L) — in double and float:
+//   (1) against the header's own separate functions (mass_matrix, coriolis_times_qd, thrust,
+//       drag, gravity) at random states, for every rule set;
+//   (2) for the exact headers, against MuJoCo (libmujoco, the MJCF of the same model file):
+//       M and qfrc_bias after mj_forward, mj_inverse's qfrc_inverse, and the qacc of mj_forward,
+//       with the propellers' thrust and drag applied as the same wrenches (MujocoModel).
+// Errors are relative to the largest absolute entry of the reference at that state.
+#include "mujoco_model.hpp"
+#include "test_support.hpp"
+
+#include "double_pendulum_two_links_exact_offset.hpp"
+#include "twist_tilt_full_exact_cad.hpp"
+#include "twist_tilt_full_exact_ideal.hpp"
+#include "twist_tilt_full_thesis_cad.hpp"
+#include "twist_tilt_full_thesis_ideal.hpp"
+#include "twist_tilt_quarter_exact_cad.hpp"
+#include "twist_tilt_quarter_exact_ideal.hpp"
+#include "twist_tilt_quarter_thesis_ch3_ideal.hpp"
+#include "twist_tilt_quarter_thesis_ch3_ideal_runtime.hpp"
+#include "twist_tilt_spherical_thesis_ideal.hpp"
+
+#include <gtest/gtest.h>
+#include <mujoco/mujoco.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <random>
+#include <regex>
+#include <vector>
+
+namespace ttgen::test {
+namespace {
+
+namespace gen = ttgen_generated;
+
+// Against the header's separate functions: the same equations, another CSE, so round-off apart.
+// forward_dynamics loses what M's condition number costs (its smallest eigenvalue is 5e-4).
+constexpr double kDoubleSame = 5e-15;       // measured 4.3e-16 (M, bias, tau)
+constexpr double kDoubleForward = 1e-12;    // measured 1.1e-13
+constexpr double kFloatSame = 4e-6;         // measured 3.7e-07
+constexpr double kFloatForward = 7e-4;      // measured 6.2e-05
+// Against MuJoCo: its RNE pass carries its own round-off (test_mujoco: 3.2e-12 for C qd + g).
+constexpr double kMujocoM = 1.5e-14;        // measured 1.2e-15
+constexpr double kMujocoBias = 5e-12;       // measured 4.1e-13
+constexpr double kMujocoInverse = 6e-13;    // measured 5.4e-14
+constexpr double kMujocoForward = 1e-10;    // measured 8.5e-12
+
+template <typename A, typename B>
+double rel(const std::vector<A>& ours, const std::vector<B>& ref) {
+  double diff = 0, scale = 0;
+  for (size_t k = 0; k < ref.size(); ++k) {
+    diff = std::max(diff, std::abs(static_cast<double>(ours[k]) - static_cast<double>(ref[k])));
+    scale = std::max(scale, std::abs(static_cast<double>(ref[k])));
+  }
+  return scale > 0 ? diff / scale : diff;
+}
+
+struct Errors {
+  double M = 0, bias = 0, inverse = 0, forward = 0;
+};
+
+std::vector<double> random_vector(std::mt19937& rng, int n, double scale) {
+  std::uniform_real_distribution<double> u(-scale, scale);
+  std::vector<double> v(n);
+  for (double& x : v) x = u(rng);
+  return v;
+}
+
+// (1): the fused functions against the separate ones, in the scalar T; P... is the Params struct.
+template <class G, typename T, typename... P>
+Errors against_separate(const Model& model, int count, const P&... p) {
+  const int n = G::kSize;
+  std::mt19937 rng(7u);
+  Errors e;
+  for (const State& s : sample_states(model, count, 11u)) {
+    const std::vector<T> q(s.q.begin(), s.q.end()), qd(s.qd.begin(), s.qd.end());
+    std::vector<T> M0(n * n), cqd(n), f(n), d(n), g(n), M(n * n), bias(n), tau(n), qdd_back(n);
+    G::mass_matrix(q.data(), qd.data(), p..., M0.data());
+    G::coriolis_times_qd(q.data(), qd.data(), p..., cqd.data());
+    G::thrust(q.data(), qd.data(), p..., f.data());
+    G::drag(q.data(), qd.data(), p..., d.data());
+    G::gravity(q.data(), qd.data(), p..., g.data());
+    G::dynamics(q.data(), qd.data(), p..., M.data(), bias.data());
+    std::vector<double> bias0(n), tau0(n);
+    for (int i = 0; i < n; ++i) bias0[i] = double(cqd[i]) + double(g[i]);
+    e.M = std::max(e.M, rel(M, M0));
+    e.bias = std::max(e.bias, rel(bias, bias0));
+
+    const std::vector<double> qdd_d = random_vector(rng, n, 5.0);
+    const std::vector<T> qdd(qdd_d.begin(), qdd_d.end());
+    for (int i = 0; i < n; ++i) {
+      tau0[i] = double(cqd[i]) + double(f[i]) + double(d[i]) + double(g[i]);
+      for (int j = 0; j < n; ++j) tau0[i] += double(M0[i * n + j]) * double(qdd[j]);
+    }
+    G::inverse_dynamics(q.data(), qd.data(), qdd.data(), p..., tau.data());
+    e.inverse = std::max(e.inverse, rel(tau, tau0));
+
+    // forward_dynamics inverts inverse_dynamics: back to the qdd we started from.
+    const std::vector<T> tau_t(tau0.begin(), tau0.end());
+    G::forward_dynamics(q.data(), qd.data(), tau_t.data(), p..., qdd_back.data());
+    e.forward = std::max(e.forward, rel(qdd_back, qdd_d));
+  }
+  return e;
+}
+
+template <class G, typename... P>
+void check_separate(const std::string& file, const std::string& variant, const std::string& rules,
+                    const std::string& params, const P&... p) {
+  const Model model = load_model(model_path(file), variant, params);
+  ASSERT_EQ(G::kSize, model.size());
+  const Errors ed = against_separate<G, double>(model, 40, p.template as<double>()...);
+  const Errors ef = against_separate<G, float>(model, 40, p.template as<float>()...);
+  EXPECT_LT(ed.M, kDoubleSame);
+  EXPECT_LT(ed.bias, kDoubleSame);
+  EXPECT_LT(ed.inverse, kDoubleSame);
+  EXPECT_LT(ed.forward, kDoubleForward);
+  EXPECT_LT(ef.M, kFloatSame);
+  EXPECT_LT(ef.bias, kFloatSame);
+  EXPECT_LT(ef.inverse, kFloatSame);
+  EXPECT_LT(ef.forward, kFloatForward);
+  std::printf("  [%s/%s/%s/%s] double: M %.1e, bias %.1e, inverse %.1e, forward %.1e; float: %.1e, %.1e, %.1e, %.1e\n",
+              file.c_str(), variant.c_str(), rules.c_str(), params.c_str(), ed.M, ed.bias, ed.inverse, ed.forward, ef.M,
+              ef.bias, ef.inverse, ef.forward);
+}
+
+struct RuntimeParams {
+  template <typename T>
+  gen::twist_tilt_quarter_thesis_ch3_ideal_runtime::Params<T> as() const {
+    return gen::twist_tilt_quarter_thesis_ch3_ideal_runtime::default_params<T>();
+  }
+};
+
+TEST(FusedFunctions, QuarterExactIdeal) {
+  check_separate<gen::twist_tilt_quarter_exact_ideal::Equations>("twist_tilt", "quarter", "exact", "ideal");
+}
+TEST(FusedFunctions, QuarterExactCad) {
+  check_separate<gen::twist_tilt_quarter_exact_cad::Equations>("twist_tilt", "quarter", "exact", "cad");
+}
+TEST(FusedFunctions, QuarterThesisCh3Ideal) {
+  check_separate<gen::twist_tilt_quarter_thesis_ch3_ideal::Equations>("twist_tilt", "quarter", "thesis-ch3", "ideal");
+}
+TEST(FusedFunctions, QuarterThesisCh3IdealRuntimeParams) {
+  check_separate<gen::twist_tilt_quarter_thesis_ch3_ideal_runtime::Equations>("twist_tilt", "quarter", "thesis-ch3",
+                                                                              "ideal", RuntimeParams{});
+}
+TEST(FusedFunctions, SphericalThesisIdeal) {
+  check_separate<gen::twist_tilt_spherical_thesis_ideal::Equations>("twist_tilt", "spherical", "thesis", "ideal");
+}
+TEST(FusedFunctions, FullThesisIdeal) {
+  check_separate<gen::twist_tilt_full_thesis_ideal::Equations>("twist_tilt", "full", "thesis", "ideal");
+}
+TEST(FusedFunctions, FullThesisCad) {
+  check_separate<gen::twist_tilt_full_thesis_cad::Equations>("twist_tilt", "full", "thesis", "cad");
+}
+TEST(FusedFunctions, FullExactIdeal) {
+  check_separate<gen::twist_tilt_full_exact_ideal::Equations>("twist_tilt", "full", "exact", "ideal");
+}
+TEST(FusedFunctions, FullExactCad) {
+  check_separate<gen::twist_tilt_full_exact_cad::Equations>("twist_tilt", "full", "exact", "cad");
+}
+TEST(FusedFunctions, DoublePendulumExactOffset) {
+  check_separate<gen::double_pendulum_two_links_exact_offset::Equations>("double_pendulum", "two_links", "exact",
+                                                                        "offset");
+}
+
+// (2): the exact headers against MuJoCo.
+template <class G>
+void check_mujoco(const std::string& file, const std::string& variant, const std::string& params) {
+  const Model model = load_model(model_path(file), variant, params);
+  const int n = model.size();
+  ASSERT_EQ(G::kSize, n);
+  const experiments::MujocoModel mujoco(model);
+  mjModel* m = mujoco.m;
+  mjData* d = mujoco.d;
+  std::mt19937 rng(3u);
+  double eM = 0, eb = 0, ei = 0, ef = 0;
+  std::vector<double> M(n * n), bias(n), tau(n), qdd(n), M_mj(n * n), prop(n), tau_mj(n), qacc_mj(n);
+  for (const State& s : sample_states(model, 40, 20211216u)) {
+    const std::vector<double> qacc = random_vector(rng, n, 5.0);
+    mj_resetData(m, d);
+    for (int i = 0; i < n; ++i) {
+      d->qpos[i] = s.q[i];
+      d->qvel[i] = s.qd[i];
+    }
+    mj_forward(m, d);
+    mj_fullM(m, M_mj.data(), d->qM);
+    G::dynamics(s.q.data(), s.qd.data(), M.data(), bias.data());
+    eM = std::max(eM, rel(M, M_mj));
+    eb = std::max(eb, rel(bias, std::vector<double>(d->qfrc_bias, d->qfrc_bias + n)));
+
+    // Inverse: MuJoCo's qfrc_inverse = M qacc + qfrc_bias; our tau also balances f + d, i.e.
+    // tau = qfrc_inverse - (generalized force of the propeller wrenches).
+    for (int i = 0; i < n; ++i) d->qacc[i] = qacc[i];
+    mj_inverse(m, d);
+    mujoco.propeller_forces(prop.data());
+    for (int i = 0; i < n; ++i) tau_mj[i] = d->qfrc_inverse[i] - prop[i];
+    G::inverse_dynamics(s.q.data(), s.qd.data(), qacc.data(), tau.data());
+    ei = std::max(ei, rel(tau, tau_mj));
+
+    // Forward: the same tau as qfrc_applied plus the propeller wrenches; MuJoCo's qacc.
+    for (int i = 0; i < n; ++i) d->qfrc_applied[i] = tau_mj[i] + prop[i];
+    mj_forward(m, d);
+    for (int i = 0; i < n; ++i) qacc_mj[i] = d->qacc[i];
+    G::forward_dynamics(s.q.data(), s.qd.data(), tau_mj.data(), qdd.data());
+    ef = std::max(ef, rel(qdd, qacc_mj));
+  }
+  EXPECT_LT(eM, kMujocoM);
+  EXPECT_LT(eb, kMujocoBias);
+  EXPECT_LT(ei, kMujocoInverse);
+  EXPECT_LT(ef, kMujocoForward);
+  std::printf("  [%s/%s/%s] vs MuJoCo: M %.1e, bias %.1e, inverse_dynamics %.1e, forward_dynamics %.1e\n",
+              file.c_str(), variant.c_str(), params.c_str(), eM, eb, ei, ef);
+  testing::Test::RecordProperty("max_rel_error_inverse", std::to_string(ei));
+  testing::Test::RecordProperty("max_rel_error_forward", std::to_string(ef));
+}
+
+TEST(FusedMujoco, QuarterExactIdeal) {
+  check_mujoco<gen::twist_tilt_quarter_exact_ideal::Equations>("twist_tilt", "quarter", "ideal");
+}
+TEST(FusedMujoco, QuarterExactCad) { check_mujoco<gen::twist_tilt_quarter_exact_cad::Equations>("twist_tilt", "quarter", "cad"); }
+TEST(FusedMujoco, FullExactIdeal) { check_mujoco<gen::twist_tilt_full_exact_ideal::Equations>("twist_tilt", "full", "ideal"); }
+TEST(FusedMujoco, FullExactCad) { check_mujoco<gen::twist_tilt_full_exact_cad::Equations>("twist_tilt", "full", "cad"); }
+TEST(FusedMujoco, DoublePendulumExactOffset) {
+  check_mujoco<gen::double_pendulum_two_links_exact_offset::Equations>("double_pendulum", "two_links", "offset");
+}
+
+// The factorization works on M's structural nonzeros only: the emitted factor has one entry per
+// nonzero below M's diagonal, plus the fill-in, which stays inside the base's 6 x 6 block (its
+// x-y-z entries are zero in M but the arms couple them); the arms' blocks never touch each other.
+// A dense factorization would have n (n - 1) / 2 entries.
+TEST(FusedFunctions, ForwardDynamicsFactorsOnlyTheNonzeros) {
+  namespace h = gen::twist_tilt_full_exact_cad;
+  const int n = h::kSize;
+  std::vector<double> q(n), qd(n, 0.5), M(n * n), bias(n);
+  for (int k = 0; k < n; ++k) q[k] = 0.1 * (k + 1);
+  h::dynamics(q.data(), qd.data(), M.data(), bias.data());
+  int below = 0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < i; ++j) below += M[i * n + j] != 0.0;
+  EXPECT_EQ(M[h::k_alpha1 * n + h::k_alpha2], 0.0);
+  EXPECT_NE(M[h::k_alpha1 * n + h::k_beta1], 0.0);
+
+  std::ifstream in(TTGEN_SOURCE_DIR "/generated/twist_tilt_full_exact_cad.hpp");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::smatch match;
+  const std::string header = text.str();
+  ASSERT_TRUE(std::regex_search(header, match, std::regex("([0-9]+) off-diagonal factor entries, ([0-9]+) fill-in")));
+  const int entries = std::stoi(match[1]), fill = std::stoi(match[2]);
+  EXPECT_EQ(entries, below + fill);
+  EXPECT_LE(fill, 6 * 5 / 2);
+  EXPECT_LT(entries, n * (n - 1) / 2);
+  std::printf("  full/exact/cad: %d off-diagonal factor entries (%d fill-in) of %d dense\n", entries, fill, n * (n - 1) / 2);
+}
+
+}  // namespace
+}  // namespace ttgen::test
