@@ -51,3 +51,39 @@ ttgen_test(test_thesis_ch4)
 # The fused functions (dynamics, inverse_dynamics, forward_dynamics) of the committed headers.
 ttgen_test(test_dynamics)
 target_link_libraries(test_dynamics PRIVATE ttgen_experiments)
+
+# C99 output: ttgen derive --language c at build time (into the build tree; the committed headers
+# stay C++), compiled as strict C99 in double, and compared with the committed C++ headers.
+set(ttgen_c_dir ${CMAKE_CURRENT_BINARY_DIR}/c_generated)
+set(ttgen_c_sources)
+foreach(target "twist_tilt;full;exact;cad;" "twist_tilt;quarter;thesis-ch3;ideal;--runtime-params"
+               "double_pendulum;two_links;exact;offset;")
+  list(GET target 0 model)
+  list(GET target 1 variant)
+  list(GET target 2 rules)
+  list(GET target 3 params)
+  list(GET target 4 extra)
+  string(REPLACE "-" "_" rules_id ${rules})
+  set(name ${model}_${variant}_${rules_id}_${params})
+  if(extra)
+    set(name ${name}_runtime)
+  endif()
+  add_custom_command(
+    OUTPUT ${ttgen_c_dir}/${name}.h ${ttgen_c_dir}/${name}.c
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${ttgen_c_dir}
+    COMMAND $<TARGET_FILE:ttgen> derive --model ${CMAKE_SOURCE_DIR}/models/${model}.yaml --variant ${variant}
+            --rules ${rules} --params ${params} ${extra} --language c --out ${ttgen_c_dir}
+    DEPENDS ttgen ${CMAKE_SOURCE_DIR}/models/${model}.yaml ${CMAKE_SOURCE_DIR}/templates/dynamics.h.mustache
+            ${CMAKE_SOURCE_DIR}/templates/dynamics.c.mustache
+    COMMENT "ttgen derive --language c: ${name}"
+    VERBATIM)
+  list(APPEND ttgen_c_sources ${ttgen_c_dir}/${name}.c)
+endforeach()
+add_library(ttgen_c_double STATIC ${ttgen_c_sources})
+set_target_properties(ttgen_c_double PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_compile_options(ttgen_c_double PRIVATE -Wall -Wextra -Wpedantic -Werror)
+target_include_directories(ttgen_c_double PUBLIC ${ttgen_c_dir})
+ttgen_test(test_c_output)
+target_link_libraries(test_c_output PRIVATE ttgen_c_double)
+add_test(NAME c_output COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/c_output_test.sh $<TARGET_FILE:ttgen> ${CMAKE_SOURCE_DIR})
+set_tests_properties(c_output PROPERTIES TIMEOUT 900)
