@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.18)
-project(ttgen CXX C)
+project(ttgen VERSION 0.1.0 LANGUAGES CXX C)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -53,6 +53,16 @@ target_compile_options(ttgen_experiments PRIVATE -Wall -Wextra)
 # cli/: the ttgen program, above every layer (derive, experiments).
 add_executable(ttgen cli/main.cpp)
 target_link_libraries(ttgen PRIVATE ttgen_derive ttgen_experiments)
+
+# The installed package (cmake --install): the program, its templates, and find_package(ttgen)
+# with ttgen_add_equations (cmake/ttgenConfig.cmake). The installed program is told where the
+# templates are (--templates): its built-in default is this source tree.
+include(CMakePackageConfigHelpers)
+install(TARGETS ttgen RUNTIME DESTINATION bin)
+install(FILES templates/dynamics.hpp.mustache templates/dynamics.h.mustache templates/dynamics.c.mustache
+        DESTINATION share/ttgen/templates)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/ttgenConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES cmake/ttgenConfig.cmake ${CMAKE_BINARY_DIR}/ttgenConfigVersion.cmake DESTINATION lib/cmake/ttgen)
 
 # bench/: Google Benchmark (build/bench_dynamics); not part of the test run.
 find_package(benchmark REQUIRED)

@@ -87,9 +87,16 @@ void print_checks(const Derivation& d) {
 }
 
 int run_derive(const ModelFlags& f, const std::string& out_dir, bool runtime, const std::string& template_dir,
-               const std::string& language_name) {
+               const std::string& language_name, bool dry_run) {
   using clock = std::chrono::steady_clock;
   const Language language = parse_language(language_name);
+  if (dry_run) {  // the input validated, the files named; nothing derived or written
+    const Model model = load_model(f.model, f.variant, f.params);
+    const RuleSet rules = parse_rule_set(f.rules);
+    for (const auto& file : generated_files(generated_name(model, rules, runtime), language))
+      std::printf("%s/%s\n", out_dir.c_str(), file.c_str());
+    return 0;
+  }
   struct stat st{};
   if (stat(out_dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
     throw InputError("--out: '" + out_dir + "' is not a directory");
@@ -215,7 +222,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   ModelFlags f;
   std::string out_dir = "generated", template_dir, q_text, qd_text, language = "cpp";
-  bool runtime = false;
+  bool runtime = false, dry_run = false;
 
   CLI::App* derive_cmd = app.add_subcommand("derive", "derive, check and emit C++ into --out; print a summary");
   add_model_flags(derive_cmd, f);
@@ -224,6 +231,9 @@ int main(int argc, char** argv) {
   derive_cmd->add_option("--templates", template_dir, "template directory (default: the source tree's templates/)");
   derive_cmd->add_option("--language", language, "cpp (NAME.hpp, templated on the scalar) or c (C99 NAME.h + NAME.c)")
       ->capture_default_str();
+  derive_cmd->add_flag("--dry-run", dry_run,
+                       "validate the input and print the paths derive would write, one a line; derive and write nothing "
+                       "(--out need not exist yet)");
 
   CLI::App* eval_cmd = app.add_subcommand("eval", "evaluate M, C, Cqd, f, d, g at one state; print JSON");
   add_model_flags(eval_cmd, f);
@@ -254,7 +264,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    if (*derive_cmd) return run_derive(f, out_dir, runtime, template_dir, language);
+    if (*derive_cmd) return run_derive(f, out_dir, runtime, template_dir, language, dry_run);
     if (*eval_cmd) return run_eval(f, q_text, qd_text);
     if (*table_cmd) return run_check_table(table_model, table_variants, table_rules, table_params);
     for (const auto& [cmd, run] : more)

@@ -200,9 +200,18 @@ std::string base_name(const std::string& path) {
 
 }  // namespace
 
-std::string generated_name(const Derivation& d, bool runtime_parameters) {
-  return d.model->name + "_" + d.model->variant + "_" + d.rules.identifier() + "_" + d.model->parameter_set.name +
+std::string generated_name(const Model& model, const RuleSet& rules, bool runtime_parameters) {
+  return model.name + "_" + model.variant + "_" + rules.identifier() + "_" + model.parameter_set.name +
          (runtime_parameters ? "_runtime" : "");
+}
+
+std::string generated_name(const Derivation& d, bool runtime_parameters) {
+  return generated_name(*d.model, d.rules, runtime_parameters);
+}
+
+std::vector<std::string> generated_files(const std::string& name, Language language) {
+  if (language == Language::C) return {name + ".h", name + ".c"};
+  return {name + ".hpp"};
 }
 
 Language parse_language(const std::string& name) {

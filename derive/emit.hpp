@@ -36,6 +36,9 @@ struct EmitResult {
 extern const char* const kGeneratorVersion;
 
 std::string generated_name(const Derivation& d, bool runtime_parameters);  // without extension
+std::string generated_name(const Model& model, const RuleSet& rules, bool runtime_parameters);
+// The files render() writes for that name: NAME.hpp, or NAME.h and NAME.c.
+std::vector<std::string> generated_files(const std::string& name, Language language);
 EmitResult render(const Derivation& d, const EmitOptions& options);
 // Writes text to path via a temporary file and rename, so a reader never sees a partial file.
 void write_atomically(const std::string& path, const std::string& text);

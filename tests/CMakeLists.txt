@@ -87,3 +87,7 @@ ttgen_test(test_c_output)
 target_link_libraries(test_c_output PRIVATE ttgen_c_double)
 add_test(NAME c_output COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/c_output_test.sh $<TARGET_FILE:ttgen> ${CMAKE_SOURCE_DIR})
 set_tests_properties(c_output PROPERTIES TIMEOUT 900)
+
+# The CMake package: install into a staging prefix, build tests/cmake_consumer against it.
+add_test(NAME cmake_package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cmake_package_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+set_tests_properties(cmake_package PROPERTIES TIMEOUT 600)
