@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <fstream>
 #include <random>
+#include <vector>
 
 namespace {
 
@@ -109,6 +110,138 @@ void BM_mujoco_M_bias(benchmark::State& st, const char* params) {
 }
 BENCHMARK_CAPTURE(BM_mujoco_M_bias, cad, "cad")->Name("mujoco_full_cad/M+bias");
 BENCHMARK_CAPTURE(BM_mujoco_M_bias, ideal, "ideal")->Name("mujoco_full_ideal/M+bias");
+
+// The fused functions against MuJoCo on 256 random states, cycled (one state per iteration, so
+// neither side sees one fixed state). Ratios: scripts/bench-ratios.
+constexpr int kStates = 256;
+
+struct Sample {
+  double q[N], qd[N], qdd[N], tau[N];
+};
+
+const std::vector<Sample>& samples() {
+  static const std::vector<Sample> s = [] {
+    std::mt19937 rng(20261216);
+    std::uniform_real_distribution<double> u(-1, 1), spin(200, 400);
+    std::vector<Sample> v(kStates);
+    for (Sample& x : v)
+      for (int k = 0; k < N; ++k) {
+        const bool propeller = k >= 6 && (k - 6) % 3 == 2;
+        x.q[k] = u(rng);
+        x.qd[k] = propeller ? spin(rng) * (((k - 6) / 3) % 2 ? -1 : 1) : u(rng);
+        x.qdd[k] = 5 * u(rng);
+        x.tau[k] = u(rng);
+      }
+    return v;
+  }();
+  return s;
+}
+
+template <class G>
+void BM_dynamics(benchmark::State& st) {
+  const auto& s = samples();
+  double M[N * N], bias[N];
+  size_t i = 0;
+  for (auto _ : st) {
+    const Sample& x = s[i++ % kStates];
+    G::dynamics(x.q, x.qd, M, bias);
+    benchmark::DoNotOptimize(M);
+    benchmark::DoNotOptimize(bias);
+    benchmark::ClobberMemory();
+  }
+}
+
+template <class G>
+void BM_inverse_dynamics(benchmark::State& st) {
+  const auto& s = samples();
+  double tau[N];
+  size_t i = 0;
+  for (auto _ : st) {
+    const Sample& x = s[i++ % kStates];
+    G::inverse_dynamics(x.q, x.qd, x.qdd, tau);
+    benchmark::DoNotOptimize(tau);
+    benchmark::ClobberMemory();
+  }
+}
+
+template <class G>
+void BM_forward_dynamics(benchmark::State& st) {
+  const auto& s = samples();
+  double qdd[N];
+  size_t i = 0;
+  for (auto _ : st) {
+    const Sample& x = s[i++ % kStates];
+    G::forward_dynamics(x.q, x.qd, x.tau, qdd);
+    benchmark::DoNotOptimize(qdd);
+    benchmark::ClobberMemory();
+  }
+}
+
+#define FUSED(NS)                                                                                       \
+  BENCHMARK(BM_dynamics<gen::NS::Equations>)->Name(#NS "/dynamics");                                    \
+  BENCHMARK(BM_inverse_dynamics<gen::NS::Equations>)->Name(#NS "/inverse_dynamics");                    \
+  BENCHMARK(BM_forward_dynamics<gen::NS::Equations>)->Name(#NS "/forward_dynamics");
+
+FUSED(twist_tilt_full_exact_cad)
+FUSED(twist_tilt_full_exact_ideal)
+FUSED(twist_tilt_full_thesis_cad)
+FUSED(twist_tilt_full_thesis_ideal)
+
+// MuJoCo on the same 256 states: M + bias (as above), mj_inverse (qacc given), mj_forward
+// (qfrc_applied given; the propeller wrenches, which our functions include, are not computed
+// for MuJoCo, in its favour).
+enum class MujocoCall { MBias, Inverse, Forward };
+void BM_mujoco_cycled(benchmark::State& st, const char* params, MujocoCall call) {
+  const ttgen::Model model = ttgen::load_model(TTGEN_SOURCE_DIR "/models/twist_tilt.yaml", "full", params);
+  std::string error;
+  mjModel* m = ttgen::experiments::load_mjcf(ttgen::to_mjcf(model), error);
+  if (!m) {
+    st.SkipWithError(error.c_str());
+    return;
+  }
+  mjData* d = mj_makeData(m);
+  const auto& s = samples();
+  double M[N * N];
+  size_t i = 0;
+  for (auto _ : st) {
+    const Sample& x = s[i++ % kStates];
+    for (int k = 0; k < N; ++k) {
+      d->qpos[k] = x.q[k];
+      d->qvel[k] = x.qd[k];
+    }
+    switch (call) {
+      case MujocoCall::MBias:
+        mj_kinematics(m, d);
+        mj_comPos(m, d);
+        mj_crb(m, d);
+        mj_comVel(m, d);
+        mj_rne(m, d, 0, d->qfrc_bias);
+        mj_fullM(m, M, d->qM);
+        benchmark::DoNotOptimize(M);
+        break;
+      case MujocoCall::Inverse:
+        for (int k = 0; k < N; ++k) d->qacc[k] = x.qdd[k];
+        mj_inverse(m, d);
+        break;
+      case MujocoCall::Forward:
+        for (int k = 0; k < N; ++k) d->qfrc_applied[k] = x.tau[k];
+        mj_forward(m, d);
+        break;
+    }
+    benchmark::DoNotOptimize(d->qfrc_bias);
+    benchmark::DoNotOptimize(d->qacc);
+    benchmark::DoNotOptimize(d->qfrc_inverse);
+    benchmark::ClobberMemory();
+  }
+  mj_deleteData(d);
+  mj_deleteModel(m);
+}
+BENCHMARK_CAPTURE(BM_mujoco_cycled, cad_M_bias, "cad", MujocoCall::MBias)->Name("mujoco_full_cad/M+bias(256)");
+BENCHMARK_CAPTURE(BM_mujoco_cycled, ideal_M_bias, "ideal", MujocoCall::MBias)->Name("mujoco_full_ideal/M+bias(256)");
+BENCHMARK_CAPTURE(BM_mujoco_cycled, cad_inverse, "cad", MujocoCall::Inverse)->Name("mujoco_full_cad/mj_inverse(256)");
+BENCHMARK_CAPTURE(BM_mujoco_cycled, ideal_inverse, "ideal", MujocoCall::Inverse)->Name("mujoco_full_ideal/mj_inverse(256)");
+BENCHMARK_CAPTURE(BM_mujoco_cycled, cad_forward, "cad", MujocoCall::Forward)->Name("mujoco_full_cad/mj_forward(256)");
+BENCHMARK_CAPTURE(BM_mujoco_cycled, ideal_forward, "ideal", MujocoCall::Forward)->Name("mujoco_full_ideal/mj_forward(256)");
 
 // The derivation: load, derive, compile, check and render (no file written).
 void BM_derive(benchmark::State& st, const char* variant, const char* rules, const char* params) {
