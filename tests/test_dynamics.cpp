@@ -168,6 +168,27 @@ TEST(FusedFunctions, DoublePendulumExactOffset) {
                                                                         "offset");
 }
 
+// Program::combine, which builds the fused functions: sums of outputs of other programs, their
+// nodes shared (no re-expansion), signs carried through, missing outputs as structural zeros.
+TEST(FusedFunctions, CombineSumsOutputsAndSharesNodes) {
+  const GiNaC::realsymbol x("x"), y("y");
+  const Program a({{0, x - y}, {1, pow(x - y, 2)}}), b({{0, 2 * y}, {1, -(x - y)}});
+  const Program c = Program::combine({{0, {{&a, 0}, {&b, 0}}},      // x + y
+                                      {1, {{&a, 1}, {&b, 1}}},      // (x - y)^2 - (x - y)
+                                      {2, {{&a, 5}, {&b, 5}}},      // neither has it: skipped
+                                      {3, {{&b, 1}}}});             // y - x
+  const std::vector<double> v = c.evaluate<double>({{"x", 3.0}, {"y", 0.5}});
+  ASSERT_EQ(c.outputs().size(), 3u);
+  EXPECT_EQ(c.outputs()[0].index, 0);
+  EXPECT_EQ(c.outputs()[2].index, 3);
+  EXPECT_DOUBLE_EQ(v[0], 3.5);
+  EXPECT_DOUBLE_EQ(v[1], 2.5 * 2.5 - 2.5);
+  EXPECT_DOUBLE_EQ(v[2], -2.5);
+  // Shared: x, y and x - y are one node each, though both programs have them (the two new sums
+  // are the only nodes added).
+  EXPECT_LT(c.nodes().size(), a.nodes().size() + b.nodes().size());
+}
+
 // (2): the exact headers against MuJoCo.
 template <class G>
 void check_mujoco(const std::string& file, const std::string& variant, const std::string& params) {
