@@ -7,10 +7,15 @@
 
 namespace ttgen {
 
+enum class Language { Cpp, C };
+// "cpp" or "c"; anything else is bad input (InputError naming --language).
+Language parse_language(const std::string& name);
+
 struct EmitOptions {
   bool runtime_parameters = false;  // take a Params struct instead of baking the values in
-  std::string template_dir;         // holds dynamics.hpp.mustache
+  std::string template_dir;         // holds dynamics.hpp.mustache (C: dynamics.h/.c.mustache)
   std::string command;              // the command line that regenerates the file (provenance)
+  Language language = Language::Cpp;
 };
 
 struct EmittedFunction {
@@ -21,14 +26,19 @@ struct EmittedFunction {
 };
 
 struct EmitResult {
-  std::string file_name;  // e.g. twist_tilt_quarter_thesis_ch3_ideal.hpp
+  std::string file_name;  // e.g. twist_tilt_quarter_thesis_ch3_ideal.hpp (C: .h)
   std::string text;
+  std::string source_name;  // C only: the .c file beside the header (empty for C++)
+  std::string source_text;
   std::vector<EmittedFunction> functions;
 };
 
 extern const char* const kGeneratorVersion;
 
 std::string generated_name(const Derivation& d, bool runtime_parameters);  // without extension
+std::string generated_name(const Model& model, const RuleSet& rules, bool runtime_parameters);
+// The files render() writes for that name: NAME.hpp, or NAME.h and NAME.c.
+std::vector<std::string> generated_files(const std::string& name, Language language);
 EmitResult render(const Derivation& d, const EmitOptions& options);
 // Writes text to path via a temporary file and rename, so a reader never sees a partial file.
 void write_atomically(const std::string& path, const std::string& text);
