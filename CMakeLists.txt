@@ -30,7 +30,8 @@ target_include_directories(ttgen_runtime INTERFACE runtime generated)
 target_link_libraries(ttgen_runtime INTERFACE Eigen3::Eigen)
 
 # experiments/: subcommands around the pipeline (MJCF export, closed-loop simulation, validation).
-add_library(ttgen_experiments STATIC experiments/mjcf_command.cpp experiments/simulate.cpp experiments/compare.cpp)
+add_library(ttgen_experiments STATIC experiments/mjcf_command.cpp experiments/simulate.cpp experiments/compare.cpp
+  experiments/attitude.cpp experiments/attitude_simulate.cpp)
 target_include_directories(ttgen_experiments PUBLIC experiments)
 target_link_libraries(ttgen_experiments PUBLIC ttgen_derive ttgen_runtime mujoco)
 target_compile_options(ttgen_experiments PRIVATE -Wall -Wextra)

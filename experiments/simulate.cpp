@@ -15,6 +15,7 @@
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include "simulation.hpp"
+#include "attitude.hpp"
 #pragma GCC diagnostic pop
 
 #include <chrono>
@@ -345,6 +346,17 @@ std::string json(const Flags& f, const sim::Experiment& e, const sim::Result& r,
 }
 
 int run(const Flags& f) {
+  // The spherical copter's attitude control (thesis 4.9): experiments/attitude_simulate.cpp.
+  if (f.variant == "spherical" || f.controller == "hierarchical") {
+    if (f.controller != "hierarchical")
+      throw InputError("--controller: '" + f.controller + "': the spherical copter's controller is 'hierarchical'");
+    attitude::CliFlags a;
+    a.model = f.model, a.variant = f.variant.empty() ? "spherical" : f.variant, a.experiment = f.experiment;
+    a.controller = f.controller, a.out = f.out, a.plant = f.plant == "exact" ? "exact-cad" : f.plant;
+    a.reference = f.reference, a.params = f.params, a.controller_params = f.controller_params;
+    a.plant_hz = f.plant_hz, a.controller_hz = f.controller_hz;
+    return attitude::run_cli(a);
+  }
   require_member("--experiment", f.experiment, sim::experiment_names());
   require_member("--controller", f.controller, {"siso", "mimo"});
   require_member("--plant", f.plant, {"exact", "exact-cad", "simplified"});
@@ -422,11 +434,13 @@ Command add_simulate_command(CLI::App& app) {
   cmd->add_option("--params", f->params, "parameter set of the plant")->capture_default_str();
   cmd->add_option("--controller-params", f->controller_params, "parameter set of the controller's model")
       ->capture_default_str();
-  cmd->add_option("--experiment", f->experiment, "square | step-propeller | step-tilt | step-twist")->required();
-  cmd->add_option("--controller", f->controller, "siso | mimo")->required();
+  cmd->add_option("--experiment", f->experiment, "square | step-propeller | step-tilt | step-twist (one arm); yaw-pitch | yaw-roll (--variant spherical)")
+      ->required();
+  cmd->add_option("--controller", f->controller, "siso | mimo (one arm); hierarchical (--variant spherical)")->required();
   cmd->add_option("--out", f->out, "output directory (created if missing)")->required();
   cmd->add_option("--plant", f->plant,
-                  "exact | simplified (eq. 3.1-3.3, the plant of Figs. 3.4-3.6) | exact-cad (= exact, --params cad)")
+                  "exact | simplified (eq. 3.1-3.3, the plant of Figs. 3.4-3.6) | exact-cad (= exact, --params cad) | "
+                  "mujoco (--variant spherical: MuJoCo on the model's MJCF)")
       ->capture_default_str();
   cmd->add_option("--reference", f->reference,
                   "thesis (alpha_d, beta_d, gamma_dot_d only) | full (with speeds and accelerations)")

@@ -32,7 +32,9 @@ set_tests_properties(bad_input cli_contract model_files generated_is_current PRO
 
 # The generated code as firmware compiles it: float, no exceptions, no RTTI, no double promotion.
 add_executable(firmware_float firmware_float.cpp)
-target_include_directories(firmware_float PRIVATE ${CMAKE_SOURCE_DIR}/generated)
+target_include_directories(firmware_float PRIVATE ${CMAKE_SOURCE_DIR}/generated ${CMAKE_SOURCE_DIR}/runtime)
 target_compile_options(firmware_float PRIVATE -fno-exceptions -fno-rtti -Wall -Wextra -Wdouble-promotion -Wfloat-conversion -Werror)
 add_test(NAME firmware_float COMMAND firmware_float)
 ttgen_test(test_thesis_ch4)
+ttgen_test(test_attitude)
+target_link_libraries(test_attitude PRIVATE ttgen_experiments mujoco)

@@ -1,6 +1,8 @@
 // Built with -fno-exceptions -fno-rtti -Wdouble-promotion -Wfloat-conversion -Werror: the
 // generated code must compile as firmware would use it, in float, and produce finite numbers.
+#include "attitude_controller.hpp"
 #include "twist_tilt_full_thesis_ideal.hpp"
+#include "twist_tilt_spherical_thesis_ideal.hpp"
 #include "twist_tilt_quarter_thesis_ch3_ideal.hpp"
 #include "twist_tilt_quarter_thesis_ch3_ideal_runtime.hpp"
 
@@ -24,11 +26,50 @@ static bool finite_outputs(const P&... p) {
   return ok;
 }
 
+// The spherical copter's attitude controller in float: one call at a tilted, spinning state.
+static bool attitude_controller_runs() {
+  using C = ttgen::runtime::HierarchicalAttitudeController<gen::twist_tilt_spherical_thesis_ideal::Equations, 4, float>;
+  C::Config cfg;
+  const float axes[4][2][3] = {{{1, 0, 0}, {0, 1, 0}}, {{0, 1, 0}, {-1, 0, 0}}, {{-1, 0, 0}, {0, -1, 0}}, {{0, -1, 0}, {1, 0, 0}}};
+  for (int i = 0; i < 4; ++i) {
+    for (int r = 0; r < 3; ++r) {
+      cfg.arms[i].twist_axis[r] = axes[i][0][r];
+      cfg.arms[i].tilt_axis[r] = axes[i][1][r];
+      cfg.arms[i].pivot[r] = 0.41477f * axes[i][0][r];
+    }
+    cfg.arms[i].spin = i % 2 == 0 ? 1.0f : -1.0f;
+  }
+  cfg.c_p = 9.14e-5f;
+  cfg.c_t = 4.04e-6f;
+  cfg.weight = 27.0f;
+  for (int k = 0; k < 15; ++k) {
+    cfg.kp[k] = k % 3 == 2 && k > 2 ? 0.0f : 10.0f;
+    cfg.kd[k] = 5.0f;
+  }
+  C c;
+  if (!c.configure(cfg)) return false;
+  float q[15], qd[15];
+  for (int k = 0; k < 15; ++k) {
+    q[k] = 0.05f * static_cast<float>(k % 4);
+    qd[k] = k % 3 == 2 && k > 2 ? (k % 2 == 0 ? 272.0f : -272.0f) : 0.1f;
+  }
+  C::BaseReference r;
+  r.q[1] = 0.2f;
+  C::Output out;
+  c.compute(r, q, qd, out);
+  c.compute(r, q, qd, out);
+  bool ok = true;
+  for (float v : out.tau) ok = ok && std::isfinite(v);
+  for (float v : out.q_d) ok = ok && std::isfinite(v);
+  return ok;
+}
+
 int main() {
   const bool ok = finite_outputs<gen::twist_tilt_quarter_thesis_ch3_ideal::Equations>() &&
                   finite_outputs<gen::twist_tilt_full_thesis_ideal::Equations>() &&
                   finite_outputs<gen::twist_tilt_quarter_thesis_ch3_ideal_runtime::Equations>(
-                      gen::twist_tilt_quarter_thesis_ch3_ideal_runtime::default_params<float>());
+                      gen::twist_tilt_quarter_thesis_ch3_ideal_runtime::default_params<float>()) &&
+                  attitude_controller_runs();
   std::printf(ok ? "1 passed, 0 failed\n" : "0 passed, 1 failed\n");
   return ok ? 0 : 1;
 }

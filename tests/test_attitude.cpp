@@ -1,0 +1,331 @@
+// The spherical copter's attitude control (thesis 4.9): the wrench mapper (allocation.hpp), the arm
+// inverse kinematics (arm_inverse_kinematics.hpp), the gains and the hierarchical controller
+// (attitude_controller.hpp), and its closed loop on the exact/cad and MuJoCo plants (attitude.hpp).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include "attitude.hpp"
+#pragma GCC diagnostic pop
+#include "derivation.hpp"
+#include "evaluator.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdio>
+#include <cstdlib>
+#include <new>
+#include <random>
+
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"  // malloc/free behind new/delete, on purpose
+static std::atomic<long> g_allocations{0};
+void* operator new(std::size_t n) {
+  ++g_allocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace {
+
+namespace rt = ttgen::runtime;
+namespace at = ttgen::experiments::attitude;
+using ttgen::runtime::sim::kDeg;
+
+const std::string kSource = TTGEN_SOURCE_DIR;
+
+at::Copter copter(const std::string& file = "models/twist_tilt.yaml") {
+  const ttgen::Model m = ttgen::load_model(kSource + "/" + file, "spherical", "cad");
+  return at::copter_from_model(m);
+}
+
+template <int N>
+rt::Allocation<double, N> allocation(const at::Copter& c) {
+  rt::ArmGeometry<double> arms[N];
+  for (int i = 0; i < N; ++i) arms[i] = c.arms[static_cast<size_t>(i)];
+  rt::Allocation<double, N> a;
+  EXPECT_TRUE(a.configure(arms, c.c_p, c.c_t));
+  return a;
+}
+
+// A A^+ = E6, A (A^+ u) = u, and A^+ u is the least-norm solution (orthogonal to A's null space).
+template <int N>
+void check_allocation(const at::Copter& c) {
+  ASSERT_EQ(c.arms.size(), static_cast<size_t>(N));
+  const rt::Allocation<double, N> a = allocation<N>(c);
+  double worst = 0;
+  for (int r = 0; r < 6; ++r)
+    for (int k = 0; k < 6; ++k) {
+      double s = 0;
+      for (int j = 0; j < 3 * N; ++j) s += a.A(r, j) * a.pinv(j, k);
+      worst = std::max(worst, std::abs(s - (r == k ? 1.0 : 0.0)));
+    }
+  EXPECT_LT(worst, 1e-9);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    double w[6] = {u(rng), u(rng), 20.0 + u(rng), u(rng), u(rng), u(rng)}, t[3 * N], back[6];
+    a.thrust_vectors(w, t);
+    a.wrench(t, back);
+    for (int r = 0; r < 6; ++r) EXPECT_NEAR(back[r], w[r], 1e-9 * (1.0 + std::abs(w[r])));
+    // Any other solution t + n (n in the null space: n - A^+ A n) is longer.
+    double n[3 * N], An[6], pAn[3 * N];
+    for (double& x : n) x = 1e4 * u(rng);
+    a.wrench(n, An);
+    a.thrust_vectors(An, pAn);
+    double norm_t = 0, norm_other = 0, dot = 0;
+    for (int j = 0; j < 3 * N; ++j) {
+      const double nn = n[j] - pAn[j];
+      norm_t += t[j] * t[j];
+      norm_other += (t[j] + nn) * (t[j] + nn);
+      dot += t[j] * nn;
+    }
+    EXPECT_LT(std::abs(dot), 1e-9 * norm_other);
+    EXPECT_GT(norm_other, norm_t);
+  }
+}
+
+TEST(Allocation, CopterFourArms) { check_allocation<4>(copter()); }
+TEST(Allocation, HexacopterSixArms) { check_allocation<6>(copter("models/hexa_twist_tilt.yaml")); }
+TEST(Allocation, XQuadFourArmsAt45Degrees) { check_allocation<4>(copter("models/x_twist_tilt.yaml")); }
+
+// The model file's geometry reproduces the thesis's 2.26: J_i = c_p l_S (b1^i)^ + (-1)^i c_t E3 with
+// b1^i the columns of R_i (2.6).
+TEST(Allocation, CopterIsEquation226) {
+  const at::Copter c = copter();
+  const rt::Allocation<double, 4> a = allocation<4>(c);
+  const double l_S = 0.41477, c_p = 9.14e-5, c_t = 4.04e-6;
+  const double b1[4][3] = {{1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, -1, 0}};
+  for (int i = 0; i < 4; ++i) {
+    const double sign = (i + 1) % 2 == 0 ? 1.0 : -1.0;  // (-1)^i, i = 1..4
+    for (int r = 0; r < 3; ++r)
+      for (int k = 0; k < 3; ++k) {
+        double e[3] = {0, 0, 0}, x[3];
+        e[k] = 1;
+        rt::linalg::cross(b1[i], e, x);
+        EXPECT_NEAR(a.A(r, 3 * i + k), r == k ? c_p : 0.0, 1e-15);
+        EXPECT_NEAR(a.A(3 + r, 3 * i + k), c_p * l_S * x[r] + (r == k ? sign * c_t : 0.0), 1e-12) << i << r << k;
+      }
+  }
+}
+
+// ---- Inverse kinematics -----------------------------------------------------------------------
+
+TEST(ArmIk, RoundTripThrustToAnglesToThrust) {
+  const at::Copter c = copter();
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> a(-3.0, 3.0), b(-1.45, 1.45), w(100.0, 400.0);
+  for (const auto& g : c.arms)
+    for (int trial = 0; trial < 200; ++trial) {
+      const double alpha = a(rng), beta = b(rng), gd = g.spin * w(rng);
+      double p3[3], t[3];
+      rt::arm_thrust_direction(g, alpha, beta, p3);
+      for (int r = 0; r < 3; ++r) t[r] = gd * gd * p3[r];
+      const rt::ArmSetpoint<double> s = rt::arm_inverse_kinematics(g, t, alpha + 0.1, beta - 0.1);
+      EXPECT_NEAR(s.alpha, alpha, 1e-9);
+      EXPECT_NEAR(s.beta, beta, 1e-9);
+      EXPECT_NEAR(s.gamma_dot, gd, 1e-9 * std::abs(gd));
+    }
+}
+
+// Sweeping the thrust direction round and round: alpha runs on past +-pi without a 2 pi jump, and the
+// other branch (alpha + pi, pi - beta) is taken when the arm is already on it.
+TEST(ArmIk, BranchNearestTheCurrentAnglesIsContinuous) {
+  const at::Copter c = copter();
+  const auto& g = c.arms[0];
+  double alpha = 0, beta = 0.3, max_step = 0;
+  for (int k = 1; k <= 2000; ++k) {
+    const double a_true = 0.01 * k, b_true = 0.3 + 0.2 * std::sin(0.005 * k);  // alpha to 20 rad (> 3 turns)
+    double p3[3], t[3];
+    rt::arm_thrust_direction(g, a_true, b_true, p3);
+    for (int r = 0; r < 3; ++r) t[r] = 7e4 * p3[r];
+    const rt::ArmSetpoint<double> s = rt::arm_inverse_kinematics(g, t, alpha, beta);
+    max_step = std::max({max_step, std::abs(s.alpha - alpha), std::abs(s.beta - beta)});
+    alpha = s.alpha;
+    beta = s.beta;
+  }
+  EXPECT_NEAR(alpha, 20.0, 1e-9);
+  EXPECT_LT(max_step, 0.02);
+  // On the other branch: the same thrust from (alpha + pi, pi - beta) stays there.
+  double p3[3], t[3];
+  rt::arm_thrust_direction(g, 0.2, 0.3, p3);
+  for (int r = 0; r < 3; ++r) t[r] = 7e4 * p3[r];
+  const rt::ArmSetpoint<double> s = rt::arm_inverse_kinematics(g, t, 0.2 + 3.1, 3.14159 - 0.3);
+  EXPECT_NEAR(s.alpha, 0.2 + rt::ik_detail::pi<double>(), 1e-9);
+  EXPECT_NEAR(s.beta, rt::ik_detail::pi<double>() - 0.3, 1e-9);
+}
+
+TEST(ArmIk, ZeroThrustKeepsTheAnglesAndStopsThePropeller) {
+  const at::Copter c = copter();
+  const double t[3] = {0, 0, 0};
+  const rt::ArmSetpoint<double> s = rt::arm_inverse_kinematics(c.arms[1], t, 0.4, -0.2);
+  EXPECT_EQ(s.alpha, 0.4);
+  EXPECT_EQ(s.beta, -0.2);
+  EXPECT_EQ(s.gamma_dot, 0.0);
+  const float tf[3] = {1e-9f, 0.0f, 0.0f};
+  rt::ArmGeometry<float> gf{};
+  for (int r = 0; r < 3; ++r) {
+    gf.twist_axis[r] = static_cast<float>(c.arms[1].twist_axis[r]);
+    gf.tilt_axis[r] = static_cast<float>(c.arms[1].tilt_axis[r]);
+  }
+  gf.spin = -1.0f;
+  const rt::ArmSetpoint<float> sf = rt::arm_inverse_kinematics(gf, tf, 0.4f, -0.2f);
+  EXPECT_TRUE(std::isfinite(sf.alpha) && std::isfinite(sf.beta) && std::isfinite(sf.gamma_dot));
+}
+
+// beta = +-90 deg: p3 along the twist axis, alpha free; it is held and the thrust still reproduced.
+TEST(ArmIk, TiltNearNinetyDegrees) {
+  const at::Copter c = copter();
+  const auto& g = c.arms[2];
+  for (double beta : {rt::ik_detail::pi<double>() / 2, rt::ik_detail::pi<double>() / 2 - 1e-6, -rt::ik_detail::pi<double>() / 2 + 1e-7}) {
+    double p3[3], t[3];
+    rt::arm_thrust_direction(g, 0.7, beta, p3);
+    for (int r = 0; r < 3; ++r) t[r] = 5e4 * p3[r];
+    const rt::ArmSetpoint<double> s = rt::arm_inverse_kinematics(g, t, 0.5, beta);
+    ASSERT_TRUE(std::isfinite(s.alpha) && std::isfinite(s.beta));
+    double back[3];
+    rt::arm_thrust_direction(g, s.alpha, s.beta, back);
+    for (int r = 0; r < 3; ++r) EXPECT_NEAR(back[r], p3[r], 1e-4);
+    EXPECT_NEAR(s.beta, beta, 1e-4);
+  }
+}
+
+// ---- Gains and controller ---------------------------------------------------------------------
+
+TEST(AttitudeGains, ThesisWeightsGiveDecoupledPdGains) {
+  const rt::AttitudeGains g = rt::design_attitude_gains(4);
+  const double kp_b = std::sqrt(10.0), kd_b = std::sqrt(5.0 + 2.0 * kp_b);
+  for (int i = 0; i < 15; ++i)
+    for (int j = 0; j < 15; ++j)
+      if (i != j) {
+        EXPECT_NEAR(g.Kp(i, j), 0.0, 1e-6);
+        EXPECT_NEAR(g.Kd(i, j), 0.0, 1e-6);
+      }
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(g.Kp(k, k), kp_b, 1e-6);
+    EXPECT_NEAR(g.Kd(k, k), kd_b, 1e-6);
+  }
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_NEAR(g.Kp(3 + 3 * i, 3 + 3 * i), 10.0, 1e-6);
+    EXPECT_NEAR(g.Kd(3 + 3 * i, 3 + 3 * i), std::sqrt(21.0), 1e-6);
+    EXPECT_NEAR(g.Kp(4 + 3 * i, 4 + 3 * i), 100.0, 1e-4);
+    EXPECT_EQ(g.Kp(5 + 3 * i, 5 + 3 * i), 0.0);
+    EXPECT_NEAR(g.Kd(5 + 3 * i, 5 + 3 * i), std::sqrt(1000.0 + 2.0 * std::sqrt(1e-3)), 1e-4);
+  }
+}
+
+// At hover the mapper's wrench is the weight and the set-points are the hover state; compute() does
+// not allocate; float agrees with double.
+TEST(HierarchicalController, HoverHeapFreeFloatMatchesDouble) {
+  const at::Copter c = copter();
+  at::Controller<> ctrl;
+  ASSERT_TRUE(ctrl.configure(at::controller_config(c, rt::AttitudeReference::Thesis)));
+  at::Vec q, qd;
+  at::initial_state(c, q, qd);
+  at::Controller<>::BaseReference r;
+  at::Controller<>::Output out{};
+  const long before = g_allocations.load();
+  for (int k = 0; k < 10; ++k) ctrl.compute(r, q.data(), qd.data(), out);
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_NEAR(out.wrench[2], c.mass * c.g0, 1e-9);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_NEAR(out.q_d[3 + 3 * i], 0.0, 1e-3);
+    EXPECT_NEAR(out.qd_d[5 + 3 * i], qd(5 + 3 * i), 1e-3 * std::abs(qd(5 + 3 * i)));
+  }
+  // float
+  using F = rt::HierarchicalAttitudeController<at::ControlModel, 4, float>;
+  const auto cd = at::controller_config(c, rt::AttitudeReference::Thesis);
+  F::Config cf;
+  for (int i = 0; i < 4; ++i)
+    for (int r3 = 0; r3 < 3; ++r3) {
+      cf.arms[i].twist_axis[r3] = static_cast<float>(cd.arms[i].twist_axis[r3]);
+      cf.arms[i].tilt_axis[r3] = static_cast<float>(cd.arms[i].tilt_axis[r3]);
+      cf.arms[i].pivot[r3] = static_cast<float>(cd.arms[i].pivot[r3]);
+      cf.arms[i].spin = static_cast<float>(cd.arms[i].spin);
+    }
+  cf.c_p = static_cast<float>(cd.c_p), cf.c_t = static_cast<float>(cd.c_t), cf.weight = static_cast<float>(cd.weight);
+  for (int k = 0; k < 15; ++k) cf.kp[k] = static_cast<float>(cd.kp[k]), cf.kd[k] = static_cast<float>(cd.kd[k]);
+  F fc;
+  ASSERT_TRUE(fc.configure(cf));
+  float qf[15], qdf[15];
+  for (int k = 0; k < 15; ++k) qf[k] = static_cast<float>(q(k) + 0.01 * k), qdf[k] = static_cast<float>(qd(k) + (k % 3 == 2 ? 0.0 : 0.02));
+  at::Vec q2, qd2;
+  for (int k = 0; k < 15; ++k) q2(k) = qf[k], qd2(k) = qdf[k];
+  at::Controller<> ctrl2;
+  ctrl2.configure(cd);
+  F::BaseReference rf;
+  F::Output of{};
+  fc.compute(rf, qf, qdf, of);
+  ctrl2.compute(r, q2.data(), qd2.data(), out);
+  for (int k = 3; k < 15; ++k) EXPECT_NEAR(of.tau[k], out.tau[k], 1e-3 * (1.0 + std::abs(out.tau[k]))) << k;
+  for (int k = 3; k < 15; ++k) EXPECT_NEAR(of.q_d[k], out.q_d[k], 1e-4) << k;
+}
+
+// The committed plant header is the model file's exact/cad derivation (as evaluated by the
+// derivation's own program) at random states.
+TEST(AttitudePlant, CommittedHeaderIsTheFilesExactCadModel) {
+  const ttgen::Model m = ttgen::load_model(kSource + "/models/twist_tilt.yaml", "spherical", "cad");
+  const ttgen::Derivation d = ttgen::derive(m, ttgen::parse_rule_set("exact"), false);
+  const ttgen::NumericEquations eq(d);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 10; ++trial) {
+    double q[15], qd[15], M[225], cqd[15], f[15], dr[15], g[15], M2[225], c2[15], f2[15], d2[15], g2[15];
+    for (int k = 0; k < 15; ++k) q[k] = u(rng), qd[k] = (k % 3 == 2 && k > 2 ? 300.0 : 1.0) * u(rng);
+    eq.evaluate(q, qd, M, cqd, f, dr, g);
+    at::PlantModel::mass_matrix(q, qd, M2);
+    at::PlantModel::coriolis_times_qd(q, qd, c2);
+    at::PlantModel::thrust(q, qd, f2);
+    at::PlantModel::drag(q, qd, d2);
+    at::PlantModel::gravity(q, qd, g2);
+    for (int k = 0; k < 225; ++k) EXPECT_NEAR(M2[k], M[k], 1e-12);
+    for (int k = 0; k < 15; ++k) {
+      EXPECT_NEAR(c2[k], cqd[k], 1e-9 * (1.0 + std::abs(cqd[k])));
+      EXPECT_NEAR(f2[k] + d2[k], f[k] + dr[k], 1e-12 * (1.0 + std::abs(f[k])));
+      EXPECT_NEAR(g2[k], g[k], 1e-12);
+    }
+  }
+}
+
+// ---- Closed loop ------------------------------------------------------------------------------
+
+at::Result hold(const at::Copter& c, rt::AttitudeReference ref, bool mujoco, double seconds) {
+  at::Experiment e = at::make_experiment("yaw-pitch", true);
+  e.duration = seconds;
+  at::Controller<> ctrl;
+  EXPECT_TRUE(ctrl.configure(at::controller_config(c, ref)));
+  at::Options o;
+  o.reference = ref;
+  if (mujoco) {
+    const ttgen::Model m = ttgen::load_model(kSource + "/models/twist_tilt.yaml", "spherical", "cad");
+    return at::simulate(at::MujocoPlant(m, 1.0 / o.plant_hz), ctrl, e, c, o);
+  }
+  return at::simulate(at::ExactPlant{}, ctrl, e, c, o);
+}
+
+// The 2 s hover before the first move, letter-of-4.298 reference: the arms sag under the CAD
+// plant's unmodelled CoM offsets and the base yaws a little (measured 0.37 deg, arm error 1.47 deg).
+TEST(AttitudeClosedLoop, HoverHoldIsBoundedOnTheExactCadPlant) {
+  const at::Result r = hold(copter(), rt::AttitudeReference::Printed, false, 2.0);
+  std::printf("hover hold: max attitude error %.4f deg, max arm error %.4f deg\n", r.metrics.max_attitude_error / kDeg,
+              r.metrics.max_arm_error / kDeg);
+  EXPECT_TRUE(r.metrics.bounded());
+  EXPECT_LT(r.metrics.max_attitude_error, 3.0 * kDeg);
+  EXPECT_LT(r.metrics.max_arm_error, 10.0 * kDeg);
+}
+
+// MuJoCo stepping the MJCF of the same model with the same torques, thrusts and drags gives the
+// same closed loop.
+TEST(AttitudeClosedLoop, MujocoPlantMatchesTheExactCadPlant) {
+  const at::Copter c = copter();
+  const at::Result a = hold(c, rt::AttitudeReference::Printed, false, 1.0), b = hold(c, rt::AttitudeReference::Printed, true, 1.0);
+  ASSERT_EQ(a.log.size(), b.log.size());
+  double worst = 0;
+  for (size_t k = 0; k < a.log.size(); ++k)
+    for (int i = 0; i < 15; ++i)
+      if (i % 3 != 2 || i < 3) worst = std::max(worst, std::abs(a.log[k].q[i] - b.log[k].q[i]));
+  std::printf("MuJoCo vs exact/cad, 1 s hover: max state difference %.3g deg\n", worst / kDeg);
+  EXPECT_LT(worst, 1e-12 * kDeg);  // measured 2e-14 deg
+}
+
+}  // namespace
