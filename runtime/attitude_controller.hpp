@@ -1,0 +1,344 @@
+// Attitude control of the spherical copter (thesis 4.9, Fig. 4.4): one centralized computed-torque
+// law over the whole copter, a wrench mapper for the base rows (which have no actuator) and the
+// arms' inverse kinematics, as one object a firmware loop calls at its control rate.
+//
+// Coordinates (model order): q = [psi, theta, phi, alpha1, beta1, gamma1, ..., alphaN, betaN,
+// gammaN], the base's Z-Y-X angles then the arms. Each call of compute():
+//
+//  1. the base's part of the law 4.294, v_B = [qdd_B,d] + Kp (q_B,d - q_B) + Kd (qd_B,d - qd_B);
+//  2. the base rows tau_B = M_BB v_B + [C qd + g]_B (model Gen, the thesis-rules spherical model
+//     in the thesis): the generalized force (Euler-angle coordinates) the thrusts and drags must
+//     supply. f and d are left out of N on these rows: they *are* the base's actuator, so tau_B is
+//     the whole demand, not an increment on the current thrusts. In C qd of the base rows the arm
+//     rates are the set-points' rates (Config::base_gyro_from_setpoints), not the measured ones:
+//     the gyroscopic torques I_P gd x (alpha_dot, beta_dot) are the reaction of the arm motion the
+//     set-points command, and with the measured rates they close a fast loop (arm rate -> tau_B ->
+//     set-point -> arm rate) that the arm loops cannot follow (docs/CONTROL.md);
+//  3. the base-frame torque tau_body = J_w^-T tau_B, where omega_BN_B = J_w(theta, phi) qd_B (the
+//     Euler-rate matrix; Q = J_w^T tau_body for a torque on the rigidly rotating copter);
+//  4. the wrench u = [F_B; tau_body] with F_B = R_NB^T (m g0 n3), the force equal and opposite to
+//     the weight (footnote 2 of 4.9), vertical in N and so tilting in B with the base;
+//  5. the least-norm thrust vectors t = A^+ u (allocation.hpp), and per arm the inverse kinematics
+//     (arm_inverse_kinematics.hpp): alpha_d, beta_d and a signed gd_d = spin sqrt(|t_i|), on the
+//     branch nearest the previous set-points;
+//  6. the set-points' rates and accelerations, without differencing anything measured: steps 1-5
+//     are a function S(x) of the base's state x = (q_B, qd_B) and of tau_B; along the nominal
+//     closed loop (qdd_B = v_B, M and N held) the state and tau_B have known derivatives
+//       q_B(s) = q_B + s qd_B + s^2/2 v_B,   tau_B(s) = tau_B + M_BB (s v_B' + s^2/2 v_B''),
+//       v_B'  = [qddd_d] + Kp e' + Kd e'',  e' = qd_d - qd_B, e'' = qdd_d - v_B,
+//       v_B'' = [qdddd_d] + Kp e'' + Kd e''', e''' = qddd_d - v_B',
+//     so the set-points' rate and acceleration are the central first and second differences of
+//     S along that Taylor path at s = -h, 0, h (h = Config::taylor_step): exact to O(h^2) for the
+//     nominal loop, and free of measurement noise and of algebraic loops;
+//  7. the law again over every row with these set-points; its arm rows are the motor torques.
+//
+// References (Config::reference), what is fed forward besides q_B,d and the arm set-points:
+//  - printed (4.297-4.298 to the letter): qd_B,d = 0, arm rates 0 but gd_d, no accelerations.
+//    The base's zero rate makes its derivative term brake every motion (a lag of (k_d / k_p)
+//    psi_dot, ~48 deg in a 45 deg/s yaw);
+//  - thesis: 4.294 as printed (no qdd_d) with the trajectory's qd_B,d and the set-points' rates of
+//    step 6 (4.298 leaves them 0; without them the yaw through the slow twist loops fails Routh's
+//    test with ch. 3's weights, docs/CONTROL.md);
+//  - full: also every acceleration: qdd_B,d, the set-points' accelerations (step 6) and the
+//    reaction M_BA qdd_A,d of the arms' commanded accelerations on the base rows.
+//
+// Heap-free and exception-free (fixed-size arrays on the stack and in the object), templated on
+// the scalar and on the model Gen: a generated header's Equations (baked parameters) or anything
+// with its static-or-member functions mass_matrix, coriolis_times_qd, thrust, drag, gravity and kSize.
+#pragma once
+
+#include "allocation.hpp"
+#include "arm_inverse_kinematics.hpp"
+
+#include <cmath>
+
+namespace ttgen::runtime {
+
+// What the law is given besides the positions q_B,d and the arm set-points alpha_d, beta_d, gd_d.
+enum class AttitudeReference {
+  Printed,  // 4.298 to the letter: qd_B,d = 0, no arm rates, no accelerations
+  Thesis,   // 4.294 (no qdd_d) with qd_B,d from the trajectory and the set-points' rates
+  Full,     // every rate and acceleration fed forward through the hierarchy
+};
+
+template <class Gen, int NArms, typename T = double>
+class HierarchicalAttitudeController {
+ public:
+  static constexpr int kSize = Gen::kSize;
+  static constexpr int kArms = NArms;
+  static_assert(kSize == 3 + 3 * NArms, "q = [psi, theta, phi, then alpha_i, beta_i, gamma_i per arm]");
+  static_assert(!Gen::kRuntimeParams, "use a header generated without --runtime-params");
+
+  struct Config {
+    ArmGeometry<T> arms[NArms];
+    T c_p = T(0), c_t = T(0);  // thrust and drag coefficients
+    T weight = T(0);           // m g0 of the whole copter (N)
+    T kp[kSize] = {}, kd[kSize] = {};  // PD gains per coordinate (1/s^2, 1/s), e.g. from attitude_gains.hpp
+    AttitudeReference reference = AttitudeReference::Thesis;
+    T dt = T(0.001);          // the period compute() is called at (s)
+    T taylor_step = T(0.01);  // h of step 6 (s)
+    // Step 2: the arm rates in the base rows' C qd are the set-points' rates (true) or the measured
+    // ones (false: the thesis's N(q, qd); unstable, kept for the negative control of the tests).
+    bool base_gyro_from_setpoints = true;
+    // Leave C qd out of N altogether (the tests' negative control: no gyroscopic compensation).
+    bool drop_coriolis = false;
+    // The base acceleration used for the set-points' rates (step 6): 0 the commanded v_B, 1 the
+    // model's base rows at the measured state without the arms' reaction, 2 with it.
+    int base_accel_mode = 1;
+    // Feed the set-points' accelerations to the arm rows (always for `full`; for `thesis` too when
+    // true: the inner loops' feedforward, without which the arms lag the set-points at 30 deg).
+    bool thesis_setpoint_accelerations = true;
+    // Step 7's base acceleration on the arm rows: v_B (false), or the one the arms' commanded
+    // accelerations produce, qdd_B = a_B - M_BB^-1 M_BA v_A (true; measured worse, docs/CONTROL.md).
+    bool arm_rows_underactuated_base = false;
+    IkTolerances<T> ik{};
+  };
+  // The base's desired attitude and its derivatives (psi, theta, phi); jerk and snap are used by
+  // the `full` reference only.
+  struct BaseReference {
+    T q[3] = {}, qd[3] = {}, qdd[3] = {}, qddd[3] = {}, qdddd[3] = {};
+  };
+  struct Output {
+    T tau[kSize];            // the law in every row; the arm rows are the motor torques, the base rows tau_B
+    T wrench[6];             // [F_B; tau_body] given to the mapper (N, N m, in B)
+    T thrust[3 * NArms];     // t = A^+ wrench (gd_i^2 p3_i in B)
+    T q_d[kSize], qd_d[kSize], qdd_d[kSize];  // the desired vectors of step 7
+  };
+
+  HierarchicalAttitudeController() = default;
+  explicit HierarchicalAttitudeController(Gen model) : model_(model) {}
+
+  // False if the arms' allocation matrix does not have rank 6.
+  bool configure(const Config& c) {
+    cfg_ = c;
+    started_ = false;
+    return alloc_.configure(cfg_.arms, cfg_.c_p, cfg_.c_t);
+  }
+  const Config& config() const { return cfg_; }
+  const Allocation<T, NArms>& allocation() const { return alloc_; }
+
+  void compute(const BaseReference& r, const T* q, const T* qd, Output& out) {
+    if (!started_) start(q, qd);
+    const bool printed = cfg_.reference == AttitudeReference::Printed;
+    const bool full = cfg_.reference == AttitudeReference::Full;
+    Eval e;
+    evaluate(q, qd, e);
+
+    // The base's acceleration now, from the model at the measured state: the thrusts and drags of
+    // the measured arms and propellers, with the arms accelerating as last commanded.
+    T aB[3];
+    base_acceleration(e, aB);
+    if (cfg_.base_accel_mode == 0)
+      for (int k = 0; k < 3; ++k)
+        aB[k] = (full ? r.qdd[k] : T(0)) + cfg_.kp[k] * (r.q[k] - q[k]) + cfg_.kd[k] * ((printed ? T(0) : r.qd[k]) - qd[k]);
+    // Step 1 and the derivatives of v_B along the closed loop (step 6).
+    T vB[3], vB1[3], vB2[3];
+    for (int k = 0; k < 3; ++k) {
+      const T qd_ref = printed ? T(0) : r.qd[k];
+      const T ep = r.q[k] - q[k], ev = qd_ref - qd[k];
+      vB[k] = (full ? r.qdd[k] : T(0)) + cfg_.kp[k] * ep + cfg_.kd[k] * ev;
+      const T e2 = r.qdd[k] - aB[k];
+      vB1[k] = (full ? r.qddd[k] : T(0)) + cfg_.kp[k] * ev + cfg_.kd[k] * e2;
+      const T e3 = r.qddd[k] - vB1[k];
+      vB2[k] = (full ? r.qdddd[k] : T(0)) + cfg_.kp[k] * e2 + cfg_.kd[k] * e3;
+    }
+    // Step 2: tau_B = M_BB v_B + [C qd + g]_B (+ M_BA qdd_A,d for `full`), with the arm rates of the
+    // base rows' C qd from the previous call's set-points.
+    T cqd_B[3];
+    base_coriolis(q, qd, e, cqd_B);
+    T tauB[3], dtauB[3], ddtauB[3];
+    for (int row = 0; row < 3; ++row) {
+      T s = cqd_B[row] + e.g[row], s1 = T(0), s2 = T(0);
+      for (int c = 0; c < 3; ++c) {
+        const T m = e.M[row * kSize + c];
+        s += m * vB[c];
+        s1 += m * vB1[c];
+        s2 += m * vB2[c];
+      }
+      if (full)
+        for (int i = 0; i < NArms; ++i)
+          for (int j = 0; j < 3; ++j) {
+            const int c = 3 + 3 * i + j;
+            const T qdd_arm = j == 2 ? set_.rate[i][2] : set_.accel[i][j];
+            s += e.M[row * kSize + c] * qdd_arm;
+          }
+      tauB[row] = s;
+      dtauB[row] = s1;
+      ddtauB[row] = s2;
+    }
+    // Steps 3-6 at s = 0, -h, +h along the nominal path.
+    const T h = cfg_.taylor_step;
+    ArmSet now{};
+    T sp0[NArms][3], spm[NArms][3], spp[NArms][3];
+    setpoints_at(q, qd, aB, tauB, dtauB, ddtauB, T(0), set_, sp0, out.wrench, out.thrust);
+    T u_scratch[6], t_scratch[3 * NArms];
+    ArmSet near{};
+    for (int i = 0; i < NArms; ++i)
+      for (int j = 0; j < 3; ++j) near.value[i][j] = sp0[i][j];
+    setpoints_at(q, qd, aB, tauB, dtauB, ddtauB, -h, near, spm, u_scratch, t_scratch);
+    setpoints_at(q, qd, aB, tauB, dtauB, ddtauB, h, near, spp, u_scratch, t_scratch);
+    for (int i = 0; i < NArms; ++i)
+      for (int j = 0; j < 3; ++j) {
+        now.value[i][j] = sp0[i][j];
+        now.rate[i][j] = (spp[i][j] - spm[i][j]) / (T(2) * h);
+        now.accel[i][j] = (spp[i][j] - T(2) * sp0[i][j] + spm[i][j]) / (h * h);
+      }
+    set_ = now;
+
+    // Step 7: the law over every row.
+    T v[kSize];
+    desired(r, set_, q, out.q_d, out.qd_d, out.qdd_d);
+    for (int k = 0; k < kSize; ++k)
+      v[k] = out.qdd_d[k] + cfg_.kp[k] * (out.q_d[k] - q[k]) + cfg_.kd[k] * (out.qd_d[k] - qd[k]);
+    for (int k = 3; k < kSize; ++k) arm_accel_[k] = v[k];
+    if (cfg_.arm_rows_underactuated_base) {
+      // qdd_B = a_B - M_BB^-1 M_BA v_A: the base's response to the arms' commanded accelerations.
+      T L[3][3], w[3];
+      for (int r2 = 0; r2 < 3; ++r2) {
+        w[r2] = T(0);
+        for (int c = 3; c < kSize; ++c) w[r2] += e.M[r2 * kSize + c] * v[c];
+        for (int c = 0; c < 3; ++c) L[r2][c] = e.M[r2 * kSize + c];
+      }
+      if (linalg::cholesky<T, 3>(L)) linalg::cholesky_solve<T, 3>(L, w);
+      for (int k = 0; k < 3; ++k) v[k] = aB[k] - w[k];
+    } else {
+      for (int k = 0; k < 3; ++k) v[k] = vB[k];
+    }
+    for (int row = 0; row < kSize; ++row) {
+      T s = (cfg_.drop_coriolis ? T(0) : e.cqd[row]) + e.g[row] + e.f[row] + e.d[row];
+      for (int c = 0; c < kSize; ++c) s += e.M[row * kSize + c] * v[c];
+      out.tau[row] = s;
+    }
+    for (int row = 0; row < 3; ++row) out.tau[row] = tauB[row];
+  }
+
+ private:
+  struct Eval {
+    T M[kSize * kSize], cqd[kSize], f[kSize], d[kSize], g[kSize];
+  };
+  // Per arm: [alpha_d, beta_d, gd_d], their rates and accelerations.
+  struct ArmSet {
+    T value[NArms][3] = {}, rate[NArms][3] = {}, accel[NArms][3] = {};
+  };
+
+  void start(const T* q, const T* qd) {
+    for (int i = 0; i < NArms; ++i) {
+      set_.value[i][0] = q[3 + 3 * i];
+      set_.value[i][1] = q[4 + 3 * i];
+      set_.value[i][2] = qd[5 + 3 * i];
+      for (int j = 0; j < 3; ++j) set_.rate[i][j] = set_.accel[i][j] = T(0);
+    }
+    for (int k = 0; k < kSize; ++k) arm_accel_[k] = T(0);
+    started_ = true;
+  }
+
+  void evaluate(const T* q, const T* qd, Eval& e) const {
+    model_.mass_matrix(q, qd, e.M);
+    model_.coriolis_times_qd(q, qd, e.cqd);
+    model_.thrust(q, qd, e.f);
+    model_.drag(q, qd, e.d);
+    model_.gravity(q, qd, e.g);
+  }
+
+  // The base rows of the model solved for qdd_B: M_BB qdd_B = -[C qd + f + d + g]_B - M_BA qdd_A,
+  // qdd_A the arms' commanded accelerations of the previous call.
+  void base_acceleration(const Eval& e, T* aB) const {
+    T L[3][3];
+    for (int r = 0; r < 3; ++r) {
+      T s = -(e.cqd[r] + e.f[r] + e.d[r] + e.g[r]);
+      if (cfg_.base_accel_mode == 2)
+        for (int c = 3; c < kSize; ++c) s -= e.M[r * kSize + c] * arm_accel_[c];
+      aB[r] = s;
+      for (int c = 0; c < 3; ++c) L[r][c] = e.M[r * kSize + c];
+    }
+    if (linalg::cholesky<T, 3>(L)) linalg::cholesky_solve<T, 3>(L, aB);
+    else
+      for (int r = 0; r < 3; ++r) aB[r] = T(0);
+  }
+
+  // [C qd]_B for step 2: at the measured rates, or with the arms' twist and tilt rates replaced by
+  // the set-points' rates (the propellers' speeds stay measured).
+  void base_coriolis(const T* q, const T* qd, const Eval& e, T* out) const {
+    if (cfg_.drop_coriolis) {
+      for (int k = 0; k < 3; ++k) out[k] = T(0);
+      return;
+    }
+    if (!cfg_.base_gyro_from_setpoints) {
+      for (int k = 0; k < 3; ++k) out[k] = e.cqd[k];
+      return;
+    }
+    T qd_mix[kSize], c[kSize];
+    for (int k = 0; k < kSize; ++k) qd_mix[k] = qd[k];
+    for (int i = 0; i < NArms; ++i) {
+      qd_mix[3 + 3 * i] = set_.rate[i][0];
+      qd_mix[4 + 3 * i] = set_.rate[i][1];
+    }
+    model_.coriolis_times_qd(q, qd_mix, c);
+    for (int k = 0; k < 3; ++k) out[k] = c[k];
+  }
+
+  // The desired vectors of step 7.
+  void desired(const BaseReference& r, const ArmSet& s, const T* q, T* q_d, T* qd_d, T* qdd_d) const {
+    const bool full = cfg_.reference == AttitudeReference::Full;
+    const bool rates = cfg_.reference != AttitudeReference::Printed;
+    const bool arm_accel =
+        full || (cfg_.reference == AttitudeReference::Thesis && cfg_.thesis_setpoint_accelerations);
+    for (int k = 0; k < 3; ++k) {
+      q_d[k] = r.q[k];
+      qd_d[k] = rates ? r.qd[k] : T(0);
+      qdd_d[k] = full ? r.qdd[k] : T(0);
+    }
+    for (int i = 0; i < NArms; ++i) {
+      const int a = 3 + 3 * i;
+      q_d[a] = s.value[i][0];
+      q_d[a + 1] = s.value[i][1];
+      q_d[a + 2] = q[a + 2];  // the propeller's angle is not controlled (its position gain is 0)
+      qd_d[a] = rates ? s.rate[i][0] : T(0);
+      qd_d[a + 1] = rates ? s.rate[i][1] : T(0);
+      qd_d[a + 2] = s.value[i][2];
+      qdd_d[a] = arm_accel ? s.accel[i][0] : T(0);
+      qdd_d[a + 1] = arm_accel ? s.accel[i][1] : T(0);
+      qdd_d[a + 2] = arm_accel ? s.rate[i][2] : T(0);
+    }
+  }
+
+  // Steps 3-5 at the time offset s along the nominal path (step 6): base angles q_B(s), tau_B(s);
+  // branches nearest `near`'s values. Writes the set-points, the wrench u and the thrusts t.
+  void setpoints_at(const T* q, const T* qd, const T* vB, const T* tauB, const T* dtauB, const T* ddtauB, T s,
+                    const ArmSet& near, T (&sp)[NArms][3], T* u, T* t) const {
+    const T half_s2 = T(0.5) * s * s;
+    const T th = q[1] + s * qd[1] + half_s2 * vB[1];
+    const T ph = q[2] + s * qd[2] + half_s2 * vB[2];
+    T tau[3];
+    for (int k = 0; k < 3; ++k) tau[k] = tauB[k] + s * dtauB[k] + half_s2 * ddtauB[k];
+    const T st = std::sin(th), ct = std::cos(th), sf = std::sin(ph), cf = std::cos(ph);
+    // J_w^T x = tau with J_w = [[-s_th, 0, 1], [c_th s_ph, c_ph, 0], [c_th c_ph, -s_ph, 0]].
+    const T eps = T(1e-6);
+    const T ct_safe = std::abs(ct) > eps ? ct : (ct < T(0) ? -eps : eps);
+    const T w = (tau[0] + st * tau[2]) / ct_safe;
+    u[3] = tau[2];
+    u[4] = cf * tau[1] + sf * w;
+    u[5] = -sf * tau[1] + cf * w;
+    // R_NB^T n3 = [-s_th, c_th s_ph, c_th c_ph].
+    u[0] = -st * cfg_.weight;
+    u[1] = ct * sf * cfg_.weight;
+    u[2] = ct * cf * cfg_.weight;
+    alloc_.thrust_vectors(u, t);
+    for (int i = 0; i < NArms; ++i) {
+      const ArmSetpoint<T> a =
+          arm_inverse_kinematics(cfg_.arms[i], t + 3 * i, near.value[i][0], near.value[i][1], cfg_.ik);
+      sp[i][0] = a.alpha;
+      sp[i][1] = a.beta;
+      sp[i][2] = a.gamma_dot;
+    }
+  }
+
+  Config cfg_{};
+  Allocation<T, NArms> alloc_{};
+  Gen model_{};
+  ArmSet set_{};
+  T arm_accel_[kSize] = {};  // the last commanded accelerations (arm rows)
+  bool started_ = false;
+};
+
+}  // namespace ttgen::runtime
