@@ -10,7 +10,6 @@
 #pragma once
 
 #include <cmath>
-#include <limits>
 
 namespace ttgen_generated {
 namespace twist_tilt_spherical_thesis_cad {
@@ -33,78 +32,6 @@ enum Coordinate : int {
   k_alpha4 = 12,
   k_beta4 = 13,
   k_gamma4 = 14,
-};
-
-// The values of parameter set 'cad' as the model file gives them (SI units, structural
-// zeros included), for code that needs a parameter itself, such as a controller's simplified model.
-struct ParameterSet {
-  static constexpr double g0 = 9.80665;
-  static constexpr double c_p = 9.14e-05;
-  static constexpr double c_t = 4.04e-06;
-  static constexpr double tau_alpha_max = 2.352;
-  static constexpr double tau_beta_max = 2.352;
-  static constexpr double tau_gamma_max = 0.5968;
-  static constexpr double l_A = 0.28462;
-  static constexpr double l_S = 0.41477;
-  static constexpr double l_P = 0.02859;
-  static constexpr double m_B = 0.31843;
-  static constexpr double I_B_xx = 0.143700546;
-  static constexpr double I_B_yy = 0.143700546;
-  static constexpr double I_B_zz = 0.272965226;
-  static constexpr double I_B_xy = 0;
-  static constexpr double I_B_xz = 0;
-  static constexpr double I_B_yz = 0;
-  static constexpr double m_A = 0.33921;
-  static constexpr double d_A_x = 0;
-  static constexpr double d_A_y = 0.04866;
-  static constexpr double d_A_z = -1e-05;
-  static constexpr double I_A_xx = 1.36798695;
-  static constexpr double I_A_yy = 0.387065952;
-  static constexpr double I_A_zz = 1.75114087;
-  static constexpr double I_A_xy = 0.281976495;
-  static constexpr double I_A_xz = 3.14e-05;
-  static constexpr double I_A_yz = 7.324e-06;
-  static constexpr double m_S = 0.22047;
-  static constexpr double d_S_x = 0;
-  static constexpr double d_S_y = 0.01161;
-  static constexpr double d_S_z = 0.00127;
-  static constexpr double I_S_xx = 0.198608291;
-  static constexpr double I_S_yy = 0.003933947;
-  static constexpr double I_S_zz = 0.199349304;
-  static constexpr double I_S_xy = -4.1687e-05;
-  static constexpr double I_S_xz = 2.19e-07;
-  static constexpr double I_S_yz = -0.000324996;
-  static constexpr double m_P = 0.049;
-  static constexpr double d_P_x = 1e-05;
-  static constexpr double d_P_y = 0;
-  static constexpr double d_P_z = 0;
-  static constexpr double I_P_xx = 0.000516211;
-  static constexpr double I_P_yy = 5.781e-06;
-  static constexpr double I_P_zz = 0.000519918;
-  static constexpr double I_P_xy = 0;
-  static constexpr double I_P_xz = -6.57e-07;
-  static constexpr double I_P_yz = 0;
-};
-
-// Each coordinate's motor torque limit (N m), from its joint's torque_limit parameter; kNoLimit
-// where the joint has no motor or no limit.
-constexpr double kNoLimit = std::numeric_limits<double>::infinity();
-constexpr double kTorqueLimit[kSize] = {
-    kNoLimit,  // psi
-    kNoLimit,  // theta
-    kNoLimit,  // phi
-    ParameterSet::tau_alpha_max,  // alpha1
-    ParameterSet::tau_beta_max,  // beta1
-    ParameterSet::tau_gamma_max,  // gamma1
-    ParameterSet::tau_alpha_max,  // alpha2
-    ParameterSet::tau_beta_max,  // beta2
-    ParameterSet::tau_gamma_max,  // gamma2
-    ParameterSet::tau_alpha_max,  // alpha3
-    ParameterSet::tau_beta_max,  // beta3
-    ParameterSet::tau_gamma_max,  // gamma3
-    ParameterSet::tau_alpha_max,  // alpha4
-    ParameterSet::tau_beta_max,  // beta4
-    ParameterSet::tau_gamma_max,  // gamma4
 };
 
 // M(q), row-major n x n, symmetric positive definite
@@ -763,8 +690,6 @@ inline void gravity([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T
 struct Equations {
   static constexpr int kSize = 15;
   static constexpr bool kRuntimeParams = false;
-  using Parameters = twist_tilt_spherical_thesis_cad::ParameterSet;
-  static constexpr double torque_limit(int k) { return kTorqueLimit[k]; }
   template <typename T>
   static void mass_matrix(const T* q, const T* qd, T* out) {
     twist_tilt_spherical_thesis_cad::mass_matrix(q, qd, out);
