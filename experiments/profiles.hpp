@@ -14,14 +14,15 @@ constexpr double kRpm = 2.0 * kPi / 60.0;  // rad/s per RPM
 // the fraction done r = s - sin(2 pi s) / (2 pi), s = (t - t0) / T, and its time derivatives.
 // (The printed 3.13 lacks the 1/(2 pi) on the sine; without it r is not a cycloid and r'(0) != 0.)
 struct CycloidFraction {
-  double r = 0.0, rd = 0.0, rdd = 0.0;
+  double r = 0.0, rd = 0.0, rdd = 0.0, jerk = 0.0, snap = 0.0;
 };
 inline CycloidFraction cycloid(double t, double t0, double T) {
   const double s = (t - t0) / T;
   if (s <= 0.0) return {};
-  if (s >= 1.0) return {1.0, 0.0, 0.0};
-  const double a = 2.0 * kPi * s;
-  return {s - std::sin(a) / (2.0 * kPi), (1.0 - std::cos(a)) / T, 2.0 * kPi * std::sin(a) / (T * T)};
+  if (s >= 1.0) return {1.0, 0.0, 0.0, 0.0, 0.0};
+  const double a = 2.0 * kPi * s, w = 2.0 * kPi / T;
+  return {s - std::sin(a) / (2.0 * kPi), (1.0 - std::cos(a)) / T, w * std::sin(a) / T, w * w * std::cos(a) / T,
+          -w * w * w * std::sin(a) / T};
 }
 
 }  // namespace ttgen::experiments

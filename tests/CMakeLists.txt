@@ -48,6 +48,8 @@ target_link_libraries(firmware_float PRIVATE ttgen_runtime)
 target_compile_options(firmware_float PRIVATE -fno-exceptions -fno-rtti -Wall -Wextra -Wdouble-promotion -Wfloat-conversion -Werror)
 add_test(NAME firmware_float COMMAND firmware_float)
 ttgen_test(test_thesis_ch4)
+ttgen_test(test_attitude)
+target_link_libraries(test_attitude PRIVATE ttgen_experiments mujoco)
 # The fused functions (dynamics, inverse_dynamics, forward_dynamics) of the committed headers.
 ttgen_test(test_dynamics)
 target_link_libraries(test_dynamics PRIVATE ttgen_experiments)

@@ -1,0 +1,229 @@
+// Host side of the spherical copter's attitude experiments: the model file's arm geometry, the
+// exact and MuJoCo plants, the experiments and the metrics (attitude.hpp).
+#include "attitude.hpp"
+
+#include "mujoco_model.hpp"
+
+#include <mujoco/mujoco.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <stdexcept>
+
+namespace ttgen::experiments::attitude {
+
+namespace {
+
+double value_of(const Model& m, const std::string& name, const char* what) {
+  const auto it = m.parameter_set.values.find(name);
+  if (it == m.parameter_set.values.end())
+    throw InputError(m.file + ": parameter_sets." + m.parameter_set.name + ": " + what + " needs parameter '" + name + "'");
+  return it->second;
+}
+
+double number(const GiNaC::ex& e, const Model& m) {
+  const GiNaC::ex v = e.subs(m.parameter_values()).evalf();
+  if (!GiNaC::is_a<GiNaC::numeric>(v)) throw std::runtime_error("attitude: a propeller coefficient is not a number");
+  return GiNaC::ex_to<GiNaC::numeric>(v).to_double();
+}
+
+}  // namespace
+
+Copter copter_from_model(const Model& model) {
+  MujocoModel h(model);
+  const mjModel* m = h.m;
+  mjData* d = h.d;
+  for (int i = 0; i < m->nq; ++i) d->qpos[i] = 0.0;
+  mj_kinematics(m, d);
+  Copter c;
+  bool first = true;
+  for (const auto& body : model.bodies) {
+    if (!body.propeller || body.coordinate < 0) continue;
+    const int shaft = body.parent;
+    const int arc = shaft >= 0 ? model.bodies[static_cast<size_t>(shaft)].parent : -1;
+    if (shaft < 0 || arc < 0 || model.bodies[static_cast<size_t>(shaft)].coordinate < 0 ||
+        model.bodies[static_cast<size_t>(arc)].coordinate < 0)
+      throw InputError(model.file + ": bodies." + body.name +
+                       ": the attitude controller needs each propeller on a tilt joint on a twist joint");
+    const auto joint = [&](int b) {
+      return mj_name2id(m, mjOBJ_JOINT,
+                        model.coordinates[static_cast<size_t>(model.bodies[static_cast<size_t>(b)].coordinate)].name.c_str());
+    };
+    const int jt = joint(arc), jb = joint(shaft);
+    rt::ArmGeometry<double> g{};
+    for (int r = 0; r < 3; ++r) {
+      g.twist_axis[r] = d->xaxis[3 * jt + r];
+      g.tilt_axis[r] = d->xaxis[3 * jb + r];
+      g.pivot[r] = d->xanchor[3 * jb + r];
+    }
+    if (std::abs(rt::linalg::dot3(g.twist_axis, g.tilt_axis)) > 1e-9)
+      throw InputError(model.file + ": bodies." + body.name + ": the twist and tilt axes must be perpendicular");
+    g.spin = model.coordinates[static_cast<size_t>(body.coordinate)].spin;
+    c.arms.push_back(g);
+    const double cp = number(body.propeller->thrust, model), ct = number(body.propeller->drag, model);
+    if (!first && (cp != c.c_p || ct != c.c_t))
+      throw InputError(model.file + ": bodies." + body.name + ": the mapper assumes the same c_p and c_t on every propeller");
+    c.c_p = cp;
+    c.c_t = ct;
+    first = false;
+  }
+  c.mass = mj_getTotalmass(m);
+  c.g0 = -m->opt.gravity[2];
+  for (const Coordinate& co : model.coordinates) {
+    c.coordinates.push_back(co.name);
+    c.torque_limit.push_back(co.torque_limit.empty() ? INFINITY : value_of(model, co.torque_limit, "the torque limit"));
+  }
+  return c;
+}
+
+// ---- Plants ---------------------------------------------------------------------------------
+
+struct MujocoPlant::Impl {
+  explicit Impl(const Model& model) : mj(model) {}
+  MujocoModel mj;
+  std::vector<mjtNum> qfrc;
+};
+
+namespace {
+// mjcb_control is global: the plant being stepped (one at a time; host-side, single-threaded).
+// It is called at every RK4 stage, so the thrust and drag follow the stage's state as in the
+// exact plant.
+const MujocoModel* g_model = nullptr;
+std::vector<mjtNum>* g_qfrc = nullptr;
+const Vec* g_tau = nullptr;
+void control_callback(const mjModel* m, mjData* d) {
+  if (!g_model || d != g_model->d) return;
+  g_model->propeller_forces(g_qfrc->data());
+  for (int i = 0; i < m->nv; ++i) d->qfrc_applied[i] = (*g_tau)(i) + (*g_qfrc)[static_cast<size_t>(i)];
+}
+}  // namespace
+
+MujocoPlant::MujocoPlant(const Model& model, double h) : impl_(std::make_unique<Impl>(model)) {
+  impl_->mj.m->opt.integrator = mjINT_RK4;
+  impl_->mj.m->opt.timestep = h;
+  impl_->qfrc.assign(static_cast<size_t>(impl_->mj.m->nv), 0.0);
+}
+MujocoPlant::~MujocoPlant() = default;
+
+void MujocoPlant::step(Vec& q, Vec& qd, const Vec& tau, double h) const {
+  mjModel* m = impl_->mj.m;
+  mjData* d = impl_->mj.d;
+  if (h != m->opt.timestep) throw std::logic_error("MujocoPlant: step differs from the construction's");
+  for (int i = 0; i < kN; ++i) {
+    d->qpos[i] = q(i);
+    d->qvel[i] = qd(i);
+  }
+  d->time = 0;
+  g_model = &impl_->mj;
+  g_qfrc = &impl_->qfrc;
+  g_tau = &tau;
+  mjcb_control = control_callback;
+  mj_step(m, d);
+  mjcb_control = nullptr;
+  g_model = nullptr;
+  g_qfrc = nullptr;
+  g_tau = nullptr;
+  for (int i = 0; i < kN; ++i) {
+    q(i) = d->qpos[i];
+    qd(i) = d->qvel[i];
+  }
+}
+
+// ---- Experiments ----------------------------------------------------------------------------
+
+// A cycloid path (3.13) and its derivatives up to the fourth (jerk and snap for the `full`
+// reference): r = ri + d (s - sin(2 pi s) / (2 pi)), s = (t - t0) / T.
+static void cycloid_derivatives(const sim::CycloidPath& p, double t, double* r) {
+  r[0] = p.initial;
+  for (int k = 1; k < 5; ++k) r[k] = 0.0;
+  for (const sim::Move& m : p.moves) {
+    if (t < m.t0) break;
+    const double from = r[0];
+    if (t >= m.t0 + m.T) {
+      r[0] = m.to;
+      continue;
+    }
+    const CycloidFraction c = cycloid(t, m.t0, m.T);
+    const double d = m.to - from;
+    r[0] = from + d * c.r;
+    r[1] = d * c.rd;
+    r[2] = d * c.rdd;
+    r[3] = d * c.jerk;
+    r[4] = d * c.snap;
+    break;
+  }
+}
+
+Controller<>::BaseReference Experiment::at(double t) const {
+  Controller<>::BaseReference r;
+  for (int k = 0; k < 3; ++k) {
+    double v[5];
+    cycloid_derivatives(path[k], t, v);
+    r.q[k] = v[0], r.qd[k] = v[1], r.qdd[k] = v[2], r.qddd[k] = v[3], r.qdddd[k] = v[4];
+  }
+  return r;
+}
+
+const std::vector<std::string>& experiment_names() {
+  static const std::vector<std::string> n = {"yaw-pitch", "yaw-roll"};
+  return n;
+}
+
+Experiment make_experiment(const std::string& name, bool shortened) {
+  Experiment e;
+  e.name = name;
+  const int axis = name == "yaw-pitch" ? 1 : name == "yaw-roll" ? 2 : -1;
+  if (axis < 0) throw std::invalid_argument("unknown experiment '" + name + "'");
+  const double move = 8.0, hold = 4.0, t1 = 2.0, stage = move + hold;
+  const double tilt = 30.0 * sim::kDeg, half = sim::kPi;
+  e.path[0].moves = {{t1, move, half}};
+  e.path[axis].moves = {{t1 + stage, move, tilt}};
+  if (shortened) {
+    e.duration = t1 + 2 * stage;
+  } else {
+    e.path[0].moves.push_back({t1 + 2 * stage, move, 2.0 * half});
+    e.path[axis].moves.push_back({t1 + 3 * stage, move, 0.0});
+    e.duration = 60.0;
+  }
+  return e;
+}
+
+void initial_state(const Copter& c, Vec& q, Vec& qd) {
+  q.setZero();
+  qd.setZero();
+  const double n = static_cast<double>(c.arms.size());
+  const double hover = std::sqrt(c.mass * c.g0 / (n * c.c_p));
+  for (size_t i = 0; i < c.arms.size(); ++i) qd(static_cast<int>(5 + 3 * i)) = c.arms[i].spin * hover;
+}
+
+Metrics compute_metrics(const std::vector<Sample>& log, const Copter& c, double controller_hz) {
+  Metrics m{};
+  double sq = 0, rough = 0;
+  long rough_n = 0;
+  const double dt = 1.0 / controller_hz;
+  for (size_t k = 0; k < log.size(); ++k) {
+    const Sample& s = log[k];
+    for (int i = 0; i < 3; ++i) {
+      const double e = std::abs(s.q[i] - s.ref[i]);
+      m.max_attitude_error = std::max(m.max_attitude_error, e);
+      sq += e * e;
+    }
+    for (int i = 3; i < kN; ++i) {
+      if (i % 3 != 2) m.max_arm_error = std::max(m.max_arm_error, std::abs(s.q[i] - s.q_d[i]));
+      m.peak_torque[i] = std::max(m.peak_torque[i], std::abs(s.tau_cmd[i]));
+      m.peak_torque_applied[i] = std::max(m.peak_torque_applied[i], std::abs(s.tau[i]));
+      if (k + 1 < log.size() && std::abs(s.tau_cmd[i]) > c.torque_limit[static_cast<size_t>(i)]) m.saturated_s[i] += dt;
+      if (i % 3 != 2 && k >= 1 && k + 1 < log.size()) {
+        const double dd = (log[k + 1].q_d[i] - 2.0 * s.q_d[i] + log[k - 1].q_d[i]) / (dt * dt);
+        rough += dd * dd;
+        ++rough_n;
+      }
+    }
+  }
+  m.rms_attitude_error = std::sqrt(sq / (3.0 * static_cast<double>(std::max<size_t>(1, log.size()))));
+  m.setpoint_roughness = std::sqrt(rough / static_cast<double>(std::max<long>(1, rough_n)));
+  return m;
+}
+
+}  // namespace ttgen::experiments::attitude
