@@ -166,13 +166,21 @@ Controller<>::BaseReference Experiment::at(double t) const {
 }
 
 const std::vector<std::string>& experiment_names() {
-  static const std::vector<std::string> n = {"yaw-pitch", "yaw-roll"};
+  static const std::vector<std::string> n = {"yaw-pitch", "yaw-roll", "roll-90"};
   return n;
 }
 
 Experiment make_experiment(const std::string& name, bool shortened) {
   Experiment e;
   e.name = name;
+  if (name == "roll-90") {
+    // Through the IK's singularity: at 90 deg roll the weight is along the base's y axis, so arms
+    // 2 and 4 (twist axes along y) must tilt to 90 deg, where the twist no longer moves p3.
+    const double move = 8.0, hold = 4.0, t1 = 2.0;
+    e.path[2].moves = {{t1, move, 90.0 * sim::kDeg}, {t1 + move + hold, move, 0.0}};
+    e.duration = t1 + 2 * (move + hold);
+    return e;
+  }
   const int axis = name == "yaw-pitch" ? 1 : name == "yaw-roll" ? 2 : -1;
   if (axis < 0) throw std::invalid_argument("unknown experiment '" + name + "'");
   const double move = 8.0, hold = 4.0, t1 = 2.0, stage = move + hold;

@@ -117,7 +117,7 @@ struct Result {
 // The controller for this copter (gains from the thesis's weights, design_attitude_gains).
 template <class Gen = ControlModel>
 typename Controller<Gen>::Config controller_config(const Copter& c, rt::AttitudeReference reference,
-                                                   double controller_hz = 1000.0) {
+                                                   double controller_hz = 1000.0, rt::ArmIk ik = rt::ArmIk::Atan) {
   typename Controller<Gen>::Config cfg;
   for (int i = 0; i < kArms; ++i) cfg.arms[i] = c.arms[static_cast<size_t>(i)];
   cfg.c_p = c.c_p;
@@ -129,6 +129,13 @@ typename Controller<Gen>::Config controller_config(const Copter& c, rt::Attitude
     cfg.kd[k] = g.Kd(k, k);
   }
   cfg.reference = reference;
+  // Damped least squares: damped where a singular value w |c_beta| or w falls below a fifth of
+  // the hover thrust (a tilt beyond 78 deg, a thrust below 20 % of hover), at most a tenth of it.
+  cfg.ik_method = ik;
+  const double w_hover = c.mass * c.g0 / (static_cast<double>(c.arms.size()) * c.c_p);
+  cfg.dls.sigma_eps = 0.2 * w_hover;
+  cfg.dls.lambda = 0.1 * w_hover;
+  cfg.dls.max_step = 0.02;  // 20 rad/s at 1 kHz: never binds in the experiments' smooth motions
   cfg.dt = 1.0 / controller_hz;
   return cfg;
 }

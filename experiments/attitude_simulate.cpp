@@ -147,6 +147,12 @@ int run_cli(const CliFlags& f) {
   if (f.controller_params != "ideal" && f.controller_params != "cad")
     throw InputError("--controller-params: the controller's model is a committed header, "
                      "twist_tilt_spherical_thesis_ideal.hpp or twist_tilt_spherical_thesis_cad.hpp: 'ideal' or 'cad'");
+  require("--controller-rules", f.controller_rules, {"thesis", "exact"});
+  require("--allocation", f.allocation, {"thesis", "robust"});
+  const rt::ArmIk ik = f.allocation == "robust" ? rt::ArmIk::DampedLeastSquares : rt::ArmIk::Atan;
+  if (f.controller_rules == "exact" && f.controller_params != "cad")
+    throw InputError("--controller-rules: 'exact' is the plant's own committed header, twist_tilt_spherical_exact_cad.hpp: "
+                     "it needs --controller-params cad");
   const double ratio = f.plant_hz / f.controller_hz;
   if (!(f.plant_hz > 0) || !(f.controller_hz > 0) || std::abs(ratio - std::round(ratio)) > 1e-9 || ratio < 1.0)
     throw InputError("--plant-hz: expected a positive integer multiple of a positive --controller-hz");
@@ -175,16 +181,20 @@ int run_cli(const CliFlags& f) {
   const auto t0 = std::chrono::steady_clock::now();
   const auto run_with = [&](auto gen) {
     Controller<decltype(gen)> controller;
-    if (!controller.configure(controller_config<decltype(gen)>(c, o.reference, o.controller_hz)))
+    if (!controller.configure(controller_config<decltype(gen)>(c, o.reference, o.controller_hz, ik)))
       throw InputError(f.model + ": the arms' allocation matrix does not have rank 6");
     if (plant == "mujoco") return simulate(MujocoPlant(model, 1.0 / o.plant_hz), controller, e, c, o);
     return simulate(ExactPlant{}, controller, e, c, o);
   };
-  const Result r = f.controller_params == "cad" ? run_with(ControlModelCad{}) : run_with(ControlModel{});
+  const Result r = f.controller_rules == "exact"   ? run_with(ExactPlant::Model{})
+                   : f.controller_params == "cad" ? run_with(ControlModelCad{})
+                                                  : run_with(ControlModel{});
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   const std::string stem = f.experiment + "_hierarchical_" + f.reference + "_" + plant +
-                           (f.controller_params == "ideal" ? "" : "_controller-" + f.controller_params);
+                           (f.controller_params == "ideal" ? "" : "_controller-" + f.controller_params) +
+                           (f.controller_rules == "thesis" ? "" : "_rules-" + f.controller_rules) +
+                           (f.allocation == "thesis" ? "" : "_allocation-" + f.allocation);
   write_csv(out.staged(stem + ".csv"), r);
   std::vector<std::string> pngs = plot(out.staging(), stem, e, "reference " + f.reference + ", plant " + plant, c);
   // This run's files of an earlier run (other experiments', references' and plants' stay).
@@ -196,7 +206,8 @@ int run_cli(const CliFlags& f) {
   std::printf("experiment %s, controller hierarchical (computed torque 4.294 on the thesis-rules spherical model, "
               "wrench mapper 2.27, arm IK)\n",
               e.name.c_str());
-  std::printf("controller model: thesis rules, %s parameters (committed header)\n", f.controller_params.c_str());
+  std::printf("controller model: %s rules, %s parameters (committed header)\n", f.controller_rules.c_str(),
+              f.controller_params.c_str());
   std::printf("plant      %s, %g Hz (RK4), controller %g Hz, zero-order hold, torques clipped at the file's limits\n",
               plant == "mujoco" ? "MuJoCo on the MJCF of the model, cad" : "exact/cad 15-DOF (committed header)",
               o.plant_hz, o.controller_hz);
@@ -228,7 +239,8 @@ int run_cli(const CliFlags& f) {
   };
   ordered_json j = {{"experiment", e.name}, {"controller", "hierarchical"}, {"variant", model.variant},
                     {"plant", plant}, {"reference", f.reference}, {"model", f.model}, {"params", f.params},
-                    {"controller_params", f.controller_params}, {"integrator", "rk4"},
+                    {"controller_params", f.controller_params},
+                    {"controller_rules", f.controller_rules}, {"allocation", f.allocation}, {"integrator", "rk4"},
                     {"plant_rate_hz", o.plant_hz}, {"controller_rate_hz", o.controller_hz},
                     {"duration_s", e.duration}, {"simulated_s", r.simulated_s},
                     {"max_attitude_error_deg", finite(m.max_attitude_error / kDeg)},

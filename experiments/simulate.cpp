@@ -43,7 +43,8 @@ using sim::kRpm;
 
 struct Flags {
   std::string model = "models/twist_tilt.yaml", variant, experiment, controller, out;
-  std::string params = "cad", controller_params = "ideal";
+  std::string params = "cad", controller_params = "ideal", controller_rules = "thesis";
+  std::string allocation = "thesis";
   std::string plant = "exact", reference = "thesis";
   double plant_hz = 10000.0, controller_hz = 1000.0;
 };
@@ -347,6 +348,8 @@ int run(const Flags& f) {
     a.model = f.model, a.variant = f.variant.empty() ? "spherical" : f.variant, a.experiment = f.experiment;
     a.controller = f.controller, a.out = f.out, a.plant = f.plant == "exact" ? "exact-cad" : f.plant;
     a.reference = f.reference, a.params = f.params, a.controller_params = f.controller_params;
+    a.controller_rules = f.controller_rules;
+    a.allocation = f.allocation;
     a.plant_hz = f.plant_hz, a.controller_hz = f.controller_hz;
     return attitude::run_cli(a);
   }
@@ -426,6 +429,14 @@ Command add_simulate_command(CLI::App& app) {
   cmd->add_option("--variant", f->variant, "variant with one arm: twist, tilt, propeller (default: the file's default)");
   cmd->add_option("--params", f->params, "parameter set of the plant")->capture_default_str();
   cmd->add_option("--controller-params", f->controller_params, "parameter set of the controller's model")
+      ->capture_default_str();
+  cmd->add_option("--controller-rules", f->controller_rules,
+                  "--variant spherical: thesis (the thesis's approximations, as in 4.9) | exact (the plant's own "
+                  "model: what the approximations cost in closed loop; needs --controller-params cad)")
+      ->capture_default_str();
+  cmd->add_option("--allocation", f->allocation,
+                  "--variant spherical: thesis (A+ and atan2 inverse kinematics) | robust (A+ and damped least "
+                  "squares from the previous set-points: smooth through a vanishing thrust and a 90 deg tilt)")
       ->capture_default_str();
   cmd->add_option("--experiment", f->experiment, "square | step-propeller | step-tilt | step-twist (one arm); yaw-pitch | yaw-roll (--variant spherical)")
       ->required();

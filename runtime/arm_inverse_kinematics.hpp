@@ -99,4 +99,60 @@ inline ArmSetpoint<T> arm_inverse_kinematics(const ArmGeometry<T>& g, const T* t
   return s;
 }
 
+// The singularity-robust alternative (thesis ch. 6's future work: damped least squares, after
+// Kajita et al.): instead of inverting p3 by atan2, move the previous set-point (alpha, beta,
+// w = gd^2) towards t_B by damped Gauss-Newton steps on the forward map f = w p3(alpha, beta).
+// In the mount frame f's Jacobian has orthogonal columns,
+//   df/dalpha = w c_beta a,  df/dbeta = w b,  df/dw = p3   (a, b, p3 orthonormal),
+// so its singular values are w |c_beta|, w and 1, and the damped step is per column:
+//   delta_k = sigma_k (u_k . e) / (sigma_k^2 + lambda_k^2),  e = t - f,
+// with lambda_k^2 = lambda^2 (1 - (sigma_k / sigma_eps)^2) below sigma_eps and 0 above
+// (Chiaverini's damping): away from the singularities it is the exact inverse (Newton steps),
+// near them (a vanishing thrust w -> 0, a tilt near 90 deg c_beta -> 0) the angles move no faster
+// than sigma / lambda^2 allows and the error is carried by w. The set-points stay continuous by
+// construction (every call starts from the previous one) and w stays >= 0 (a thrust reversing
+// through zero shrinks w and turns the arm, instead of flipping it by 180 deg in one step). w itself
+// is never damped: it is the direction along the thrust, always well conditioned.
+template <typename T>
+struct DlsParameters {
+  T sigma_eps = T(0);  // below this singular value (rad^2/s^2) the step is damped; e.g. 0.2 w_hover
+  T lambda = T(0);     // the largest damping (rad^2/s^2), e.g. 0.1 w_hover
+  int iterations = 3;  // Gauss-Newton steps per call
+  T max_step = T(0.02);  // the largest change of alpha or beta per call (rad)
+};
+
+template <typename T>
+inline ArmSetpoint<T> arm_inverse_kinematics_dls(const ArmGeometry<T>& g, const T* t_B, const ArmSetpoint<T>& from,
+                                                 const DlsParameters<T>& p) {
+  T e3[3];
+  linalg::cross(g.twist_axis, g.tilt_axis, e3);
+  const T v[3] = {linalg::dot3(g.twist_axis, t_B), linalg::dot3(g.tilt_axis, t_B), linalg::dot3(e3, t_B)};
+  T alpha = from.alpha, beta = from.beta, w = from.gamma_dot * from.gamma_dot;
+  const auto damped = [&](T sigma, T projection) {
+    const T l2 = sigma < p.sigma_eps ? p.lambda * p.lambda * (T(1) - (sigma / p.sigma_eps) * (sigma / p.sigma_eps)) : T(0);
+    const T d = sigma * sigma + l2;
+    return d > T(0) ? sigma * projection / d : T(0);
+  };
+  // Damping bounds a step by |e| / (2 lambda), which a large error (a reversed thrust) still makes
+  // large; so each step is also clamped, to max_step per call in all (a trust region).
+  const T step = p.max_step / T(p.iterations > 0 ? p.iterations : 1);
+  const auto clamp = [&](T x) { return x > step ? step : (x < -step ? -step : x); };
+  for (int it = 0; it < p.iterations; ++it) {
+    const T sa = std::sin(alpha), ca = std::cos(alpha), sb = std::sin(beta), cb = std::cos(beta);
+    const T p3[3] = {sb, -sa * cb, ca * cb};
+    const T a[3] = {T(0), -ca, -sa};          // df/dalpha / (w c_beta)
+    const T b[3] = {cb, sa * sb, -ca * sb};   // df/dbeta / w
+    const T e[3] = {v[0] - w * p3[0], v[1] - w * p3[1], v[2] - w * p3[2]};
+    // The angle columns' scale never drops below sigma_eps / 2: at w = 0 they would vanish and the arm
+    // could not turn towards a reversed thrust; so it turns at a bounded rate while w is small.
+    const T w_eff = w > T(0.5) * p.sigma_eps ? w : T(0.5) * p.sigma_eps;
+    const T sigma_a = w_eff * std::abs(cb), sign_a = cb < T(0) ? T(-1) : T(1);
+    alpha += clamp(sign_a * damped(sigma_a, linalg::dot3(a, e)));
+    beta += clamp(damped(w_eff, linalg::dot3(b, e)));
+    w += linalg::dot3(p3, e);
+    if (w < T(0)) w = T(0);
+  }
+  return {alpha, beta, g.spin * std::sqrt(w)};
+}
+
 }  // namespace ttgen::runtime

@@ -61,6 +61,9 @@ enum class AttitudeReference {
   Full,     // every rate and acceleration fed forward through the hierarchy
 };
 
+// How thrust vectors become arm set-points (--allocation thesis|robust).
+enum class ArmIk { Atan, DampedLeastSquares };
+
 template <class Gen, int NArms, typename T = double>
 class HierarchicalAttitudeController {
  public:
@@ -92,6 +95,11 @@ class HierarchicalAttitudeController {
     // accelerations produce, qdd_B = a_B - M_BB^-1 M_BA v_A (true; measured worse, docs/CONTROL.md).
     bool arm_rows_underactuated_base = false;
     IkTolerances<T> ik{};
+    // The arms' inverse kinematics: the thesis's atan2 inversion, or damped least squares from the
+    // previous set-points (arm_inverse_kinematics.hpp), which stays smooth through a vanishing
+    // thrust and a tilt of 90 deg.
+    ArmIk ik_method = ArmIk::Atan;
+    DlsParameters<T> dls{};
   };
   // The base's desired attitude and its derivatives (psi, theta, phi); jerk and snap are used by
   // the `full` reference only.
@@ -325,8 +333,11 @@ class HierarchicalAttitudeController {
     u[2] = ct * cf * cfg_.weight;
     alloc_.thrust_vectors(u, t);
     for (int i = 0; i < NArms; ++i) {
+      const ArmSetpoint<T> from{near.value[i][0], near.value[i][1], near.value[i][2]};
       const ArmSetpoint<T> a =
-          arm_inverse_kinematics(cfg_.arms[i], t + 3 * i, near.value[i][0], near.value[i][1], cfg_.ik);
+          cfg_.ik_method == ArmIk::DampedLeastSquares
+              ? arm_inverse_kinematics_dls(cfg_.arms[i], t + 3 * i, from, cfg_.dls)
+              : arm_inverse_kinematics(cfg_.arms[i], t + 3 * i, from.alpha, from.beta, cfg_.ik);
       sp[i][0] = a.alpha;
       sp[i][1] = a.beta;
       sp[i][2] = a.gamma_dot;

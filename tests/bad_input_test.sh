@@ -491,6 +491,15 @@ new_case eval_qd_not_a_number
 run eval --model "$MODEL" "${BASE_ARGS[@]}" --q 0,0,0 --qd 0,abc,0
 expect_error "--qd:" "'abc'" "not a number"
 
+# The spherical attitude experiments' own flags, refused before anything runs.
+new_case simulate_unknown_allocation
+run simulate --model "$MODEL" --variant spherical --experiment yaw-pitch --controller hierarchical --allocation dls --out "$OUT"
+expect_error "--allocation" "'dls'" "expected one of thesis, robust"
+
+new_case simulate_exact_controller_needs_cad
+run simulate --model "$MODEL" --variant spherical --experiment yaw-pitch --controller hierarchical --controller-rules exact --controller-params ideal --out "$OUT"
+expect_error "--controller-rules" "twist_tilt_spherical_exact_cad.hpp" "--controller-params cad"
+
 # --version prints the generator version the generated headers' provenance names, exit code 0.
 new_case version
 run --version

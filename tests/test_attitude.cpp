@@ -202,6 +202,101 @@ TEST(ArmIk, TiltNearNinetyDegrees) {
   }
 }
 
+// Damped least squares (--allocation robust): the same set-points as atan2 away from the
+// singularities (Newton steps from a nearby start), a bounded set-point rate through them.
+rt::DlsParameters<double> dls_for(const at::Copter& c) {
+  const double w_hover = c.mass * c.g0 / (static_cast<double>(c.arms.size()) * c.c_p);
+  return {0.2 * w_hover, 0.1 * w_hover, 3, 0.02};
+}
+
+TEST(ArmIkDls, EqualsAtanAwayFromSingularities) {
+  const at::Copter c = copter();
+  const rt::DlsParameters<double> p = dls_for(c);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> a(-3.0, 3.0), b(-1.2, 1.2), w(200.0, 400.0), d(-0.01, 0.01);
+  double worst = 0;
+  for (const auto& g : c.arms)
+    for (int trial = 0; trial < 200; ++trial) {
+      const double alpha = a(rng), beta = b(rng), gd = g.spin * w(rng);
+      double p3[3], t[3];
+      rt::arm_thrust_direction(g, alpha, beta, p3);
+      for (int r = 0; r < 3; ++r) t[r] = gd * gd * p3[r];
+      // From one 1 kHz period away (0.01 rad, 1 % speed): what a call sees in the loop.
+      const rt::ArmSetpoint<double> from{alpha + d(rng), beta + d(rng), gd * (1.0 + d(rng))};
+      const rt::ArmSetpoint<double> s = rt::arm_inverse_kinematics_dls(g, t, from, p);
+      worst = std::max({worst, std::abs(s.alpha - alpha), std::abs(s.beta - beta), std::abs(s.gamma_dot - gd) / std::abs(gd)});
+    }
+  std::printf("DLS vs exact angles, worst %.2e\n", worst);
+  EXPECT_LT(worst, 1e-9);
+}
+
+// p3 circling the twist axis 0.5 deg away (beta = 89.5 deg): atan2 makes alpha run round with the
+// circle, 0.05 rad a call; damped least squares barely moves alpha and keeps the thrust within
+// the 0.5 deg the circle spans.
+TEST(ArmIkDls, TiltThroughNinetyDegreesMovesTheTwistSlowly) {
+  const at::Copter c = copter();
+  const auto& g = c.arms[1];
+  const rt::DlsParameters<double> p = dls_for(c);
+  const double W = 7e4, beta = 89.5 * kDeg;
+  rt::ArmSetpoint<double> atan_sp{0, beta, g.spin * std::sqrt(W)}, dls_sp = atan_sp;
+  double atan_step = 0, dls_step = 0, dls_error = 0;
+  for (int k = 1; k <= 500; ++k) {
+    double p3[3], t[3];
+    rt::arm_thrust_direction(g, 0.05 * k, beta, p3);
+    for (int r = 0; r < 3; ++r) t[r] = W * p3[r];
+    const auto a = rt::arm_inverse_kinematics(g, t, atan_sp.alpha, atan_sp.beta);
+    const auto d = rt::arm_inverse_kinematics_dls(g, t, dls_sp, p);
+    atan_step = std::max(atan_step, std::abs(a.alpha - atan_sp.alpha));
+    dls_step = std::max(dls_step, std::abs(d.alpha - dls_sp.alpha));
+    atan_sp = a;
+    dls_sp = d;
+    double back[3];
+    rt::arm_thrust_direction(g, d.alpha, d.beta, back);
+    double e = 0;
+    for (int r = 0; r < 3; ++r) e += (d.gamma_dot * d.gamma_dot * back[r] - t[r]) * (d.gamma_dot * d.gamma_dot * back[r] - t[r]);
+    dls_error = std::max(dls_error, std::sqrt(e) / W);
+  }
+  std::printf("alpha step per call: atan2 %.4f rad, DLS %.4f rad; DLS thrust error %.4f\n", atan_step, dls_step, dls_error);
+  EXPECT_GT(atan_step, 0.049);
+  EXPECT_LT(dls_step, 0.3 * atan_step);
+  EXPECT_LT(dls_error, 2.0 * std::sin(0.5 * kDeg));
+}
+
+// The commanded thrust reverses, passing 0.1 % of hover from zero: atan2 swings the arm to the
+// other side within a few calls; damped least squares lets the speed run down, turns the arm at a
+// bounded rate, and ends on the reversed thrust.
+TEST(ArmIkDls, ThrustThroughZeroTurnsTheArmGradually) {
+  const at::Copter c = copter();
+  const auto& g = c.arms[0];
+  const rt::DlsParameters<double> p = dls_for(c);
+  double n[3], m[3];
+  rt::arm_thrust_direction(g, 0.3, 0.2, n);
+  rt::arm_thrust_direction(g, 0.3, 0.2 + 0.5 * rt::ik_detail::pi<double>(), m);  // perpendicular to n
+  const double W = 7e4;
+  rt::ArmSetpoint<double> atan_sp{0.3, 0.2, g.spin * std::sqrt(W)}, dls_sp = atan_sp;
+  double atan_step = 0, dls_step = 0;
+  const int K = 2000;
+  for (int k = 1; k <= K; ++k) {
+    const double s = 1.0 - 2.0 * k / K;  // 1 -> -1
+    double t[3];
+    for (int r = 0; r < 3; ++r) t[r] = W * (s * n[r] + 0.001 * m[r]);
+    const auto a = rt::arm_inverse_kinematics(g, t, atan_sp.alpha, atan_sp.beta);
+    const auto d = rt::arm_inverse_kinematics_dls(g, t, dls_sp, p);
+    atan_step = std::max({atan_step, std::abs(a.alpha - atan_sp.alpha), std::abs(a.beta - atan_sp.beta)});
+    dls_step = std::max({dls_step, std::abs(d.alpha - dls_sp.alpha), std::abs(d.beta - dls_sp.beta)});
+    atan_sp = a;
+    dls_sp = d;
+  }
+  double back[3];
+  rt::arm_thrust_direction(g, dls_sp.alpha, dls_sp.beta, back);
+  std::printf("largest angle step: atan2 %.3f rad, DLS %.4f rad; DLS end direction . -n = %.6f, speed %.1f\n", atan_step,
+              dls_step, -rt::linalg::dot3(back, n), dls_sp.gamma_dot);
+  EXPECT_GT(atan_step, 0.5);
+  EXPECT_LE(dls_step, p.max_step + 1e-12);
+  EXPECT_GT(-rt::linalg::dot3(back, n), 0.9999);
+  EXPECT_NEAR(dls_sp.gamma_dot * dls_sp.gamma_dot, W, 1e-3 * W);
+}
+
 // ---- Gains and controller ---------------------------------------------------------------------
 
 TEST(AttitudeGains, ThesisWeightsGiveDecoupledPdGains) {
