@@ -183,7 +183,7 @@ Experiment make_experiment(const std::string& name, bool shortened) {
   }
   const int axis = name == "yaw-pitch" ? 1 : name == "yaw-roll" ? 2 : -1;
   if (axis < 0) throw std::invalid_argument("unknown experiment '" + name + "'");
-  const double move = 8.0, hold = 4.0, t1 = 2.0, stage = move + hold;
+  const double move = 10.0, hold = 2.5, t1 = 2.5, stage = move + hold;
   const double tilt = 30.0 * sim::kDeg, half = sim::kPi;
   e.path[0].moves = {{t1, move, half}};
   e.path[axis].moves = {{t1 + stage, move, tilt}};

@@ -129,6 +129,10 @@ typename Controller<Gen>::Config controller_config(const Copter& c, rt::Attitude
     cfg.kd[k] = g.Kd(k, k);
   }
   cfg.reference = reference;
+  // `full`: 0.2 s lag on the base's acceleration feedforward, so that the twist set-points' rate
+  // does not step where a cycloid starts or ends (docs/CONTROL.md). Measured on yaw-pitch: 0.05 s
+  // asks the twists for more than their limit and diverges, 0.1-0.3 s give the same errors.
+  cfg.feedforward_lag = 0.2;
   // Damped least squares: damped where a singular value w |c_beta| or w falls below a fifth of
   // the hover thrust (a tilt beyond 78 deg, a thrust below 20 % of hover), at most a tenth of it.
   cfg.ik_method = ik;

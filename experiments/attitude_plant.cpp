@@ -8,13 +8,7 @@ namespace ttgen::experiments::attitude {
 using PlantModel = ttgen_generated::twist_tilt_spherical_exact_cad::Equations;
 static_assert(PlantModel::kSize == kN, "the spherical copter: 15 coordinates");
 
-void ExactPlant::Model::mass_matrix(const double* q, const double* qd, double* M) { PlantModel::mass_matrix(q, qd, M); }
-void ExactPlant::Model::coriolis_times_qd(const double* q, const double* qd, double* out) {
-  PlantModel::coriolis_times_qd(q, qd, out);
-}
-void ExactPlant::Model::thrust(const double* q, const double* qd, double* out) { PlantModel::thrust(q, qd, out); }
-void ExactPlant::Model::drag(const double* q, const double* qd, double* out) { PlantModel::drag(q, qd, out); }
-void ExactPlant::Model::gravity(const double* q, const double* qd, double* out) { PlantModel::gravity(q, qd, out); }
+TTGEN_DEFINE_COMPILED_MODEL(ExactCadModel, PlantModel)
 
 Vec ExactPlant::acceleration(const Vec& q, const Vec& qd, const Vec& tau) {
   Eigen::Matrix<double, kN, kN, Eigen::RowMajor> M;

@@ -147,12 +147,12 @@ int run_cli(const CliFlags& f) {
   if (f.controller_params != "ideal" && f.controller_params != "cad")
     throw InputError("--controller-params: the controller's model is a committed header, "
                      "twist_tilt_spherical_thesis_ideal.hpp or twist_tilt_spherical_thesis_cad.hpp: 'ideal' or 'cad'");
-  require("--controller-rules", f.controller_rules, {"thesis", "exact"});
+  require("--controller-rules", f.controller_rules, {"thesis", "thesis-ch3", "exact"});
   require("--allocation", f.allocation, {"thesis", "robust"});
   const rt::ArmIk ik = f.allocation == "robust" ? rt::ArmIk::DampedLeastSquares : rt::ArmIk::Atan;
-  if (f.controller_rules == "exact" && f.controller_params != "cad")
-    throw InputError("--controller-rules: 'exact' is the plant's own committed header, twist_tilt_spherical_exact_cad.hpp: "
-                     "it needs --controller-params cad");
+  if (f.controller_rules != "thesis" && f.controller_params != "cad")
+    throw InputError("--controller-rules: '" + f.controller_rules + "' is the committed header twist_tilt_spherical_" +
+                     (f.controller_rules == "exact" ? "exact" : "thesis_ch3") + "_cad.hpp: it needs --controller-params cad");
   const double ratio = f.plant_hz / f.controller_hz;
   if (!(f.plant_hz > 0) || !(f.controller_hz > 0) || std::abs(ratio - std::round(ratio)) > 1e-9 || ratio < 1.0)
     throw InputError("--plant-hz: expected a positive integer multiple of a positive --controller-hz");
@@ -186,7 +186,8 @@ int run_cli(const CliFlags& f) {
     if (plant == "mujoco") return simulate(MujocoPlant(model, 1.0 / o.plant_hz), controller, e, c, o);
     return simulate(ExactPlant{}, controller, e, c, o);
   };
-  const Result r = f.controller_rules == "exact"   ? run_with(ExactPlant::Model{})
+  const Result r = f.controller_rules == "exact"        ? run_with(ExactCadModel{})
+                   : f.controller_rules == "thesis-ch3" ? run_with(ThesisCh3CadModel{})
                    : f.controller_params == "cad" ? run_with(ControlModelCad{})
                                                   : run_with(ControlModel{});
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

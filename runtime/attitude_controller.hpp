@@ -94,6 +94,9 @@ class HierarchicalAttitudeController {
     // Step 7's base acceleration on the arm rows: v_B (false), or the one the arms' commanded
     // accelerations produce, qdd_B = a_B - M_BB^-1 M_BA v_A (true; measured worse, docs/CONTROL.md).
     bool arm_rows_underactuated_base = false;
+    // `full`: the time constant (s) of a first-order lag on the base's acceleration feedforward;
+    // 0 feeds qdd_d, its jerk and snap as they are (see feedforward()).
+    T feedforward_lag = T(0);
     IkTolerances<T> ik{};
     // The arms' inverse kinematics: the thesis's atan2 inversion, or damped least squares from the
     // previous set-points (arm_inverse_kinematics.hpp), which stays smooth through a vanishing
@@ -139,16 +142,19 @@ class HierarchicalAttitudeController {
     if (cfg_.base_accel_mode == 0)
       for (int k = 0; k < 3; ++k)
         aB[k] = (full ? r.qdd[k] : T(0)) + cfg_.kp[k] * (r.q[k] - q[k]) + cfg_.kd[k] * ((printed ? T(0) : r.qd[k]) - qd[k]);
+    // `full`: the base's acceleration feedforward and its two derivatives (Config::feedforward_lag).
+    T ff[3], ff1[3], ff2[3];
+    feedforward(r, ff, ff1, ff2);
     // Step 1 and the derivatives of v_B along the closed loop (step 6).
     T vB[3], vB1[3], vB2[3];
     for (int k = 0; k < 3; ++k) {
       const T qd_ref = printed ? T(0) : r.qd[k];
       const T ep = r.q[k] - q[k], ev = qd_ref - qd[k];
-      vB[k] = (full ? r.qdd[k] : T(0)) + cfg_.kp[k] * ep + cfg_.kd[k] * ev;
+      vB[k] = ff[k] + cfg_.kp[k] * ep + cfg_.kd[k] * ev;
       const T e2 = r.qdd[k] - aB[k];
-      vB1[k] = (full ? r.qddd[k] : T(0)) + cfg_.kp[k] * ev + cfg_.kd[k] * e2;
+      vB1[k] = ff1[k] + cfg_.kp[k] * ev + cfg_.kd[k] * e2;
       const T e3 = r.qddd[k] - vB1[k];
-      vB2[k] = (full ? r.qdddd[k] : T(0)) + cfg_.kp[k] * e2 + cfg_.kd[k] * e3;
+      vB2[k] = ff2[k] + cfg_.kp[k] * e2 + cfg_.kd[k] * e3;
     }
     // Step 2: tau_B = M_BB v_B + [C qd + g]_B (+ M_BA qdd_A,d for `full`), with the arm rates of the
     // base rows' C qd from the previous call's set-points.
@@ -218,6 +224,11 @@ class HierarchicalAttitudeController {
       out.tau[row] = s;
     }
     for (int row = 0; row < 3; ++row) out.tau[row] = tauB[row];
+    // The feedforward's filter state, one period on (exact for the reference held over it).
+    if (full && cfg_.feedforward_lag > T(0)) {
+      const T a = T(1) - std::exp(-cfg_.dt / cfg_.feedforward_lag);
+      for (int k = 0; k < 3; ++k) qdd_ff_[k] += a * (r.qdd[k] - qdd_ff_[k]);
+    }
   }
 
  private:
@@ -229,6 +240,32 @@ class HierarchicalAttitudeController {
     T value[NArms][3] = {}, rate[NArms][3] = {}, accel[NArms][3] = {};
   };
 
+  // The base's feedforward of `full`: q_B,d's acceleration, jerk and snap, or with
+  // Config::feedforward_lag > 0 the acceleration through a first-order lag and the lag's own
+  // derivatives, a' = (qdd_d - a) / lag, a'' = (qddd_d - a') / lag: continuous where the
+  // reference's jerk steps (a cycloid's start and end), so tau_B's rate and the arm set-points'
+  // rates are continuous there too. Other references: none.
+  void feedforward(const BaseReference& r, T* ff, T* ff1, T* ff2) {
+    const bool full = cfg_.reference == AttitudeReference::Full;
+    if (full && cfg_.feedforward_lag > T(0) && !ff_started_) {
+      for (int k = 0; k < 3; ++k) qdd_ff_[k] = r.qdd[k];
+      ff_started_ = true;
+    }
+    for (int k = 0; k < 3; ++k) {
+      if (!full) {
+        ff[k] = ff1[k] = ff2[k] = T(0);
+      } else if (cfg_.feedforward_lag > T(0)) {
+        ff[k] = qdd_ff_[k];
+        ff1[k] = (r.qdd[k] - qdd_ff_[k]) / cfg_.feedforward_lag;
+        ff2[k] = (r.qddd[k] - ff1[k]) / cfg_.feedforward_lag;
+      } else {
+        ff[k] = r.qdd[k];
+        ff1[k] = r.qddd[k];
+        ff2[k] = r.qdddd[k];
+      }
+    }
+  }
+
   void start(const T* q, const T* qd) {
     for (int i = 0; i < NArms; ++i) {
       set_.value[i][0] = q[3 + 3 * i];
@@ -237,6 +274,7 @@ class HierarchicalAttitudeController {
       for (int j = 0; j < 3; ++j) set_.rate[i][j] = set_.accel[i][j] = T(0);
     }
     for (int k = 0; k < kSize; ++k) arm_accel_[k] = T(0);
+    ff_started_ = false;
     started_ = true;
   }
 
@@ -350,6 +388,8 @@ class HierarchicalAttitudeController {
   ArmSet set_{};
   T arm_accel_[kSize] = {};  // the last commanded accelerations (arm rows)
   bool started_ = false;
+  T qdd_ff_[3] = {};  // the lagged base acceleration of feedforward()
+  bool ff_started_ = false;
 };
 
 }  // namespace ttgen::runtime

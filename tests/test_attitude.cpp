@@ -37,14 +37,13 @@ using ttgen::runtime::sim::kDeg;
 
 const std::string kSource = TTGEN_SOURCE_DIR;
 
-// Closed-loop limits (deg) on the shortened yaw-pitch. Measured (Release): full 0.988 / 2.948,
-// thesis 5.450 / 3.174 (attitude / arm). The limits are 1.5x that, not 10x: the negative control
-// without the gyroscopic terms measured 0.998 / 5.766, i.e. it costs a factor 2 in the arm error,
-// and a 10x limit could not fail. The targets for the whole experiment are 1 / 1 (full)
-// and 4 / 2 (thesis); they are not met (docs/CONTROL.md).
-constexpr double kFullAttitudeLimitDeg = 1.5, kFullArmLimitDeg = 4.5;
-constexpr double kThesisAttitudeLimitDeg = 8.0, kThesisArmLimitDeg = 5.0;
-constexpr double kMujocoLimitDeg = 1e-9;  // measured 1.6e-13 deg
+// Closed-loop limits (deg) on the shortened yaw-pitch: the targets, 1 / 1 with `full` (on
+// the thesis-ch3/cad model) and 4 / 2 with `thesis` (attitude / arm). Measured (Release): full
+// 0.465 / 0.546, thesis 3.632 / 1.265. The negative control without the gyroscopic terms measured
+// 0.503 / 2.647: it costs a factor 5 in the arm error, which these limits catch.
+constexpr double kFullAttitudeLimitDeg = 1.0, kFullArmLimitDeg = 1.0;
+constexpr double kThesisAttitudeLimitDeg = 4.0, kThesisArmLimitDeg = 2.0;
+constexpr double kMujocoLimitDeg = 1e-9;  // measured 3.4e-14 deg
 
 at::Copter copter(const std::string& file = "models/twist_tilt.yaml") {
   const ttgen::Model m = ttgen::load_model(kSource + "/" + file, "spherical", "cad");
@@ -432,12 +431,14 @@ void print(const char* what, const at::Result& r) {
               r.metrics.max_arm_error / kDeg);
 }
 
-// The shortened yaw-pitch experiment (hover, yaw 0 -> 180 deg, hold, pitch 0 -> 30 deg: 26 s; the
-// first 4 s under the sanitizers) on the exact/cad plant, both references.
-double scenario_s() { return short_runs() ? 4.0 : 26.0; }
+// The shortened yaw-pitch experiment (hover, yaw 0 -> 180 deg, hold, pitch 0 -> 30 deg: 27.5 s; the
+// first 4 s under the sanitizers) on the exact/cad plant: `full` on the thesis-ch3/cad model (the
+// configuration of the 1 deg targets), `thesis` on the thesis/ideal one (like for like).
+double scenario_s() { return short_runs() ? 4.0 : at::make_experiment("yaw-pitch", true).duration; }
+using FullModel = at::ThesisCh3CadModel;
 
 TEST(AttitudeClosedLoop, FullReferenceTracksTheShortenedYawPitch) {
-  const at::Result r = run(copter(), rt::AttitudeReference::Full, false, scenario_s());
+  const at::Result r = run<FullModel>(copter(), rt::AttitudeReference::Full, false, scenario_s());
   print("full, exact/cad", r);
   EXPECT_TRUE(r.metrics.bounded());
   EXPECT_DOUBLE_EQ(r.simulated_s, scenario_s());
@@ -458,9 +459,9 @@ TEST(AttitudeClosedLoop, ThesisReferenceTracksTheShortenedYawPitch) {
 // acceleration v_B instead of the model's (the positive feedback of docs/CONTROL.md), and with the
 // gyroscopic and Coriolis terms left out of N. Each must break what the tests above assert.
 TEST(AttitudeClosedLoop, NegativeControlCommandedBaseAccelerationFails) {
-  if (short_runs()) GTEST_SKIP() << "the shortened-further scenario ends before the divergence (measured at 9.4 s)";
-  const at::Result r = run(copter(), rt::AttitudeReference::Full, false, scenario_s(),
-                           [](auto& cfg) { cfg.base_accel_mode = 0; });
+  if (short_runs()) GTEST_SKIP() << "the shortened-further scenario ends before the divergence (measured at 10.3 s)";
+  const at::Result r = run<FullModel>(copter(), rt::AttitudeReference::Full, false, scenario_s(),
+                                      [](auto& cfg) { cfg.base_accel_mode = 0; });
   print("full, rates along v_B (negative control)", r);
   EXPECT_TRUE(!r.metrics.bounded() || r.metrics.max_attitude_error > kFullAttitudeLimitDeg * kDeg ||
               r.metrics.max_arm_error > kFullArmLimitDeg * kDeg);
@@ -468,8 +469,8 @@ TEST(AttitudeClosedLoop, NegativeControlCommandedBaseAccelerationFails) {
 
 TEST(AttitudeClosedLoop, NegativeControlWithoutGyroscopicTermsFails) {
   if (short_runs()) GTEST_SKIP() << "the arm error grows in the pitch move, after the shortened-further scenario";
-  const at::Result r = run(copter(), rt::AttitudeReference::Full, false, scenario_s(),
-                           [](auto& cfg) { cfg.drop_coriolis = true; });
+  const at::Result r = run<FullModel>(copter(), rt::AttitudeReference::Full, false, scenario_s(),
+                                      [](auto& cfg) { cfg.drop_coriolis = true; });
   print("full, C qd left out of N (negative control)", r);
   EXPECT_TRUE(!r.metrics.bounded() || r.metrics.max_attitude_error > kFullAttitudeLimitDeg * kDeg ||
               r.metrics.max_arm_error > kFullArmLimitDeg * kDeg);
@@ -480,7 +481,8 @@ TEST(AttitudeClosedLoop, NegativeControlWithoutGyroscopicTermsFails) {
 TEST(AttitudeClosedLoop, MujocoPlantMatchesTheExactCadPlant) {
   const at::Copter c = copter();
   const double T = 3.0;
-  const at::Result a = run(c, rt::AttitudeReference::Full, false, T), b = run(c, rt::AttitudeReference::Full, true, T);
+  const at::Result a = run<FullModel>(c, rt::AttitudeReference::Full, false, T);
+  const at::Result b = run<FullModel>(c, rt::AttitudeReference::Full, true, T);
   ASSERT_EQ(a.log.size(), b.log.size());
   double worst = 0;
   for (size_t k = 0; k < a.log.size(); ++k)
