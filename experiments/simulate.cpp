@@ -431,14 +431,15 @@ Command add_simulate_command(CLI::App& app) {
   cmd->add_option("--controller-params", f->controller_params, "parameter set of the controller's model")
       ->capture_default_str();
   cmd->add_option("--controller-rules", f->controller_rules,
-                  "--variant spherical: thesis (the thesis's approximations, as in 4.9) | exact (the plant's own "
-                  "model: what the approximations cost in closed loop; needs --controller-params cad)")
+                  "--variant spherical: thesis (the thesis's approximations, as in 4.9) | thesis-ch3 (every Coriolis "
+                  "term, no propeller angle: the `full` reference's 1 deg configuration) | exact (the plant's own "
+                  "model); thesis-ch3 and exact need --controller-params cad")
       ->capture_default_str();
   cmd->add_option("--allocation", f->allocation,
                   "--variant spherical: thesis (A+ and atan2 inverse kinematics) | robust (A+ and damped least "
                   "squares from the previous set-points: smooth through a vanishing thrust and a 90 deg tilt)")
       ->capture_default_str();
-  cmd->add_option("--experiment", f->experiment, "square | step-propeller | step-tilt | step-twist (one arm); yaw-pitch | yaw-roll (--variant spherical)")
+  cmd->add_option("--experiment", f->experiment, "square | step-propeller | step-tilt | step-twist (one arm); yaw-pitch | yaw-roll | roll-90 (--variant spherical)")
       ->required();
   cmd->add_option("--controller", f->controller, "siso | mimo (one arm); hierarchical (--variant spherical)")->required();
   cmd->add_option("--out", f->out, "output directory (created if missing)")->required();
