@@ -53,6 +53,16 @@ inline T nearest_turn(T x, T near) {
 }
 }  // namespace ik_detail
 
+// A vector of B in the arm's mount frame (e1 twist axis, e2 tilt axis at alpha = 0, e3 = e1 x e2).
+template <typename T>
+inline void in_mount_frame(const ArmGeometry<T>& g, const T* x_B, T* x) {
+  T e3[3];
+  linalg::cross(g.twist_axis, g.tilt_axis, e3);
+  x[0] = linalg::dot3(g.twist_axis, x_B);
+  x[1] = linalg::dot3(g.tilt_axis, x_B);
+  x[2] = linalg::dot3(e3, x_B);
+}
+
 // The arm's propeller axis p3 in B for given angles (the forward kinematics the IK inverts).
 template <typename T>
 inline void arm_thrust_direction(const ArmGeometry<T>& g, T alpha, T beta, T* p3_B) {
@@ -69,9 +79,8 @@ inline ArmSetpoint<T> arm_inverse_kinematics(const ArmGeometry<T>& g, const T* t
                                              const IkTolerances<T>& tol = {}) {
   using ik_detail::nearest_turn;
   using ik_detail::pi;
-  T e3[3];
-  linalg::cross(g.twist_axis, g.tilt_axis, e3);
-  const T v[3] = {linalg::dot3(g.twist_axis, t_B), linalg::dot3(g.tilt_axis, t_B), linalg::dot3(e3, t_B)};
+  T v[3];
+  in_mount_frame(g, t_B, v);
   const T mag = std::sqrt(linalg::dot3(v, v));
   ArmSetpoint<T> s{alpha_now, beta_now, T(0)};
   if (!(mag > tol.thrust_eps)) return s;
@@ -124,9 +133,8 @@ struct DlsParameters {
 template <typename T>
 inline ArmSetpoint<T> arm_inverse_kinematics_dls(const ArmGeometry<T>& g, const T* t_B, const ArmSetpoint<T>& from,
                                                  const DlsParameters<T>& p) {
-  T e3[3];
-  linalg::cross(g.twist_axis, g.tilt_axis, e3);
-  const T v[3] = {linalg::dot3(g.twist_axis, t_B), linalg::dot3(g.tilt_axis, t_B), linalg::dot3(e3, t_B)};
+  T v[3];
+  in_mount_frame(g, t_B, v);
   T alpha = from.alpha, beta = from.beta, w = from.gamma_dot * from.gamma_dot;
   const auto damped = [&](T sigma, T projection) {
     const T l2 = sigma < p.sigma_eps ? p.lambda * p.lambda * (T(1) - (sigma / p.sigma_eps) * (sigma / p.sigma_eps)) : T(0);

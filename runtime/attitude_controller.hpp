@@ -129,7 +129,7 @@ class HierarchicalAttitudeController {
   const Allocation<T, NArms>& allocation() const { return alloc_; }
 
   void compute(const BaseReference& r, const T* q, const T* qd, Output& out) {
-    if (!started_) start(q, qd);
+    if (!started_) start(r, q, qd);
     const bool printed = cfg_.reference == AttitudeReference::Printed;
     const bool full = cfg_.reference == AttitudeReference::Full;
     Eval e;
@@ -245,12 +245,8 @@ class HierarchicalAttitudeController {
   // derivatives, a' = (qdd_d - a) / lag, a'' = (qddd_d - a') / lag: continuous where the
   // reference's jerk steps (a cycloid's start and end), so tau_B's rate and the arm set-points'
   // rates are continuous there too. Other references: none.
-  void feedforward(const BaseReference& r, T* ff, T* ff1, T* ff2) {
+  void feedforward(const BaseReference& r, T* ff, T* ff1, T* ff2) const {
     const bool full = cfg_.reference == AttitudeReference::Full;
-    if (full && cfg_.feedforward_lag > T(0) && !ff_started_) {
-      for (int k = 0; k < 3; ++k) qdd_ff_[k] = r.qdd[k];
-      ff_started_ = true;
-    }
     for (int k = 0; k < 3; ++k) {
       if (!full) {
         ff[k] = ff1[k] = ff2[k] = T(0);
@@ -266,7 +262,7 @@ class HierarchicalAttitudeController {
     }
   }
 
-  void start(const T* q, const T* qd) {
+  void start(const BaseReference& r, const T* q, const T* qd) {
     for (int i = 0; i < NArms; ++i) {
       set_.value[i][0] = q[3 + 3 * i];
       set_.value[i][1] = q[4 + 3 * i];
@@ -274,7 +270,7 @@ class HierarchicalAttitudeController {
       for (int j = 0; j < 3; ++j) set_.rate[i][j] = set_.accel[i][j] = T(0);
     }
     for (int k = 0; k < kSize; ++k) arm_accel_[k] = T(0);
-    ff_started_ = false;
+    for (int k = 0; k < 3; ++k) qdd_ff_[k] = r.qdd[k];  // the lag starts settled
     started_ = true;
   }
 
@@ -389,7 +385,6 @@ class HierarchicalAttitudeController {
   T arm_accel_[kSize] = {};  // the last commanded accelerations (arm rows)
   bool started_ = false;
   T qdd_ff_[3] = {};  // the lagged base acceleration of feedforward()
-  bool ff_started_ = false;
 };
 
 }  // namespace ttgen::runtime

@@ -9,25 +9,15 @@
 #include "evaluator.hpp"
 #include "twist_tilt_spherical_exact_cad.hpp"
 
+#include "heap_counter.hpp"
+
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cstdio>
 #include <cstdlib>
-#include <new>
 #include <functional>
 #include <random>
 #include <string>
-
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"  // malloc/free behind new/delete, on purpose
-static std::atomic<long> g_allocations{0};
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace {
 
@@ -437,22 +427,29 @@ void print(const char* what, const at::Result& r) {
 double scenario_s() { return short_runs() ? 4.0 : at::make_experiment("yaw-pitch", true).duration; }
 using FullModel = at::ThesisCh3CadModel;
 
+// Bounded over the whole scenario and within the limits (deg): what the two references must do,
+// and what each negative control must not.
+bool tracks(const at::Result& r, double attitude_deg, double arm_deg) {
+  return r.metrics.bounded() && r.simulated_s == scenario_s() && r.metrics.max_attitude_error < attitude_deg * kDeg &&
+         r.metrics.max_arm_error < arm_deg * kDeg;
+}
+void expect_tracks(const at::Result& r, double attitude_deg, double arm_deg) {
+  EXPECT_TRUE(r.metrics.bounded());
+  EXPECT_DOUBLE_EQ(r.simulated_s, scenario_s());
+  EXPECT_LT(r.metrics.max_attitude_error, attitude_deg * kDeg);
+  EXPECT_LT(r.metrics.max_arm_error, arm_deg * kDeg);
+}
+
 TEST(AttitudeClosedLoop, FullReferenceTracksTheShortenedYawPitch) {
   const at::Result r = run<FullModel>(copter(), rt::AttitudeReference::Full, false, scenario_s());
   print("full, exact/cad", r);
-  EXPECT_TRUE(r.metrics.bounded());
-  EXPECT_DOUBLE_EQ(r.simulated_s, scenario_s());
-  EXPECT_LT(r.metrics.max_attitude_error, kFullAttitudeLimitDeg * kDeg);
-  EXPECT_LT(r.metrics.max_arm_error, kFullArmLimitDeg * kDeg);
+  expect_tracks(r, kFullAttitudeLimitDeg, kFullArmLimitDeg);
 }
 
 TEST(AttitudeClosedLoop, ThesisReferenceTracksTheShortenedYawPitch) {
   const at::Result r = run(copter(), rt::AttitudeReference::Thesis, false, scenario_s());
   print("thesis, exact/cad", r);
-  EXPECT_TRUE(r.metrics.bounded());
-  EXPECT_DOUBLE_EQ(r.simulated_s, scenario_s());
-  EXPECT_LT(r.metrics.max_attitude_error, kThesisAttitudeLimitDeg * kDeg);
-  EXPECT_LT(r.metrics.max_arm_error, kThesisArmLimitDeg * kDeg);
+  expect_tracks(r, kThesisAttitudeLimitDeg, kThesisArmLimitDeg);
 }
 
 // Negative controls: the same scenario with the set-points' rates taken along the commanded base
@@ -463,8 +460,7 @@ TEST(AttitudeClosedLoop, NegativeControlCommandedBaseAccelerationFails) {
   const at::Result r = run<FullModel>(copter(), rt::AttitudeReference::Full, false, scenario_s(),
                                       [](auto& cfg) { cfg.base_accel_mode = 0; });
   print("full, rates along v_B (negative control)", r);
-  EXPECT_TRUE(!r.metrics.bounded() || r.metrics.max_attitude_error > kFullAttitudeLimitDeg * kDeg ||
-              r.metrics.max_arm_error > kFullArmLimitDeg * kDeg);
+  EXPECT_FALSE(tracks(r, kFullAttitudeLimitDeg, kFullArmLimitDeg));
 }
 
 TEST(AttitudeClosedLoop, NegativeControlWithoutGyroscopicTermsFails) {
@@ -472,8 +468,7 @@ TEST(AttitudeClosedLoop, NegativeControlWithoutGyroscopicTermsFails) {
   const at::Result r = run<FullModel>(copter(), rt::AttitudeReference::Full, false, scenario_s(),
                                       [](auto& cfg) { cfg.drop_coriolis = true; });
   print("full, C qd left out of N (negative control)", r);
-  EXPECT_TRUE(!r.metrics.bounded() || r.metrics.max_attitude_error > kFullAttitudeLimitDeg * kDeg ||
-              r.metrics.max_arm_error > kFullArmLimitDeg * kDeg);
+  EXPECT_FALSE(tracks(r, kFullAttitudeLimitDeg, kFullArmLimitDeg));
 }
 
 // MuJoCo stepping the MJCF of the same model with the same torques, thrusts and drags closes the
