@@ -5,6 +5,8 @@
 #include "report_io.hpp"
 #include "attitude.hpp"
 #include "commands.hpp"
+#include "derivation.hpp"
+#include "evaluator.hpp"
 #include "model.hpp"
 #include "output_dir.hpp"
 
@@ -16,6 +18,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <sstream>
 
 namespace ttgen::experiments::attitude {
@@ -134,6 +137,42 @@ std::vector<std::string> plot(const std::string& dir, const std::string& stem, c
   return run_gnuplot(dir, gp) ? pngs : std::vector<std::string>{};
 }
 
+// The 15-DOF runs compile the committed headers in; the mapper, IK and limits come from the file.
+// So the file's equations (rules, parameter set) must be the header's: a copy with an edited value
+// or another arm geometry would otherwise run one model's allocation on another's dynamics.
+// Compared at a few random states (the interpreted program against the compiled header).
+template <class Gen>
+void require_committed(const std::string& file, const std::string& variant, const std::string& rules,
+                       const std::string& params, const std::string& header) {
+  const Model m = load_model(file, variant, params);
+  const Derivation d = derive(m, parse_rule_set(rules), false);
+  const NumericEquations eq(d);
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  double worst = 0, scale = 0;
+  for (int trial = 0; trial < 3; ++trial) {
+    double q[kN], qd[kN], M[kN * kN], c[kN], fr[kN], dr[kN], g[kN], M2[kN * kN], c2[kN], f2[kN], d2[kN], g2[kN];
+    for (int k = 0; k < kN; ++k) q[k] = u(rng), qd[k] = (k % 3 == 2 && k > 2 ? 300.0 : 1.0) * u(rng);
+    eq.evaluate(q, qd, M, c, fr, dr, g);
+    Gen::mass_matrix(q, qd, M2);
+    Gen::coriolis_times_qd(q, qd, c2);
+    Gen::thrust(q, qd, f2);
+    Gen::drag(q, qd, d2);
+    Gen::gravity(q, qd, g2);
+    for (int k = 0; k < kN * kN; ++k) worst = std::max(worst, std::abs(M[k] - M2[k])), scale = std::max(scale, std::abs(M[k]));
+    for (int k = 0; k < kN; ++k) {
+      const double n = c[k] + fr[k] + dr[k] + g[k], n2 = c2[k] + f2[k] + d2[k] + g2[k];
+      worst = std::max(worst, std::abs(n - n2));
+      scale = std::max(scale, std::abs(n));
+    }
+  }
+  if (!(worst <= 1e-9 * scale))
+    throw InputError(file + ": variants." + variant + ", rules " + rules + ", parameter_sets." + params +
+                     ": not the equations of the committed header " + header +
+                     " that the spherical experiments run (largest difference " + std::to_string(worst) +
+                     "); change models/twist_tilt.yaml itself, then scripts/regenerate and scripts/build");
+}
+
 }  // namespace
 
 int run_cli(const CliFlags& f) {
@@ -167,6 +206,7 @@ int run_cli(const CliFlags& f) {
     if (model.coordinates[static_cast<size_t>(i)].name != names[i])
       throw InputError(f.model + ": variants." + model.variant + ": coordinate " + std::to_string(i) + " is '" +
                        model.coordinates[static_cast<size_t>(i)].name + "', the committed headers' is '" + names[i] + "'");
+  require_committed<ExactCadModel>(f.model, model.variant, "exact", "cad", "twist_tilt_spherical_exact_cad.hpp");
   const Copter c = copter_from_model(model);
   if (c.arms.size() != static_cast<size_t>(kArms)) throw InputError(f.model + ": the attitude experiments need four arms");
 
@@ -180,6 +220,10 @@ int run_cli(const CliFlags& f) {
   const std::string plant = f.plant == "mujoco" ? "mujoco" : "exact-cad";
   const auto t0 = std::chrono::steady_clock::now();
   const auto run_with = [&](auto gen) {
+    const std::string header = "twist_tilt_spherical_" + (f.controller_rules == "thesis-ch3" ? std::string("thesis_ch3")
+                                                                                             : f.controller_rules) +
+                               "_" + f.controller_params + ".hpp";
+    require_committed<decltype(gen)>(f.model, model.variant, f.controller_rules, f.controller_params, header);
     Controller<decltype(gen)> controller;
     if (!controller.configure(controller_config<decltype(gen)>(c, o.reference, o.controller_hz, ik)))
       throw InputError(f.model + ": the arms' allocation matrix does not have rank 6");

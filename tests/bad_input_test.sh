@@ -500,6 +500,13 @@ new_case simulate_exact_controller_needs_cad
 run simulate --model "$MODEL" --variant spherical --experiment yaw-pitch --controller hierarchical --controller-rules exact --controller-params ideal --out "$OUT"
 expect_error "--controller-rules" "twist_tilt_spherical_exact_cad.hpp" "--controller-params cad"
 
+# The 15-DOF experiments run the committed headers: an edited copy of the model is refused, not
+# simulated with one model's mapper on another's dynamics.
+new_case simulate_spherical_edited_model
+replace 'm_P: 0.049' 'm_P: 0.05'
+run simulate --model "$MODEL" --variant spherical --experiment yaw-pitch --controller hierarchical --out "$OUT"
+expect_error "$MODEL" "parameter_sets.cad" "not the equations of the committed header twist_tilt_spherical_exact_cad.hpp"
+
 # --version prints the generator version the generated headers' provenance names, exit code 0.
 new_case version
 run --version
