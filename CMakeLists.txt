@@ -27,6 +27,7 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(OpenSSL REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
 
 # derive/: the symbolic pipeline, one file per stage.
 add_library(ttgen_derive STATIC
@@ -52,9 +53,11 @@ target_link_libraries(ttgen_control_design INTERFACE ttgen_runtime)
 add_library(ttgen_experiments STATIC experiments/mjcf_command.cpp experiments/simulate.cpp experiments/compare.cpp
   experiments/trajectory.cpp experiments/torque_comparison.cpp experiments/report_io.cpp experiments/output_dir.cpp
   experiments/mujoco_model.cpp experiments/attitude.cpp experiments/attitude_plant.cpp experiments/attitude_ch3_model.cpp
+  experiments/flight_plant.cpp experiments/flight_ch3_model.cpp experiments/flight_scaled_model.cpp
   experiments/attitude_simulate.cpp)
 target_include_directories(ttgen_experiments PUBLIC experiments)
-target_link_libraries(ttgen_experiments PUBLIC ttgen_derive ttgen_runtime ttgen_control_design mujoco nlohmann_json::nlohmann_json)
+target_link_libraries(ttgen_experiments PUBLIC ttgen_derive ttgen_runtime ttgen_control_design mujoco nlohmann_json::nlohmann_json
+  Threads::Threads)
 target_compile_options(ttgen_experiments PRIVATE -Wall -Wextra)
 
 # cli/: the ttgen program, above every layer (derive, experiments).

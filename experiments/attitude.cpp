@@ -6,6 +6,7 @@
 
 #include <mujoco/mujoco.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -91,11 +92,11 @@ namespace {
 // exact plant.
 const MujocoModel* g_model = nullptr;
 std::vector<mjtNum>* g_qfrc = nullptr;
-const Vec* g_tau = nullptr;
+const double* g_tau = nullptr;
 void control_callback(const mjModel* m, mjData* d) {
   if (!g_model || d != g_model->d) return;
   g_model->propeller_forces(g_qfrc->data());
-  for (int i = 0; i < m->nv; ++i) d->qfrc_applied[i] = (*g_tau)(i) + (*g_qfrc)[static_cast<size_t>(i)];
+  for (int i = 0; i < m->nv; ++i) d->qfrc_applied[i] = g_tau[i] + (*g_qfrc)[static_cast<size_t>(i)];
 }
 }  // namespace
 
@@ -106,27 +107,28 @@ MujocoPlant::MujocoPlant(const Model& model, double h) : impl_(std::make_unique<
 }
 MujocoPlant::~MujocoPlant() = default;
 
-void MujocoPlant::step(Vec& q, Vec& qd, const Vec& tau, double h) const {
+void MujocoPlant::step(double* q, double* qd, const double* tau, int n, double h) const {
   mjModel* m = impl_->mj.m;
   mjData* d = impl_->mj.d;
   if (h != m->opt.timestep) throw std::logic_error("MujocoPlant: step differs from the construction's");
-  for (int i = 0; i < kN; ++i) {
-    d->qpos[i] = q(i);
-    d->qvel[i] = qd(i);
+  if (n != m->nv || n != m->nq) throw std::logic_error("MujocoPlant: the state's size is not the model's");
+  for (int i = 0; i < n; ++i) {
+    d->qpos[i] = q[i];
+    d->qvel[i] = qd[i];
   }
   d->time = 0;
   g_model = &impl_->mj;
   g_qfrc = &impl_->qfrc;
-  g_tau = &tau;
+  g_tau = tau;
   mjcb_control = control_callback;
   mj_step(m, d);
   mjcb_control = nullptr;
   g_model = nullptr;
   g_qfrc = nullptr;
   g_tau = nullptr;
-  for (int i = 0; i < kN; ++i) {
-    q(i) = d->qpos[i];
-    qd(i) = d->qvel[i];
+  for (int i = 0; i < n; ++i) {
+    q[i] = d->qpos[i];
+    qd[i] = d->qvel[i];
   }
 }
 
@@ -155,74 +157,79 @@ static void cycloid_derivatives(const sim::CycloidPath& p, double t, double* r) 
   }
 }
 
-Controller<>::BaseReference Experiment::at(double t) const {
-  Controller<>::BaseReference r;
-  for (int k = 0; k < 3; ++k) {
-    double v[5];
-    cycloid_derivatives(path[k], t, v);
-    r.q[k] = v[0], r.qd[k] = v[1], r.qdd[k] = v[2], r.qddd[k] = v[3], r.qdddd[k] = v[4];
-  }
-  return r;
+void Experiment::derivatives(size_t k, double t, double* v) const { cycloid_derivatives(path[k], t, v); }
+
+const std::vector<std::string>& experiment_names(bool free_base) {
+  static const std::vector<std::string> spherical = {"yaw-pitch", "yaw-roll", "roll-90"};
+  static const std::vector<std::string> free = {"yaw-pitch", "yaw-roll", "level-square", "roll-90"};
+  return free_base ? free : spherical;
 }
 
-const std::vector<std::string>& experiment_names() {
-  static const std::vector<std::string> n = {"yaw-pitch", "yaw-roll", "roll-90"};
-  return n;
-}
-
-Experiment make_experiment(const std::string& name, bool shortened) {
+Experiment make_experiment(const std::string& name, bool shortened, bool free_base) {
+  const auto& names = experiment_names(free_base);
+  if (std::find(names.begin(), names.end(), name) == names.end())
+    throw std::invalid_argument("unknown experiment '" + name + "'");
   Experiment e;
   e.name = name;
+  const int rot = free_base ? 3 : 0;  // the first angle's path
+  e.path.resize(static_cast<size_t>(rot + 3));
+  const auto path = [&](int k) -> std::vector<sim::Move>& { return e.path[static_cast<size_t>(k)].moves; };
   if (name == "roll-90") {
     // Through the IK's singularity: at 90 deg roll the weight is along the base's y axis, so arms
     // 2 and 4 (twist axes along y) must tilt to 90 deg, where the twist no longer moves p3.
     const double move = 8.0, hold = 4.0, t1 = 2.0;
-    e.path[2].moves = {{t1, move, 90.0 * sim::kDeg}, {t1 + move + hold, move, 0.0}};
+    path(rot + 2) = {{t1, move, 90.0 * sim::kDeg}, {t1 + move + hold, move, 0.0}};
     e.duration = t1 + 2 * (move + hold);
     return e;
   }
-  const int axis = name == "yaw-pitch" ? 1 : name == "yaw-roll" ? 2 : -1;
-  if (axis < 0) throw std::invalid_argument("unknown experiment '" + name + "'");
   const double move = 10.0, hold = 2.5, t1 = 2.5, stage = move + hold;
+  e.duration = shortened ? t1 + 2 * stage : 60.0;
+  if (name == "level-square") {
+    // (0, 0) -> (5, 0) -> (5, 5) -> (0, 5) -> (0, 0) m, one edge per stage.
+    const double side = 5.0;
+    path(0) = {{t1, move, side}};
+    path(1) = {{t1 + stage, move, side}};
+    if (!shortened) {
+      path(0).push_back({t1 + 2 * stage, move, 0.0});
+      path(1).push_back({t1 + 3 * stage, move, 0.0});
+    }
+    return e;
+  }
+  const int axis = rot + (name == "yaw-pitch" ? 1 : 2);
   const double tilt = 30.0 * sim::kDeg, half = sim::kPi;
-  e.path[0].moves = {{t1, move, half}};
-  e.path[axis].moves = {{t1 + stage, move, tilt}};
-  if (shortened) {
-    e.duration = t1 + 2 * stage;
-  } else {
-    e.path[0].moves.push_back({t1 + 2 * stage, move, 2.0 * half});
-    e.path[axis].moves.push_back({t1 + 3 * stage, move, 0.0});
-    e.duration = 60.0;
+  path(rot) = {{t1, move, half}};
+  path(axis) = {{t1 + stage, move, tilt}};
+  if (!shortened) {
+    path(rot).push_back({t1 + 2 * stage, move, 2.0 * half});
+    path(axis).push_back({t1 + 3 * stage, move, 0.0});
   }
   return e;
 }
 
-void initial_state(const Copter& c, Vec& q, Vec& qd) {
-  q.setZero();
-  qd.setZero();
-  const double n = static_cast<double>(c.arms.size());
-  const double hover = std::sqrt(c.mass * c.g0 / (n * c.c_p));
-  for (size_t i = 0; i < c.arms.size(); ++i) qd(static_cast<int>(5 + 3 * i)) = c.arms[i].spin * hover;
-}
-
-Metrics compute_metrics(const std::vector<Sample>& log, const Copter& c, double controller_hz) {
-  Metrics m{};
+template <int N>
+MetricsN<N> compute_metrics(const std::vector<SampleN<N>>& log, const Copter& c, double controller_hz) {
+  using L = Layout<N>;
+  MetricsN<N> m{};
   double sq = 0, rough = 0;
   long rough_n = 0;
   const double dt = 1.0 / controller_hz;
   for (size_t k = 0; k < log.size(); ++k) {
-    const Sample& s = log[k];
-    for (int i = 0; i < 3; ++i) {
+    const SampleN<N>& s = log[k];
+    double position = 0;
+    for (int i = 0; i < L::kRot; ++i) position += (s.q[i] - s.ref[i]) * (s.q[i] - s.ref[i]);
+    m.max_position_error = std::max(m.max_position_error, std::sqrt(position));
+    if (L::kRot > 0) m.max_z_error = std::max(m.max_z_error, std::abs(s.q[2] - s.ref[2]));
+    for (int i = L::kRot; i < L::kBase; ++i) {
       const double e = std::abs(s.q[i] - s.ref[i]);
       m.max_attitude_error = std::max(m.max_attitude_error, e);
       sq += e * e;
     }
-    for (int i = 3; i < kN; ++i) {
-      if (i % 3 != 2) m.max_arm_error = std::max(m.max_arm_error, std::abs(s.q[i] - s.q_d[i]));
+    for (int i = L::kBase; i < N; ++i) {
+      if (L::arm_angle(i)) m.max_arm_error = std::max(m.max_arm_error, std::abs(s.q[i] - s.q_d[i]));
       m.peak_torque[i] = std::max(m.peak_torque[i], std::abs(s.tau_cmd[i]));
       m.peak_torque_applied[i] = std::max(m.peak_torque_applied[i], std::abs(s.tau[i]));
       if (k + 1 < log.size() && std::abs(s.tau_cmd[i]) > c.torque_limit[static_cast<size_t>(i)]) m.saturated_s[i] += dt;
-      if (i % 3 != 2 && k >= 1 && k + 1 < log.size()) {
+      if (L::arm_angle(i) && k >= 1 && k + 1 < log.size()) {
         const double dd = (log[k + 1].q_d[i] - 2.0 * s.q_d[i] + log[k - 1].q_d[i]) / (dt * dt);
         rough += dd * dd;
         ++rough_n;
@@ -233,5 +240,7 @@ Metrics compute_metrics(const std::vector<Sample>& log, const Copter& c, double 
   m.setpoint_roughness = std::sqrt(rough / static_cast<double>(std::max<long>(1, rough_n)));
   return m;
 }
+template MetricsN<kN> compute_metrics<kN>(const std::vector<SampleN<kN>>&, const Copter&, double);
+template MetricsN<kNFull> compute_metrics<kNFull>(const std::vector<SampleN<kNFull>>&, const Copter&, double);
 
 }  // namespace ttgen::experiments::attitude

@@ -1,27 +1,32 @@
-// Closed-loop attitude control of the spherical copter (thesis 4.9, Figs. 4.5-4.8): the
-// hierarchical controller (runtime/attitude_controller.hpp) on the 15-DOF exact/cad plant (the
-// committed generated header, RK4) or on MuJoCo stepping the MJCF of the same model, the
-// yaw-pitch and yaw-roll experiments, and their metrics.
+// Closed-loop control of the twist-tilt copter by the hierarchical controller
+// (runtime/hierarchical_controller.hpp): the spherical copter's attitude (thesis 4.9, Figs. 4.5-4.8)
+// and the free copter's 6-DOF flight (5.3, Figs. 5.3-5.11), on the exact/cad plant (a committed
+// generated header, RK4) or on MuJoCo stepping the MJCF of the same model; the experiments and their
+// metrics. N is the model's size: 15 (spherical, kN) or 18 (free, kNFull).
 //
 // Host-side (std::vector logs, MuJoCo): the heap-free rule is for the controller it drives.
 //
-// The 15-DOF models are the committed headers generated/twist_tilt_spherical_exact_cad.hpp
-// (plant) and generated/twist_tilt_spherical_thesis_ideal.hpp (controller): the interpreted
-// derivation (derive/evaluator.hpp) is too slow for RK4 at 10 kHz over a minute (docs/CONTROL.md).
-// The arm geometry, masses, coefficients and torque limits come from the model file at run time.
+// The models are committed headers (attitude_plant.hpp): the interpreted derivation
+// (derive/evaluator.hpp) is too slow for RK4 at 10 kHz over a minute (docs/CONTROL.md). The arm
+// geometry, masses, coefficients and torque limits come from the model file at run time.
 #pragma once
 
-#include "attitude_controller.hpp"
+#include "hierarchical_controller.hpp"
 #include "attitude_gains.hpp"
 #include "attitude_plant.hpp"
 #include "model.hpp"
+#include "position_gains.hpp"
 #include "simulation.hpp"
+#include "twist_tilt_full_thesis_cad.hpp"
+#include "twist_tilt_full_thesis_ideal.hpp"
 #include "twist_tilt_spherical_thesis_cad.hpp"
 #include "twist_tilt_spherical_thesis_ideal.hpp"
 
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <memory>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -34,8 +39,20 @@ using ControlModel = ttgen_generated::twist_tilt_spherical_thesis_ideal::Equatio
 // --controller-params cad: the same rules with Appendix A's parameters (the arms' CoM offsets).
 using ControlModelCad = ttgen_generated::twist_tilt_spherical_thesis_cad::Equations;
 static_assert(ControlModel::kSize == kN && ControlModelCad::kSize == kN, "the spherical copter: 15 coordinates");
+// The free copter's (--variant full).
+using FullControlModel = ttgen_generated::twist_tilt_full_thesis_ideal::Equations;
+using FullControlModelCad = ttgen_generated::twist_tilt_full_thesis_cad::Equations;
+static_assert(FullControlModel::kSize == kNFull && FullControlModelCad::kSize == kNFull, "the free copter: 18 coordinates");
 template <class Gen = ControlModel>
-using Controller = rt::HierarchicalAttitudeController<Gen, kArms, double>;
+using Controller = rt::HierarchicalController<Gen, kArms, double>;
+
+// Where the base's coordinates end (3 spherical, 6 free) and its angles start in a model of size N.
+template <int N>
+struct Layout {
+  static constexpr int kBase = N - 3 * kArms;
+  static constexpr int kRot = kBase - 3;
+  static constexpr bool arm_angle(int i) { return i >= kBase && (i - kBase) % 3 != 2; }  // alpha_i, beta_i
+};
 
 // What the host reads from the model file for the mapper, the IK and the limits.
 struct Copter {
@@ -60,79 +77,133 @@ class MujocoPlant {
   ~MujocoPlant();
   MujocoPlant(const MujocoPlant&) = delete;
   MujocoPlant& operator=(const MujocoPlant&) = delete;
-  void step(Vec& q, Vec& qd, const Vec& tau, double h) const;
+  template <int N>
+  void step(VecN<N>& q, VecN<N>& qd, const VecN<N>& tau, double h) const {
+    step(q.data(), qd.data(), tau.data(), N, h);
+  }
 
  private:
+  void step(double* q, double* qd, const double* tau, int n, double h) const;
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 
-// ---- Experiments (Figs. 4.5-4.8) ------------------------------------------------------------
+// ---- Experiments (Figs. 4.5-4.8, 5.3-5.11) --------------------------------------------------
 
 struct Experiment {
   std::string name;
   double duration = 0;
-  sim::CycloidPath path[3];  // psi, theta, phi
-  rt::HierarchicalAttitudeController<ControlModel, kArms, double>::BaseReference at(double t) const;
+  // One path per base coordinate: psi, theta, phi (spherical), or x, y, z, psi, theta, phi (free).
+  std::vector<sim::CycloidPath> path;
+  // The reference at t: each path's value and its first four derivatives.
+  template <class Reference>
+  Reference at(double t) const {
+    Reference r;
+    for (size_t k = 0; k < path.size(); ++k) {
+      double v[5];
+      derivatives(k, t, v);
+      r.q[k] = v[0], r.qd[k] = v[1], r.qdd[k] = v[2], r.qddd[k] = v[3], r.qdddd[k] = v[4];
+    }
+    return r;
+  }
+  void derivatives(size_t k, double t, double* v) const;
 };
 
 // yaw-pitch: yaw 0 -> 180 deg, pitch 0 -> 30, yaw 180 -> 360, pitch 30 -> 0 (zero roll);
-// yaw-roll: the same with roll. Each move an 8 s cycloid (3.13), 4 s holds, first move at 2 s,
-// 60 s in all. `shortened`: the first two moves only, 26 s (the tests).
-Experiment make_experiment(const std::string& name, bool shortened = false);
-const std::vector<std::string>& experiment_names();
+// yaw-roll: the same with roll. Each move a 10 s cycloid (3.13), 2.5 s holds, first move at 2.5 s
+// (the pitch moves at 15 s and 40 s, as 5.3.1 says), 60 s in all; the free copter holds its
+// position. `shortened`: the first two moves only, 27.5 s (the tests). roll-90: roll 0 -> 90 deg
+// -> 0, 8 s moves and 4 s holds. level-square (free copter only): a 5 m square in the horizontal
+// plane at zero attitude (Fig. 5.9), x then y then back, the same timing as yaw-pitch.
+Experiment make_experiment(const std::string& name, bool shortened = false, bool free_base = false);
+const std::vector<std::string>& experiment_names(bool free_base = false);
+
+// White Gaussian noise on what the controller measures (--noise), standard deviations of sensors
+// a copter of this size would carry: motion capture for the position, an IMU's attitude estimate
+// and gyro, the joints' encoders and the ESCs' speed estimates.
+struct SensorNoise {
+  double position = 1e-3;           // m
+  double velocity = 1e-2;           // m/s
+  double angle = 0.1 * sim::kDeg;   // rad (base attitude)
+  double rate = 1e-2;               // rad/s (base rates, arm rates)
+  double arm_angle = 0.05 * sim::kDeg;  // rad (alpha, beta)
+  double propeller_speed = 1.0;     // rad/s
+};
 
 struct Options {
   double plant_hz = 10000.0, controller_hz = 1000.0;
   rt::AttitudeReference reference = rt::AttitudeReference::Thesis;
   bool saturate = true;
+  bool noise = false;  // SensorNoise on the controller's q and qd
+  SensorNoise sensor{};
+  unsigned noise_seed = 1;
 };
 
-struct Sample {
+template <int N>
+struct SampleN {
   double t;
-  double ref[3];
-  double q[kN], qd[kN];
-  double q_d[kN], qd_d[kN];
-  double tau_cmd[kN];  // the law in every row (base rows: tau_B, not applied)
-  double tau[kN];      // applied (arm rows, clipped; base rows 0)
+  double ref[Layout<N>::kBase];  // the base's reference (x, y, z,) psi, theta, phi
+  double q[N], qd[N];
+  double q_d[N], qd_d[N];
+  double tau_cmd[N];  // the law in every row (base rows: Xi, tau_B, not applied)
+  double tau[N];      // applied (arm rows, clipped; base rows 0)
   double wrench[6];
 };
 
-struct Metrics {
+template <int N>
+struct MetricsN {
   double max_attitude_error = 0;  // rad: max over time of max(|psi err|, |theta err|, |phi err|)
   double rms_attitude_error = 0;  // rad: RMS over time and the three angles
   double max_arm_error = 0;       // rad: max over time and arms of |alpha - alpha_d|, |beta - beta_d|
-  double peak_torque[kN] = {}, peak_torque_applied[kN] = {}, saturated_s[kN] = {};
+  double max_position_error = 0;  // m: max over time of |p - p_d| (free copter)
+  double max_z_error = 0;         // m: max over time of |z - z_d| (free copter)
+  double peak_torque[N] = {}, peak_torque_applied[N] = {}, saturated_s[N] = {};
   double setpoint_roughness = 0;  // rad/s^2: RMS of the set-points' second difference / dt^2
   bool finite = true, in_envelope = true;
   bool bounded() const { return finite && in_envelope; }
 };
 
-struct Result {
-  std::vector<Sample> log;
-  Metrics metrics;
+template <int N>
+struct ResultN {
+  std::vector<SampleN<N>> log;
+  MetricsN<N> metrics;
   double simulated_s = 0;
 };
+using Sample = SampleN<kN>;
+using Metrics = MetricsN<kN>;
+using Result = ResultN<kN>;
 
-// The controller for this copter (gains from the thesis's weights, design_attitude_gains).
+// The controller for this copter: the attitude gains from the thesis's weights
+// (design_attitude_gains), for the free copter the LQI's from 5.3's (design_position_gains).
 template <class Gen = ControlModel>
 typename Controller<Gen>::Config controller_config(const Copter& c, rt::AttitudeReference reference,
                                                    double controller_hz = 1000.0, rt::ArmIk ik = rt::ArmIk::Atan) {
+  using L = Layout<Gen::kSize>;
   typename Controller<Gen>::Config cfg;
   for (int i = 0; i < kArms; ++i) cfg.arms[i] = c.arms[static_cast<size_t>(i)];
   cfg.c_p = c.c_p;
   cfg.c_t = c.c_t;
+  cfg.mass = c.mass;
   cfg.weight = c.mass * c.g0;
   const rt::AttitudeGains g = rt::design_attitude_gains(kArms);
   for (int k = 0; k < kN; ++k) {
-    cfg.kp[k] = g.Kp(k, k);
-    cfg.kd[k] = g.Kd(k, k);
+    cfg.kp[L::kRot + k] = g.Kp(k, k);
+    cfg.kd[L::kRot + k] = g.Kd(k, k);
+  }
+  const rt::PositionGains pg = rt::design_position_gains(c.mass);
+  for (int k = 0; k < L::kRot; ++k) {
+    cfg.kp[k] = pg.K1 / c.mass;
+    cfg.kd[k] = pg.K2 / c.mass;
+    cfg.ki[k] = pg.K3 / c.mass;
   }
   cfg.reference = reference;
   // `full`: 0.2 s lag on the base's acceleration feedforward, so that the twist set-points' rate
   // does not step where a cycloid starts or ends (docs/CONTROL.md). Measured on yaw-pitch: 0.05 s
   // asks the twists for more than their limit and diverges, 0.1-0.3 s give the same errors.
   cfg.feedforward_lag = 0.2;
+  // The free copter's x, y, z: 0.1 s (level-square: 0.286 deg of attitude error; 0 gives 0.265 with
+  // twice the set-point roughness, 0.01-0.05 s spike the twists' accelerations, 0.2-1 s 0.33-0.49).
+  cfg.position_feedforward_lag = 0.1;
   // Damped least squares: damped where a singular value w |c_beta| or w falls below a fifth of
   // the hover thrust (a tilt beyond 78 deg, a thrust below 20 % of hover), at most a tenth of it.
   cfg.ik_method = ik;
@@ -144,52 +215,74 @@ typename Controller<Gen>::Config controller_config(const Copter& c, rt::Attitude
   return cfg;
 }
 
-// Hover: every propeller at spin sqrt(m g0 / (N c_p)), arms at zero, base level.
-void initial_state(const Copter& c, Vec& q, Vec& qd);
+// Hover: every propeller at spin sqrt(m g0 / (N c_p)), arms at zero, base level at the origin.
+template <int N>
+void initial_state(const Copter& c, VecN<N>& q, VecN<N>& qd) {
+  q.setZero();
+  qd.setZero();
+  const double n = static_cast<double>(c.arms.size());
+  const double hover = std::sqrt(c.mass * c.g0 / (n * c.c_p));
+  for (size_t i = 0; i < c.arms.size(); ++i) qd(Layout<N>::kBase + 2 + 3 * static_cast<int>(i)) = c.arms[i].spin * hover;
+}
 
-// Envelope of `bounded`: attitude and arm errors below 30 deg.
+// Envelope of `bounded`: attitude and arm errors below 30 deg, position error below 1 m.
 constexpr double kEnvelope = 30.0 * sim::kDeg;
+constexpr double kPositionEnvelope = 1.0;
 
-Metrics compute_metrics(const std::vector<Sample>& log, const Copter& c, double controller_hz);
+template <int N>
+MetricsN<N> compute_metrics(const std::vector<SampleN<N>>& log, const Copter& c, double controller_hz);
 
 template <class Plant, class Gen>
-Result simulate(const Plant& plant, Controller<Gen>& controller, const Experiment& e, const Copter& c,
-                const Options& o) {
+ResultN<Gen::kSize> simulate(const Plant& plant, Controller<Gen>& controller, const Experiment& e, const Copter& c,
+                             const Options& o) {
+  constexpr int N = Gen::kSize;
+  using L = Layout<N>;
+  using V = VecN<N>;
   const int substeps = static_cast<int>(std::lround(o.plant_hz / o.controller_hz));
   const double h = 1.0 / o.plant_hz;
   const long samples = std::lround(e.duration * o.controller_hz);
-  Result res;
+  ResultN<N> res;
   res.log.reserve(static_cast<size_t>(samples + 1));
-  Vec q, qd;
-  initial_state(c, q, qd);
+  V q, qd;
+  initial_state<N>(c, q, qd);
   typename Controller<Gen>::Output out{};
+  std::mt19937 rng(o.noise_seed);
+  std::normal_distribution<double> unit(0.0, 1.0);
+  V q_meas, qd_meas;
   for (long k = 0; k <= samples; ++k) {
     const double t = static_cast<double>(k) / o.controller_hz;
-    const auto at_t = e.at(t);
-    typename Controller<Gen>::BaseReference ref;
-    for (int i = 0; i < 3; ++i) {
-      ref.q[i] = at_t.q[i], ref.qd[i] = at_t.qd[i], ref.qdd[i] = at_t.qdd[i];
-      ref.qddd[i] = at_t.qddd[i], ref.qdddd[i] = at_t.qdddd[i];
-    }
-    controller.compute(ref, q.data(), qd.data(), out);
-    Sample s{};
+    const auto ref = e.at<typename Controller<Gen>::BaseReference>(t);
+    q_meas = q;
+    qd_meas = qd;
+    if (o.noise)
+      for (int i = 0; i < N; ++i) {
+        const bool position = i < L::kRot, base = i < L::kBase, arm = L::arm_angle(i);
+        const SensorNoise& n = o.sensor;
+        if (position || base || arm) q_meas(i) += unit(rng) * (position ? n.position : base ? n.angle : n.arm_angle);
+        qd_meas(i) += unit(rng) * (position ? n.velocity : base || arm ? n.rate : n.propeller_speed);
+      }
+    controller.compute(ref, q_meas.data(), qd_meas.data(), out);
+    SampleN<N> s{};
     s.t = t;
-    Vec tau = Vec::Zero();
+    V tau = V::Zero();
     bool inside = true;
-    for (int i = 0; i < 3; ++i) {
+    double position_error = 0;
+    for (int i = 0; i < L::kBase; ++i) {
       s.ref[i] = ref.q[i];
-      inside = inside && std::abs(q(i) - ref.q[i]) < kEnvelope;
+      if (i < L::kRot) position_error += (q(i) - ref.q[i]) * (q(i) - ref.q[i]);
+      else inside = inside && std::abs(q(i) - ref.q[i]) < kEnvelope;
     }
-    for (int i = 0; i < kN; ++i) {
+    inside = inside && std::sqrt(position_error) < kPositionEnvelope;
+    for (int i = 0; i < N; ++i) {
       s.q[i] = q(i);
       s.qd[i] = qd(i);
       s.q_d[i] = out.q_d[i];
       s.qd_d[i] = out.qd_d[i];
       s.tau_cmd[i] = out.tau[i];
-      if (i >= 3) {
+      if (i >= L::kBase) {
         const double lim = c.torque_limit[static_cast<size_t>(i)];
         tau(i) = o.saturate ? std::clamp(out.tau[i], -lim, lim) : out.tau[i];
-        if (i % 3 != 2) inside = inside && std::abs(q(i) - out.q_d[i]) < kEnvelope;
+        if (L::arm_angle(i)) inside = inside && std::abs(q(i) - out.q_d[i]) < kEnvelope;
       }
       s.tau[i] = tau(i);
     }
@@ -203,7 +296,7 @@ Result simulate(const Plant& plant, Controller<Gen>& controller, const Experimen
     for (int j = 0; j < substeps; ++j) plant.step(q, qd, tau, h);
   }
   const bool finite = res.metrics.finite, inside = res.metrics.in_envelope;
-  res.metrics = compute_metrics(res.log, c, o.controller_hz);
+  res.metrics = compute_metrics<N>(res.log, c, o.controller_hz);
   res.metrics.finite = finite;
   res.metrics.in_envelope = inside;
   return res;

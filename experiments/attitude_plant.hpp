@@ -1,33 +1,45 @@
-// The spherical copter's exact/cad plant for the attitude experiments (attitude.hpp).
+// The exact/cad plants of the hierarchical controller's experiments (attitude.hpp): the spherical
+// copter (15 coordinates) and the free one (18), each a committed generated header compiled in a
+// translation unit of its own.
 #pragma once
 
 #include <Eigen/Dense>
 
+#include <string>
+#include <vector>
+
 namespace ttgen::experiments::attitude {
 
 constexpr int kArms = 4;
-constexpr int kN = 3 + 3 * kArms;
-using Vec = Eigen::Matrix<double, kN, 1>;
+constexpr int kN = 3 + 3 * kArms;      // the spherical copter: psi, theta, phi, then the arms
+constexpr int kNFull = 6 + 3 * kArms;  // the free copter: x, y, z first
+template <int N>
+using VecN = Eigen::Matrix<double, N, 1>;
+using Vec = VecN<kN>;
 
 // A committed header's model behind plain double functions, so that its large translation unit
 // is compiled once, alone (the hierarchical controller calls these five and kSize).
+template <int N>
 struct CompiledModel {
-  static constexpr int kSize = kN;
+  static constexpr int kSize = N;
   static constexpr bool kRuntimeParams = false;
 };
-#define TTGEN_COMPILED_MODEL(NAME)                                              \
-  struct NAME : CompiledModel {                                                 \
+#define TTGEN_COMPILED_MODEL(NAME, N)                                           \
+  struct NAME : CompiledModel<N> {                                              \
     static void mass_matrix(const double* q, const double* qd, double* M);      \
     static void coriolis_times_qd(const double* q, const double* qd, double* out); \
     static void thrust(const double* q, const double* qd, double* out);         \
     static void drag(const double* q, const double* qd, double* out);           \
     static void gravity(const double* q, const double* qd, double* out);        \
   }
-// The plant's own model (exact/cad) as a controller's model: --controller-rules exact.
-TTGEN_COMPILED_MODEL(ExactCadModel);
+// The spherical plant's own model (exact/cad); also a controller's model: --controller-rules exact.
+TTGEN_COMPILED_MODEL(ExactCadModel, kN);
 // The thesis's chapter-3 rules (no propeller angle, every Coriolis and centrifugal term kept), cad
 // parameters: --controller-rules thesis-ch3.
-TTGEN_COMPILED_MODEL(ThesisCh3CadModel);
+TTGEN_COMPILED_MODEL(ThesisCh3CadModel, kN);
+// The same two for the free copter (--variant full).
+TTGEN_COMPILED_MODEL(FullExactCadModel, kNFull);
+TTGEN_COMPILED_MODEL(FullThesisCh3CadModel, kNFull);
 #undef TTGEN_COMPILED_MODEL
 // Their definitions, in the translation unit that includes the header GEN (Equations type).
 #define TTGEN_DEFINE_COMPILED_MODEL(NAME, GEN)                                                       \
@@ -39,11 +51,48 @@ TTGEN_COMPILED_MODEL(ThesisCh3CadModel);
   void NAME::drag(const double* q, const double* qd, double* out) { GEN::drag(q, qd, out); }              \
   void NAME::gravity(const double* q, const double* qd, double* out) { GEN::gravity(q, qd, out); }
 
-// The exact/cad model (generated/twist_tilt_spherical_exact_cad.hpp, compiled in attitude_plant.cpp
-// alone: the header is large) as the plant: M(q) qdd = tau - (C qd + f + d + g), RK4.
-struct ExactPlant {
-  static Vec acceleration(const Vec& q, const Vec& qd, const Vec& tau);
-  void step(Vec& q, Vec& qd, const Vec& tau, double h) const;
+// The free copter's exact/cad model with its parameters given at run time (the --runtime-params
+// header, compiled in flight_scaled_model.cpp): the Monte Carlo runs' plant.
+struct ScaledFullCadModel : CompiledModel<kNFull> {
+  // The header's parameters but g0 and the torque limits (the plant's physical ones), and their
+  // values in the model file's cad set.
+  static const std::vector<std::string>& parameter_names();
+  static std::vector<double> nominal();
+  std::vector<double> values = nominal();  // per parameter_names()
+  void mass_matrix(const double* q, const double* qd, double* M) const;
+  void coriolis_times_qd(const double* q, const double* qd, double* out) const;
+  void thrust(const double* q, const double* qd, double* out) const;
+  void drag(const double* q, const double* qd, double* out) const;
+  void gravity(const double* q, const double* qd, double* out) const;
 };
+
+// A model as the plant: M(q) qdd = tau - (C qd + f + d + g), RK4.
+template <class Model>
+struct RigidPlant {
+  static constexpr int N = Model::kSize;
+  using V = VecN<N>;
+  Model model{};
+  V acceleration(const V& q, const V& qd, const V& tau) const {
+    Eigen::Matrix<double, N, N, Eigen::RowMajor> M;
+    V cqd, f, d, g;
+    model.mass_matrix(q.data(), qd.data(), M.data());
+    model.coriolis_times_qd(q.data(), qd.data(), cqd.data());
+    model.thrust(q.data(), qd.data(), f.data());
+    model.drag(q.data(), qd.data(), d.data());
+    model.gravity(q.data(), qd.data(), g.data());
+    return M.llt().solve(tau - cqd - f - d - g);
+  }
+  void step(V& q, V& qd, const V& tau, double h) const {
+    const V k1q = qd, k1v = acceleration(q, qd, tau);
+    const V k2q = qd + 0.5 * h * k1v, k2v = acceleration(q + 0.5 * h * k1q, k2q, tau);
+    const V k3q = qd + 0.5 * h * k2v, k3v = acceleration(q + 0.5 * h * k2q, k3q, tau);
+    const V k4q = qd + h * k3v, k4v = acceleration(q + h * k3q, k4q, tau);
+    q += h / 6.0 * (k1q + 2.0 * k2q + 2.0 * k3q + k4q);
+    qd += h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+  }
+};
+using ExactPlant = RigidPlant<ExactCadModel>;          // generated/twist_tilt_spherical_exact_cad.hpp
+using FullExactPlant = RigidPlant<FullExactCadModel>;  // generated/twist_tilt_full_exact_cad.hpp
+using ScaledFullPlant = RigidPlant<ScaledFullCadModel>;  // generated/twist_tilt_full_exact_cad_runtime.hpp
 
 }  // namespace ttgen::experiments::attitude

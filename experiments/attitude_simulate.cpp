@@ -1,7 +1,7 @@
-// ttgen simulate --variant spherical --experiment yaw-pitch|yaw-roll --controller hierarchical:
-// the spherical copter's attitude control (thesis 4.9, Figs. 4.5-4.8). Writes
-// DIR/<experiment>_hierarchical_<reference>_<plant>.csv, the gnuplot script and PNGs laid out like
-// Figs. 4.5-4.8, prints a table and, last, one JSON line.
+// ttgen simulate --variant spherical|full --experiment ... --controller hierarchical: the spherical
+// copter's attitude control (thesis 4.9, Figs. 4.5-4.8) and the free copter's 6-DOF flight (5.3,
+// Figs. 5.3-5.11). Writes DIR/<experiment>_hierarchical_<reference>_<plant>[...].csv, the gnuplot
+// script and PNGs laid out like the figures, prints a table and, last, one JSON line.
 #include "report_io.hpp"
 #include "attitude.hpp"
 #include "commands.hpp"
@@ -12,6 +12,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -20,6 +22,7 @@
 #include <fstream>
 #include <random>
 #include <sstream>
+#include <thread>
 
 namespace ttgen::experiments::attitude {
 namespace {
@@ -36,35 +39,66 @@ void require(const std::string& flag, const std::string& v, const std::vector<st
   throw InputError(flag + ": '" + v + "': expected one of " + all);
 }
 
+// The models of one copter: the plant, and the controller's per --controller-rules/-params.
+template <int N>
+struct Models;
+template <>
+struct Models<kN> {
+  using Plant = ExactPlant;
+  using Exact = ExactCadModel;
+  using Ch3 = ThesisCh3CadModel;
+  using Thesis = ControlModel;
+  using ThesisCad = ControlModelCad;
+  static constexpr const char* kPrefix = "twist_tilt_spherical_";
+};
+template <>
+struct Models<kNFull> {
+  using Plant = FullExactPlant;
+  using Exact = FullExactCadModel;
+  using Ch3 = FullThesisCh3CadModel;
+  using Thesis = FullControlModel;
+  using ThesisCad = FullControlModelCad;
+  static constexpr const char* kPrefix = "twist_tilt_full_";
+};
+
 // CSV columns (1-based): 1 t; 2-4 psi_d, theta_d, phi_d; 5-7 psi, theta, phi (deg); per arm i
 // (0-based) from 8 + 9 i: alpha_d, alpha, beta_d, beta (deg), gamma_dot_d, gamma_dot (RPM),
 // commanded tau_alpha, tau_beta, tau_gamma (N m); then 44-46 tau_B (psi, theta, phi rows, N m);
-// 47-52 the wrench [F_B; tau_body] (N, N m).
-void write_csv(const std::string& path, const Result& r) {
+// 47-52 the wrench [F_B; tau_body] (N, N m); the free copter also 53-55 x_d, y_d, z_d, 56-58 x,
+// y, z (m), 59-61 Xi (N).
+constexpr int kPositionColumn = 53;
+template <int N>
+void write_csv(const std::string& path, const ResultN<N>& r) {
+  using L = Layout<N>;
   std::ofstream o(path);
   o << "t_s,psi_d_deg,theta_d_deg,phi_d_deg,psi_deg,theta_deg,phi_deg";
   for (int i = 1; i <= kArms; ++i)
     o << ",alpha" << i << "_d_deg,alpha" << i << "_deg,beta" << i << "_d_deg,beta" << i << "_deg,gamma_dot" << i
       << "_d_rpm,gamma_dot" << i << "_rpm,tau_alpha" << i << "_Nm,tau_beta" << i << "_Nm,tau_gamma" << i << "_Nm";
-  o << ",tauB_psi_Nm,tauB_theta_Nm,tauB_phi_Nm,F_x_N,F_y_N,F_z_N,T_x_Nm,T_y_Nm,T_z_Nm\n";
+  o << ",tauB_psi_Nm,tauB_theta_Nm,tauB_phi_Nm,F_x_N,F_y_N,F_z_N,T_x_Nm,T_y_Nm,T_z_Nm";
+  if (L::kRot > 0) o << ",x_d_m,y_d_m,z_d_m,x_m,y_m,z_m,Xi_x_N,Xi_y_N,Xi_z_N";
+  o << "\n";
   char b[64];
   auto put = [&](double v) {
     std::snprintf(b, sizeof b, ",%.7g", v);
     o << b;
   };
-  for (const Sample& s : r.log) {
+  for (const SampleN<N>& s : r.log) {
     std::snprintf(b, sizeof b, "%.3f", s.t);
     o << b;
-    for (int k = 0; k < 3; ++k) put(s.ref[k] / kDeg);
-    for (int k = 0; k < 3; ++k) put(s.q[k] / kDeg);
+    for (int k = 0; k < 3; ++k) put(s.ref[L::kRot + k] / kDeg);
+    for (int k = 0; k < 3; ++k) put(s.q[L::kRot + k] / kDeg);
     for (int i = 0; i < kArms; ++i) {
-      const int a = 3 + 3 * i;
+      const int a = L::kBase + 3 * i;
       put(s.q_d[a] / kDeg), put(s.q[a] / kDeg), put(s.q_d[a + 1] / kDeg), put(s.q[a + 1] / kDeg);
       put(s.qd_d[a + 2] / kRpm), put(s.qd[a + 2] / kRpm);
       for (int j = 0; j < 3; ++j) put(s.tau_cmd[a + j]);
     }
-    for (int k = 0; k < 3; ++k) put(s.tau_cmd[k]);
+    for (int k = 0; k < 3; ++k) put(s.tau_cmd[L::kRot + k]);
     for (int k = 0; k < 6; ++k) put(s.wrench[k]);
+    for (int k = 0; k < L::kRot; ++k) put(s.ref[k]);
+    for (int k = 0; k < L::kRot; ++k) put(s.q[k]);
+    for (int k = 0; k < L::kRot; ++k) put(s.tau_cmd[k]);
     o << "\n";
   }
   if (!o) throw std::runtime_error("cannot write " + path);
@@ -84,10 +118,11 @@ std::string header(const std::string& png, int w, int h, bool cairo) {
 }
 
 std::vector<std::string> plot(const std::string& dir, const std::string& stem, const Experiment& e,
-                              const std::string& what, const Copter& c) {
+                              const std::string& what, const Copter& c, bool free_base) {
   const bool cairo = gnuplot_png_terminal() == "pngcairo";
   const std::string csv = stem + ".csv";
-  const std::vector<std::string> pngs = {stem + ".png", stem + "_arms.png", stem + "_torque.png"};
+  std::vector<std::string> pngs = {stem + ".png", stem + "_arms.png", stem + "_torque.png"};
+  if (free_base) pngs.push_back(stem + "_position.png");
   const char* base[3] = {"ψ (yaw)", "θ (pitch)", "φ (roll)"};
   std::ostringstream g;
   // Figs. 4.5/4.7: (a) the three angles over their references, (b) pitch and roll in detail.
@@ -123,7 +158,7 @@ std::vector<std::string> plot(const std::string& dir, const std::string& stem, c
   const char* tl[3] = {"τ_α (N m)", "τ_β (N m)", "τ_γ (N m)"};
   for (int j = 0; j < 3; ++j) {
     if (j == 2) g << "set xlabel 'time (s)'\n";
-    const double lim = c.torque_limit[static_cast<size_t>(3 + j)];
+    const double lim = c.torque_limit[c.torque_limit.size() - 3 * kArms + static_cast<size_t>(j)];
     g << "set ylabel '" << tl[j] << "'\nplot ";
     for (int i = 0; i < kArms; ++i)
       g << (i ? ", " : "") << "'" << csv << "' using 1:" << 14 + 9 * i + j << " with lines ls " << i + 1 << " title 'arm "
@@ -132,6 +167,19 @@ std::vector<std::string> plot(const std::string& dir, const std::string& stem, c
     g << "\n";
   }
   g << "unset xlabel\nunset multiplot\n";
+  if (free_base) {
+    // Figs. 5.4/5.7/5.9: x, y, z over their references.
+    g << header(pngs[3], 1000, 1000, cairo) << "set multiplot layout 3,1 title 'Base position, " << e.name << ", "
+      << what << "'\n";
+    const char* axis[3] = {"x (m)", "y (m)", "z (m)"};
+    for (int k = 0; k < 3; ++k) {
+      if (k == 2) g << "set xlabel 'time (s)'\n";
+      g << "set ylabel '" << axis[k] << "'\nplot '" << csv << "' using 1:" << kPositionColumn + 3 + k
+        << " with lines ls " << k + 1 << " title 'measured', '' using 1:" << kPositionColumn + k << " with lines ls "
+        << k + 11 << " title 'desired'\n";
+    }
+    g << "unset xlabel\nunset multiplot\n";
+  }
   const std::string gp = stem + ".gp";
   std::ofstream(dir + "/" + gp) << g.str();
   return run_gnuplot(dir, gp) ? pngs : std::vector<std::string>{};
@@ -150,17 +198,19 @@ void require_committed(const std::string& file, const std::string& variant, cons
   std::mt19937 rng(1);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   double worst = 0, scale = 0;
+  constexpr int n = Gen::kSize;
+  using L = Layout<n>;
   for (int trial = 0; trial < 3; ++trial) {
-    double q[kN], qd[kN], M[kN * kN], c[kN], fr[kN], dr[kN], g[kN], M2[kN * kN], c2[kN], f2[kN], d2[kN], g2[kN];
-    for (int k = 0; k < kN; ++k) q[k] = u(rng), qd[k] = (k % 3 == 2 && k > 2 ? 300.0 : 1.0) * u(rng);
+    double q[n], qd[n], M[n * n], c[n], fr[n], dr[n], g[n], M2[n * n], c2[n], f2[n], d2[n], g2[n];
+    for (int k = 0; k < n; ++k) q[k] = u(rng), qd[k] = (k < L::kBase || L::arm_angle(k) ? 1.0 : 300.0) * u(rng);  // propellers fast
     eq.evaluate(q, qd, M, c, fr, dr, g);
     Gen::mass_matrix(q, qd, M2);
     Gen::coriolis_times_qd(q, qd, c2);
     Gen::thrust(q, qd, f2);
     Gen::drag(q, qd, d2);
     Gen::gravity(q, qd, g2);
-    for (int k = 0; k < kN * kN; ++k) worst = std::max(worst, std::abs(M[k] - M2[k])), scale = std::max(scale, std::abs(M[k]));
-    for (int k = 0; k < kN; ++k) {
+    for (int k = 0; k < n * n; ++k) worst = std::max(worst, std::abs(M[k] - M2[k])), scale = std::max(scale, std::abs(M[k]));
+    for (int k = 0; k < n; ++k) {
       const double n = c[k] + fr[k] + dr[k] + g[k], n2 = c2[k] + f2[k] + d2[k] + g2[k];
       worst = std::max(worst, std::abs(n - n2));
       scale = std::max(scale, std::abs(n));
@@ -169,48 +219,99 @@ void require_committed(const std::string& file, const std::string& variant, cons
   if (!(worst <= 1e-9 * scale))
     throw InputError(file + ": variants." + variant + ", rules " + rules + ", parameter_sets." + params +
                      ": not the equations of the committed header " + header +
-                     " that the spherical experiments run (largest difference " + std::to_string(worst) +
+ " that the hierarchical experiments run (largest difference " + std::to_string(worst) +
                      "); change models/twist_tilt.yaml itself, then scripts/regenerate and scripts/build");
 }
 
-}  // namespace
+// One Monte Carlo run's outcome (--monte-carlo).
+struct MonteCarloRun {
+  unsigned seed = 0;
+  bool bounded = false;
+  double simulated_s = 0, max_position_error = 0, max_z_error = 0, max_attitude_error = 0;
+};
 
-int run_cli(const CliFlags& f) {
-  require("--experiment", f.experiment, experiment_names());
-  require("--controller", f.controller, {"hierarchical"});
-  require("--plant", f.plant, {"exact-cad", "exact", "mujoco"});
-  require("--reference", f.reference, {"thesis", "full", "printed"});
-  if (f.params != "cad")
-    throw InputError("--params: the spherical plant is the committed header twist_tilt_spherical_exact_cad.hpp: "
-                     "only 'cad' (for another set add it to generated/targets.txt, regenerate and rebuild)");
-  if (f.controller_params != "ideal" && f.controller_params != "cad")
-    throw InputError("--controller-params: the controller's model is a committed header, "
-                     "twist_tilt_spherical_thesis_ideal.hpp or twist_tilt_spherical_thesis_cad.hpp: 'ideal' or 'cad'");
-  require("--controller-rules", f.controller_rules, {"thesis", "thesis-ch3", "exact"});
-  require("--allocation", f.allocation, {"thesis", "robust"});
-  const rt::ArmIk ik = f.allocation == "robust" ? rt::ArmIk::DampedLeastSquares : rt::ArmIk::Atan;
-  if (f.controller_rules != "thesis" && f.controller_params != "cad")
-    throw InputError("--controller-rules: '" + f.controller_rules + "' is the committed header twist_tilt_spherical_" +
-                     (f.controller_rules == "exact" ? "exact" : "thesis_ch3") + "_cad.hpp: it needs --controller-params cad");
-  const double ratio = f.plant_hz / f.controller_hz;
-  if (!(f.plant_hz > 0) || !(f.controller_hz > 0) || std::abs(ratio - std::round(ratio)) > 1e-9 || ratio < 1.0)
-    throw InputError("--plant-hz: expected a positive integer multiple of a positive --controller-hz");
-  OutputDir out(f.out);  // checked before the run; filled only if it succeeds
+// `runs` closed loops of the free copter, run i on the exact/cad plant with every parameter scaled
+// by a factor drawn from U[1 - perturb, 1 + perturb] (std::mt19937(seed + i)), the controller
+// nominal; the runs share out every core.
+template <class Gen>
+std::vector<MonteCarloRun> monte_carlo(const Experiment& e, const Copter& c, const Options& o,
+                                       const typename Controller<Gen>::Config& cfg, int runs, double perturb,
+                                       unsigned seed) {
+  std::vector<MonteCarloRun> out(static_cast<size_t>(runs));
+  std::atomic<int> next{0};
+  const auto worker = [&] {
+    for (int i = next++; i < runs; i = next++) {
+      const unsigned s = seed + static_cast<unsigned>(i);
+      std::mt19937 rng(s);
+      std::uniform_real_distribution<double> factor(1.0 - perturb, 1.0 + perturb);
+      ScaledFullPlant plant;
+      for (double& v : plant.model.values) v *= factor(rng);
+      Controller<Gen> controller;
+      controller.configure(cfg);
+      Options oi = o;
+      oi.noise_seed = s;
+      const ResultN<kNFull> r = simulate(plant, controller, e, c, oi);
+      out[static_cast<size_t>(i)] = {s, r.metrics.bounded(), r.simulated_s, r.metrics.max_position_error,
+                                     r.metrics.max_z_error, r.metrics.max_attitude_error};
+    }
+  };
+  std::vector<std::thread> pool(std::max(1u, std::min(std::thread::hardware_concurrency(), static_cast<unsigned>(runs))));
+  for (auto& t : pool) t = std::thread(worker);
+  for (auto& t : pool) t.join();
+  return out;
+}
 
-  const Model model = load_model(f.model, f.variant, f.params);
-  if (model.size() != kN)
-    throw InputError(f.model + ": variants." + model.variant + ": the attitude experiments need the 15-DOF spherical copter");
-  static const char* names[kN] = {"psi", "theta", "phi", "alpha1", "beta1", "gamma1", "alpha2", "beta2",
-                                  "gamma2", "alpha3", "beta3", "gamma3", "alpha4", "beta4", "gamma4"};
-  for (int i = 0; i < kN; ++i)
-    if (model.coordinates[static_cast<size_t>(i)].name != names[i])
+// The runs' table (DIR/<stem>_monte_carlo.csv) and their distribution: each run's largest position
+// error against its largest attitude error, bounded runs and unbounded ones apart.
+std::vector<std::string> write_monte_carlo(OutputDir& out, const std::string& stem, const std::vector<MonteCarloRun>& runs,
+                                           const std::string& title) {
+  const std::string csv = stem + "_monte_carlo.csv", png = stem + "_monte_carlo.png";
+  {
+    std::ofstream o(out.staged(csv));
+    o << "seed,bounded,simulated_s,max_position_error_m,max_z_error_m,max_attitude_error_deg\n";
+    for (const MonteCarloRun& r : runs)
+      o << r.seed << "," << (r.bounded ? 1 : 0) << "," << r.simulated_s << "," << r.max_position_error << ","
+        << r.max_z_error << "," << r.max_attitude_error / kDeg << "\n";
+    if (!o) throw std::runtime_error("cannot write " + csv);
+  }
+  std::ostringstream g;
+  if (gnuplot_png_terminal() == "pngcairo") g << "set terminal pngcairo size 900,600 font 'sans,10'\n";
+  else g << "set terminal png size 900,600\n";
+  g << "set output '" << png << "'\nset datafile separator ','\nset grid\nset key outside right top\n"
+    << "set title '" << title << "'\nset xlabel 'max position error (cm)'\nset ylabel 'max attitude error (deg)'\n"
+    << "plot '" << csv << "' every ::1 using ($2 == 1 ? 100 * $4 : 1/0):6 with points pt 7 ps 1.2 lc rgb '#0060ad' "
+    << "title 'bounded', '' every ::1 using ($2 == 0 ? 100 * $4 : 1/0):6 with points pt 2 ps 1.5 lc rgb '#dd181f' "
+    << "title 'unbounded'\n";
+  const std::string gp = stem + "_monte_carlo.gp";
+  std::ofstream(out.staging() + "/" + gp) << g.str();
+  std::vector<std::string> files = {csv};
+  if (run_gnuplot(out.staging(), gp)) files.push_back(png);
+  return files;
+}
+
+// One run on the copter of size N (kN spherical, kNFull free), after run_cli's checks.
+template <int N>
+int run_copter(const CliFlags& f, const Model& model, rt::ArmIk ik, OutputDir& out) {
+  using Mo = Models<N>;
+  using L = Layout<N>;
+  const bool free_base = L::kRot > 0;
+  // The committed headers' coordinates, which the file's must be.
+  std::vector<std::string> names;
+  if (free_base) names = {"x", "y", "z"};
+  for (const char* a : {"psi", "theta", "phi"}) names.push_back(a);
+  for (int i = 1; i <= kArms; ++i)
+    for (const char* a : {"alpha", "beta", "gamma"}) names.push_back(a + std::to_string(i));
+  for (int i = 0; i < N; ++i)
+    if (model.coordinates[static_cast<size_t>(i)].name != names[static_cast<size_t>(i)])
       throw InputError(f.model + ": variants." + model.variant + ": coordinate " + std::to_string(i) + " is '" +
-                       model.coordinates[static_cast<size_t>(i)].name + "', the committed headers' is '" + names[i] + "'");
-  require_committed<ExactCadModel>(f.model, model.variant, "exact", "cad", "twist_tilt_spherical_exact_cad.hpp");
+                       model.coordinates[static_cast<size_t>(i)].name + "', the committed headers' is '" +
+                       names[static_cast<size_t>(i)] + "'");
+  const std::string prefix = Mo::kPrefix;
+  require_committed<typename Mo::Exact>(f.model, model.variant, "exact", "cad", prefix + "exact_cad.hpp");
   const Copter c = copter_from_model(model);
-  if (c.arms.size() != static_cast<size_t>(kArms)) throw InputError(f.model + ": the attitude experiments need four arms");
+  if (c.arms.size() != static_cast<size_t>(kArms)) throw InputError(f.model + ": the hierarchical experiments need four arms");
 
-  const Experiment e = make_experiment(f.experiment);
+  const Experiment e = make_experiment(f.experiment, false, free_base);
   Options o;
   o.plant_hz = f.plant_hz;
   o.controller_hz = f.controller_hz;
@@ -218,68 +319,108 @@ int run_cli(const CliFlags& f) {
                 : f.reference == "printed" ? rt::AttitudeReference::Printed
                                            : rt::AttitudeReference::Thesis;
   const std::string plant = f.plant == "mujoco" ? "mujoco" : "exact-cad";
+  const std::string header =
+      prefix + (f.controller_rules == "thesis-ch3" ? std::string("thesis_ch3") : f.controller_rules) + "_" +
+      f.controller_params + ".hpp";
+  o.noise = f.noise;
+  o.noise_seed = f.seed;
   const auto t0 = std::chrono::steady_clock::now();
+  std::vector<MonteCarloRun> mc;
   const auto run_with = [&](auto gen) {
-    const std::string header = "twist_tilt_spherical_" + (f.controller_rules == "thesis-ch3" ? std::string("thesis_ch3")
-                                                                                             : f.controller_rules) +
-                               "_" + f.controller_params + ".hpp";
-    require_committed<decltype(gen)>(f.model, model.variant, f.controller_rules, f.controller_params, header);
-    Controller<decltype(gen)> controller;
-    if (!controller.configure(controller_config<decltype(gen)>(c, o.reference, o.controller_hz, ik)))
-      throw InputError(f.model + ": the arms' allocation matrix does not have rank 6");
+    using Gen = decltype(gen);
+    require_committed<Gen>(f.model, model.variant, f.controller_rules, f.controller_params, header);
+    const auto cfg = controller_config<Gen>(c, o.reference, o.controller_hz, ik);
+    Controller<Gen> controller;
+    if (!controller.configure(cfg)) throw InputError(f.model + ": the arms' allocation matrix does not have rank 6");
+    if constexpr (N == kNFull)
+      if (f.monte_carlo > 0) mc = monte_carlo<Gen>(e, c, o, cfg, f.monte_carlo, f.perturb, f.seed);
     if (plant == "mujoco") return simulate(MujocoPlant(model, 1.0 / o.plant_hz), controller, e, c, o);
-    return simulate(ExactPlant{}, controller, e, c, o);
+    return simulate(typename Mo::Plant{}, controller, e, c, o);
   };
-  const Result r = f.controller_rules == "exact"        ? run_with(ExactCadModel{})
-                   : f.controller_rules == "thesis-ch3" ? run_with(ThesisCh3CadModel{})
-                   : f.controller_params == "cad" ? run_with(ControlModelCad{})
-                                                  : run_with(ControlModel{});
+  const ResultN<N> r = f.controller_rules == "exact"        ? run_with(typename Mo::Exact{})
+                       : f.controller_rules == "thesis-ch3" ? run_with(typename Mo::Ch3{})
+                       : f.controller_params == "cad"       ? run_with(typename Mo::ThesisCad{})
+                                                            : run_with(typename Mo::Thesis{});
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   const std::string stem = f.experiment + "_hierarchical_" + f.reference + "_" + plant +
+                           (free_base ? "_full" : "") +
                            (f.controller_params == "ideal" ? "" : "_controller-" + f.controller_params) +
                            (f.controller_rules == "thesis" ? "" : "_rules-" + f.controller_rules) +
-                           (f.allocation == "thesis" ? "" : "_allocation-" + f.allocation);
+                           (f.allocation == "thesis" ? "" : "_allocation-" + f.allocation) +
+                           (f.noise ? "_noise" : "");
   write_csv(out.staged(stem + ".csv"), r);
-  std::vector<std::string> pngs = plot(out.staging(), stem, e, "reference " + f.reference + ", plant " + plant, c);
+  std::vector<std::string> mc_files;
+  if (!mc.empty())
+    mc_files = write_monte_carlo(out, stem, mc,
+                                 std::to_string(mc.size()) + " runs, parameters scaled by U[" +
+                                     std::to_string(1 - f.perturb).substr(0, 4) + ", " +
+                                     std::to_string(1 + f.perturb).substr(0, 4) + "], " + e.name);
+  std::vector<std::string> pngs =
+      plot(out.staging(), stem, e, "reference " + f.reference + ", plant " + plant, c, free_base);
   // This run's files of an earlier run (other experiments', references' and plants' stay).
   out.commit([&](const std::string& name) { return name.rfind(stem + ".", 0) == 0 || name.rfind(stem + "_", 0) == 0; });
   const std::string csv = out.final_path(stem + ".csv");
   for (auto& p : pngs) p = out.final_path(p);
+  for (auto& p : mc_files) p = out.final_path(p);
 
-  const Metrics& m = r.metrics;
-  std::printf("experiment %s, controller hierarchical (computed torque 4.294 on the thesis-rules spherical model, "
+  const MetricsN<N>& m = r.metrics;
+  std::printf("experiment %s, controller hierarchical (%scomputed torque 4.294 on the %s-rules %s model, "
               "wrench mapper 2.27, arm IK)\n",
-              e.name.c_str());
-  std::printf("controller model: %s rules, %s parameters (committed header)\n", f.controller_rules.c_str(),
-              f.controller_params.c_str());
+              e.name.c_str(), free_base ? "LQI position law 5.23, " : "", f.controller_rules.c_str(),
+              model.variant.c_str());
+  std::printf("controller model: %s rules, %s parameters (committed header %s)\n", f.controller_rules.c_str(),
+              f.controller_params.c_str(), header.c_str());
   std::printf("plant      %s, %g Hz (RK4), controller %g Hz, zero-order hold, torques clipped at the file's limits\n",
-              plant == "mujoco" ? "MuJoCo on the MJCF of the model, cad" : "exact/cad 15-DOF (committed header)",
+              plant == "mujoco" ? "MuJoCo on the MJCF of the model, cad"
+                                : (std::string("exact/cad ") + std::to_string(N) + "-DOF (committed header)").c_str(),
               o.plant_hz, o.controller_hz);
   std::printf("reference  %s; %g of %g s simulated in %.1f s\n",
               o.reference == rt::AttitudeReference::Full ? "full (rates and accelerations fed forward through the hierarchy)"
               : o.reference == rt::AttitudeReference::Printed
-                  ? "4.298 to the letter (base rates 0, no accelerations, no arm rates)"
-                  : "thesis (4.294 without the base's acceleration; base rates from the trajectory; the arm set-points' rates and accelerations)",
+                  ? "4.298 and 5.23 to the letter (base rates 0, no accelerations, no arm rates)"
+                  : "thesis (4.294 and 5.23 on the errors, without the base's acceleration; base rates from the "
+                    "trajectory; the arm set-points' rates and accelerations)",
               r.simulated_s, e.duration, wall);
   std::printf("wrote      %s", csv.c_str());
   for (const auto& p : pngs) std::printf(", %s", p.c_str());
   std::printf("\n\n");
+  if (free_base) {
+    std::printf("max position error        %8.4f m\n", m.max_position_error);
+    std::printf("max z error               %8.4f m\n", m.max_z_error);
+  }
   std::printf("max attitude error        %8.3f deg\n", m.max_attitude_error / kDeg);
   std::printf("RMS attitude error        %8.3f deg\n", m.rms_attitude_error / kDeg);
   std::printf("max arm error (vs IK)     %8.3f deg\n", m.max_arm_error / kDeg);
   std::printf("set-point roughness       %8.3f deg/s^2\n", m.setpoint_roughness / kDeg);
   std::printf("%-10s %12s %12s %12s %12s\n", "joint", "peak (N m)", "applied", "limit", "saturated s");
-  for (int i = 3; i < kN; ++i)
+  for (int i = L::kBase; i < N; ++i)
     std::printf("%-10s %12.4f %12.4f %12.4f %12.3f\n", c.coordinates[static_cast<size_t>(i)].c_str(), m.peak_torque[i],
                 m.peak_torque_applied[i], c.torque_limit[static_cast<size_t>(i)], m.saturated_s[i]);
   std::printf("bounded                   %s\n", m.bounded() ? "yes" : "NO");
+  int bounded_runs = 0;
+  MonteCarloRun worst;
+  for (const MonteCarloRun& run : mc) {
+    bounded_runs += run.bounded ? 1 : 0;
+    worst.max_position_error = std::max(worst.max_position_error, run.max_position_error);
+    worst.max_z_error = std::max(worst.max_z_error, run.max_z_error);
+    worst.max_attitude_error = std::max(worst.max_attitude_error, run.max_attitude_error);
+  }
+  if (!mc.empty()) {
+    std::printf("\nMonte Carlo: %zu runs, parameters scaled by U[%g, %g] (seeds %u-%zu)%s\n", mc.size(), 1 - f.perturb,
+                1 + f.perturb, f.seed, f.seed + mc.size() - 1, f.noise ? ", sensor noise" : "");
+    std::printf("bounded runs              %d of %zu\n", bounded_runs, mc.size());
+    std::printf("worst position error      %8.4f m\n", worst.max_position_error);
+    std::printf("worst z error             %8.4f m\n", worst.max_z_error);
+    std::printf("worst attitude error      %8.3f deg\n", worst.max_attitude_error / kDeg);
+    std::printf("wrote      %s\n", mc_files.empty() ? "" : mc_files[0].c_str());
+  }
 
   using nlohmann::ordered_json;
   const auto finite = [](double v) { return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr); };
   const auto per_joint = [&](const double* v) {
     ordered_json o = ordered_json::object();
-    for (int i = 3; i < kN; ++i) o[c.coordinates[static_cast<size_t>(i)]] = finite(v[i]);
+    for (int i = L::kBase; i < N; ++i) o[c.coordinates[static_cast<size_t>(i)]] = finite(v[i]);
     return o;
   };
   ordered_json j = {{"experiment", e.name}, {"controller", "hierarchical"}, {"variant", model.variant},
@@ -287,19 +428,76 @@ int run_cli(const CliFlags& f) {
                     {"controller_params", f.controller_params},
                     {"controller_rules", f.controller_rules}, {"allocation", f.allocation}, {"integrator", "rk4"},
                     {"plant_rate_hz", o.plant_hz}, {"controller_rate_hz", o.controller_hz},
-                    {"duration_s", e.duration}, {"simulated_s", r.simulated_s},
-                    {"max_attitude_error_deg", finite(m.max_attitude_error / kDeg)},
-                    {"rms_attitude_error_deg", finite(m.rms_attitude_error / kDeg)},
-                    {"max_arm_error_deg", finite(m.max_arm_error / kDeg)},
-                    {"setpoint_roughness", finite(m.setpoint_roughness / kDeg)},
-                    {"setpoint_roughness_unit", "deg/s^2"},
-                    {"peak_torque", per_joint(m.peak_torque)},
-                    {"peak_torque_applied", per_joint(m.peak_torque_applied)},
-                    {"torque_limit", per_joint(c.torque_limit.data())},
-                    {"saturated_s", per_joint(m.saturated_s)}, {"bounded", m.bounded()},
-                    {"wall_s", wall}, {"csv", csv}, {"png", pngs}};
+                    {"duration_s", e.duration}, {"simulated_s", r.simulated_s}};
+  if (free_base) {
+    j["max_position_error_m"] = finite(m.max_position_error);
+    j["max_z_error_m"] = finite(m.max_z_error);
+  }
+  j.update(ordered_json{{"max_attitude_error_deg", finite(m.max_attitude_error / kDeg)},
+                        {"rms_attitude_error_deg", finite(m.rms_attitude_error / kDeg)},
+                        {"max_arm_error_deg", finite(m.max_arm_error / kDeg)},
+                        {"setpoint_roughness", finite(m.setpoint_roughness / kDeg)},
+                        {"setpoint_roughness_unit", "deg/s^2"},
+                        {"peak_torque", per_joint(m.peak_torque)},
+                        {"peak_torque_applied", per_joint(m.peak_torque_applied)},
+                        {"torque_limit", per_joint(c.torque_limit.data())},
+                        {"saturated_s", per_joint(m.saturated_s)}, {"bounded", m.bounded()},
+                        {"wall_s", wall}, {"csv", csv}, {"png", pngs}});
+  if (f.noise) j["sensor_noise"] = true;
+  if (!mc.empty())
+    j["monte_carlo"] = {{"runs", mc.size()}, {"bounded_runs", bounded_runs}, {"perturb", f.perturb}, {"seed", f.seed},
+                        {"noise", f.noise},
+                        {"worst", {{"max_position_error_m", finite(worst.max_position_error)},
+                                   {"max_z_error_m", finite(worst.max_z_error)},
+                                   {"max_attitude_error_deg", finite(worst.max_attitude_error / kDeg)}}},
+                        {"files", mc_files}};
   std::printf("%s\n", j.dump().c_str());
-  return m.bounded() ? 0 : 1;
+  return m.bounded() && bounded_runs == static_cast<int>(mc.size()) ? 0 : 1;
+}
+
+}  // namespace
+
+int run_cli(const CliFlags& f) {
+  const bool free_base = f.variant == "full";
+  require("--experiment", f.experiment, experiment_names(free_base));
+  require("--controller", f.controller, {"hierarchical"});
+  require("--plant", f.plant, {"exact-cad", "exact", "mujoco"});
+  require("--reference", f.reference, {"thesis", "full", "printed"});
+  const std::string prefix = free_base ? "twist_tilt_full_" : "twist_tilt_spherical_";
+  if (f.params != "cad")
+    throw InputError("--params: the plant is the committed header " + prefix +
+                     "exact_cad.hpp: only 'cad' (for another set add it to generated/targets.txt, regenerate and rebuild)");
+  if (f.controller_params != "ideal" && f.controller_params != "cad")
+    throw InputError("--controller-params: the controller's model is a committed header, " + prefix +
+                     "thesis_ideal.hpp or " + prefix + "thesis_cad.hpp: 'ideal' or 'cad'");
+  require("--controller-rules", f.controller_rules, {"thesis", "thesis-ch3", "exact"});
+  require("--allocation", f.allocation, {"thesis", "robust"});
+  const rt::ArmIk ik = f.allocation == "robust" ? rt::ArmIk::DampedLeastSquares : rt::ArmIk::Atan;
+  if (f.controller_rules != "thesis" && f.controller_params != "cad")
+    throw InputError("--controller-rules: '" + f.controller_rules + "' is the committed header " + prefix +
+                     (f.controller_rules == "exact" ? "exact" : "thesis_ch3") + "_cad.hpp: it needs --controller-params cad");
+  const double ratio = f.plant_hz / f.controller_hz;
+  if (!(f.plant_hz > 0) || !(f.controller_hz > 0) || std::abs(ratio - std::round(ratio)) > 1e-9 || ratio < 1.0)
+    throw InputError("--plant-hz: expected a positive integer multiple of a positive --controller-hz");
+  if (f.monte_carlo < 0 || f.monte_carlo > 10000)
+    throw InputError("--monte-carlo: " + std::to_string(f.monte_carlo) + ": expected a number of runs, 0 to 10000");
+  if (f.monte_carlo > 0 && !free_base)
+    throw InputError("--monte-carlo: needs --variant full (its plant with run-time parameters, " + prefix +
+                     "exact_cad_runtime.hpp, exists for the free copter only)");
+  if (f.monte_carlo > 0 && f.plant == "mujoco")
+    throw InputError("--monte-carlo: runs on the exact-cad plant (the scaled parameters are the generated header's); "
+                     "drop --plant mujoco");
+  if (!(f.perturb >= 0.0 && f.perturb < 1.0))
+    throw InputError("--perturb: " + std::to_string(f.perturb) + ": expected a relative spread in [0, 1)");
+  OutputDir out(f.out);  // checked before the run; filled only if it succeeds
+
+  const Model model = load_model(f.model, f.variant, f.params);
+  const int expected = free_base ? kNFull : kN;
+  if (static_cast<int>(model.size()) != expected)
+    throw InputError(f.model + ": variants." + model.variant + ": the hierarchical experiments need " +
+                     (free_base ? "the 18-DOF free copter" : "the 15-DOF spherical copter") + ", this variant has " +
+                     std::to_string(model.size()) + " coordinates");
+  return free_base ? run_copter<kNFull>(f, model, ik, out) : run_copter<kN>(f, model, ik, out);
 }
 
 }  // namespace ttgen::experiments::attitude

@@ -47,6 +47,10 @@ struct Flags {
   std::string allocation = "thesis";
   std::string plant = "exact", reference = "thesis";
   double plant_hz = 10000.0, controller_hz = 1000.0;
+  int monte_carlo = 0;
+  double perturb = 0.2;
+  unsigned seed = 1;
+  bool noise = false;
 };
 
 const char* kAxis[3] = {"alpha", "beta", "gamma"};
@@ -340,10 +344,10 @@ std::string json(const Flags& f, const sim::Experiment& e, const sim::Result& r,
 }
 
 int run(const Flags& f) {
-  // The spherical copter's attitude control (thesis 4.9): experiments/attitude_simulate.cpp.
+  // The hierarchical controller (thesis 4.9 spherical, 5.3 free): experiments/attitude_simulate.cpp.
   if (f.variant == "spherical" || f.controller == "hierarchical") {
     if (f.controller != "hierarchical")
-      throw InputError("--controller: '" + f.controller + "': the spherical copter's controller is 'hierarchical'");
+      throw InputError("--controller: '" + f.controller + "': the spherical copter's controller is 'hierarchical' (and --variant full's)");
     attitude::CliFlags a;
     a.model = f.model, a.variant = f.variant.empty() ? "spherical" : f.variant, a.experiment = f.experiment;
     a.controller = f.controller, a.out = f.out, a.plant = f.plant == "exact" ? "exact-cad" : f.plant;
@@ -351,6 +355,7 @@ int run(const Flags& f) {
     a.controller_rules = f.controller_rules;
     a.allocation = f.allocation;
     a.plant_hz = f.plant_hz, a.controller_hz = f.controller_hz;
+    a.monte_carlo = f.monte_carlo, a.perturb = f.perturb, a.seed = f.seed, a.noise = f.noise;
     return attitude::run_cli(a);
   }
   require_member("--experiment", f.experiment, sim::experiment_names());
@@ -426,31 +431,41 @@ Command add_simulate_command(CLI::App& app) {
       "from --model when the command runs (a parameter change needs no rebuild). Writes "
       "DIR/<experiment>_<controller>.csv, .gp and .png; prints a table and, last, one JSON line.");
   cmd->add_option("--model", f->model, "model file")->capture_default_str();
-  cmd->add_option("--variant", f->variant, "variant with one arm: twist, tilt, propeller (default: the file's default)");
+  cmd->add_option("--variant", f->variant, "variant with one arm: twist, tilt, propeller (default: the file's default); spherical (15 DOF, ch. 4) | full (18 DOF, ch. 5) for --controller hierarchical");
   cmd->add_option("--params", f->params, "parameter set of the plant")->capture_default_str();
   cmd->add_option("--controller-params", f->controller_params, "parameter set of the controller's model")
       ->capture_default_str();
   cmd->add_option("--controller-rules", f->controller_rules,
-                  "--variant spherical: thesis (the thesis's approximations, as in 4.9) | thesis-ch3 (every Coriolis "
+                  "--variant spherical|full: thesis (the thesis's approximations, as in 4.9) | thesis-ch3 (every Coriolis "
                   "term, no propeller angle: the `full` reference's 1 deg configuration) | exact (the plant's own "
                   "model); thesis-ch3 and exact need --controller-params cad")
       ->capture_default_str();
   cmd->add_option("--allocation", f->allocation,
-                  "--variant spherical: thesis (A+ and atan2 inverse kinematics) | robust (A+ and damped least "
+                  "--variant spherical|full: thesis (A+ and atan2 inverse kinematics) | robust (A+ and damped least "
                   "squares from the previous set-points: smooth through a vanishing thrust and a 90 deg tilt)")
       ->capture_default_str();
-  cmd->add_option("--experiment", f->experiment, "square | step-propeller | step-tilt | step-twist (one arm); yaw-pitch | yaw-roll | roll-90 (--variant spherical)")
+  cmd->add_option("--experiment", f->experiment, "square | step-propeller | step-tilt | step-twist (one arm); yaw-pitch | yaw-roll | roll-90 (--variant spherical|full); level-square (--variant full)")
       ->required();
-  cmd->add_option("--controller", f->controller, "siso | mimo (one arm); hierarchical (--variant spherical)")->required();
+  cmd->add_option("--controller", f->controller, "siso | mimo (one arm); hierarchical (--variant spherical|full)")->required();
   cmd->add_option("--out", f->out, "output directory (created if missing)")->required();
   cmd->add_option("--plant", f->plant,
                   "exact | simplified (eq. 3.1-3.3, the plant of Figs. 3.4-3.6) | exact-cad (= exact, --params cad) | "
-                  "mujoco (--variant spherical: MuJoCo on the model's MJCF)")
+                  "mujoco (--variant spherical|full: MuJoCo on the model's MJCF)")
       ->capture_default_str();
   cmd->add_option("--reference", f->reference,
                   "thesis (alpha_d, beta_d, gamma_dot_d only) | full (with speeds and accelerations)")
       ->capture_default_str();
   cmd->add_option("--plant-hz", f->plant_hz, "RK4 rate of the plant")->capture_default_str();
+  cmd->add_option("--monte-carlo", f->monte_carlo,
+                  "--variant full: also N runs on the exact/cad plant with every parameter scaled by a random "
+                  "factor in [1 - perturb, 1 + perturb] (the controller stays nominal), on every core")
+      ->capture_default_str();
+  cmd->add_option("--perturb", f->perturb, "the Monte Carlo runs' relative parameter spread")->capture_default_str();
+  cmd->add_option("--seed", f->seed, "the Monte Carlo runs' first random seed (run i uses seed + i)")
+      ->capture_default_str();
+  cmd->add_flag("--noise", f->noise,
+                "--variant spherical|full: white sensor noise on what the controller measures (attitude.hpp's "
+                "SensorNoise)");
   cmd->add_option("--controller-hz", f->controller_hz, "controller rate (zero-order hold)")->capture_default_str();
   return {cmd, [f] {
             try {

@@ -50,6 +50,8 @@ add_test(NAME firmware_float COMMAND firmware_float)
 ttgen_test(test_thesis_ch4)
 ttgen_test(test_attitude)
 target_link_libraries(test_attitude PRIVATE ttgen_experiments mujoco)
+ttgen_test(test_flight)
+target_link_libraries(test_flight PRIVATE ttgen_experiments mujoco)
 # The fused functions (dynamics, inverse_dynamics, forward_dynamics) of the committed headers.
 ttgen_test(test_dynamics)
 target_link_libraries(test_dynamics PRIVATE ttgen_experiments)

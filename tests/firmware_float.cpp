@@ -1,7 +1,7 @@
 // Built with -fno-exceptions -fno-rtti -Wdouble-promotion -Wfloat-conversion -Werror: the
 // generated code and the runtime's controllers must compile as firmware would use them, in float,
 // and produce finite numbers.
-#include "attitude_controller.hpp"
+#include "hierarchical_controller.hpp"
 #include "controllers.hpp"
 #include "twist_tilt_full_thesis_ideal.hpp"
 #include "twist_tilt_spherical_thesis_ideal.hpp"
@@ -62,7 +62,7 @@ static bool controllers_run() {
 
 // The spherical copter's attitude controller in float: one call at a tilted, spinning state.
 static bool attitude_controller_runs() {
-  using C = ttgen::runtime::HierarchicalAttitudeController<gen::twist_tilt_spherical_thesis_ideal::Equations, 4, float>;
+  using C = ttgen::runtime::HierarchicalController<gen::twist_tilt_spherical_thesis_ideal::Equations, 4, float>;
   C::Config cfg;
   const float axes[4][2][3] = {{{1, 0, 0}, {0, 1, 0}}, {{0, 1, 0}, {-1, 0, 0}}, {{-1, 0, 0}, {0, -1, 0}}, {{0, -1, 0}, {1, 0, 0}}};
   for (int i = 0; i < 4; ++i) {

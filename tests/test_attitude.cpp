@@ -1,6 +1,6 @@
 // The spherical copter's attitude control (thesis 4.9): the wrench mapper (allocation.hpp), the arm
 // inverse kinematics (arm_inverse_kinematics.hpp), the gains and the hierarchical controller
-// (attitude_controller.hpp), and its closed loop on the exact/cad and MuJoCo plants (attitude.hpp).
+// (hierarchical_controller.hpp), and its closed loop on the exact/cad and MuJoCo plants (attitude.hpp).
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include "attitude.hpp"
@@ -329,7 +329,7 @@ TEST(HierarchicalController, HoverHeapFreeFloatMatchesDouble) {
     EXPECT_NEAR(out.qd_d[5 + 3 * i], qd(5 + 3 * i), 1e-3 * std::abs(qd(5 + 3 * i)));
   }
   // float
-  using F = rt::HierarchicalAttitudeController<at::ControlModel, 4, float>;
+  using F = rt::HierarchicalController<at::ControlModel, 4, float>;
   const auto cd = at::controller_config(c, rt::AttitudeReference::Thesis);
   F::Config cf;
   for (int i = 0; i < 4; ++i)

@@ -1,10 +1,16 @@
-// Attitude control of the spherical copter (thesis 4.9, Fig. 4.4): one centralized computed-torque
-// law over the whole copter, a wrench mapper for the base rows (which have no actuator) and the
-// arms' inverse kinematics, as one object a firmware loop calls at its control rate.
+// The hierarchical controller of the twist-tilt copter: attitude control of the spherical copter
+// (thesis 4.9, Fig. 4.4) and, with the base free, 6-DOF control of the full copter (5.3, Fig. 5.2).
+// One centralized computed-torque law over the whole copter, an LQI position law (5.21-5.23) for
+// the free copter, a wrench mapper for the base rows (which have no actuator) and the arms' inverse
+// kinematics, as one object a firmware loop calls at its control rate.
 //
-// Coordinates (model order): q = [psi, theta, phi, alpha1, beta1, gamma1, ..., alphaN, betaN,
-// gammaN], the base's Z-Y-X angles then the arms. Each call of compute():
+// Coordinates (model order): q = [(x, y, z,) psi, theta, phi, alpha1, beta1, gamma1, ..., alphaN,
+// betaN, gammaN]: the base's position in N (the full copter only), its Z-Y-X angles, then the arms.
+// Each call of compute():
 //
+//  0. the full copter: the inertial force Xi = W + m [pdd_d] + K1 (p_d - p) + K2 (pd_d - pd) + K3 e_i,
+//     e_i = int (p_d - p) dt (5.21-5.23 with the errors; `printed` feeds back -K1 p - K2 pd as 5.23
+//     prints). The spherical copter: Xi = W, the force equal and opposite to the weight;
 //  1. the base's part of the law 4.294, v_B = [qdd_B,d] + Kp (q_B,d - q_B) + Kd (qd_B,d - qd_B);
 //  2. the base rows tau_B = M_BB v_B + [C qd + g]_B (model Gen, the thesis-rules spherical model
 //     in the thesis): the generalized force (Euler-angle coordinates) the thrusts and drags must
@@ -16,8 +22,8 @@
 //     set-point -> arm rate) that the arm loops cannot follow (docs/CONTROL.md);
 //  3. the base-frame torque tau_body = J_w^-T tau_B, where omega_BN_B = J_w(theta, phi) qd_B (the
 //     Euler-rate matrix; Q = J_w^T tau_body for a torque on the rigidly rotating copter);
-//  4. the wrench u = [F_B; tau_body] with F_B = R_NB^T (m g0 n3), the force equal and opposite to
-//     the weight (footnote 2 of 4.9), vertical in N and so tilting in B with the base;
+//  4. the wrench u = [F_B; tau_body] with F_B = R_NB^T Xi (5.15; for the spherical copter the force
+//     equal and opposite to the weight, footnote 2 of 4.9, vertical in N and tilting in B);
 //  5. the least-norm thrust vectors t = A^+ u (allocation.hpp), and per arm the inverse kinematics
 //     (arm_inverse_kinematics.hpp): alpha_d, beta_d and a signed gd_d = spin sqrt(|t_i|), on the
 //     branch nearest the previous set-points;
@@ -25,6 +31,8 @@
 //     are a function S(x) of the base's state x = (q_B, qd_B) and of tau_B; along the nominal
 //     closed loop (qdd_B = v_B, M and N held) the state and tau_B have known derivatives
 //       q_B(s) = q_B + s qd_B + s^2/2 v_B,   tau_B(s) = tau_B + M_BB (s v_B' + s^2/2 v_B''),
+//       Xi(s) = Xi + s m a' + s^2/2 m a'' (a the position's acceleration feedforward: Xi's feedback
+//       part is held over the path, see compute()),
 //       v_B'  = [qddd_d] + Kp e' + Kd e'',  e' = qd_d - qd_B, e'' = qdd_d - v_B,
 //       v_B'' = [qdddd_d] + Kp e'' + Kd e''', e''' = qddd_d - v_B',
 //     so the set-points' rate and acceleration are the central first and second differences of
@@ -65,18 +73,25 @@ enum class AttitudeReference {
 enum class ArmIk { Atan, DampedLeastSquares };
 
 template <class Gen, int NArms, typename T = double>
-class HierarchicalAttitudeController {
+class HierarchicalController {
  public:
   static constexpr int kSize = Gen::kSize;
   static constexpr int kArms = NArms;
-  static_assert(kSize == 3 + 3 * NArms, "q = [psi, theta, phi, then alpha_i, beta_i, gamma_i per arm]");
+  // The base's coordinates: 3 (psi, theta, phi) on the spherical joint, 6 (x, y, z, psi, theta, phi)
+  // for the free copter; the angles start at kRot, the arms at kBase.
+  static constexpr int kBase = kSize - 3 * NArms;
+  static constexpr int kRot = kBase - 3;
+  static_assert(kBase == 3 || kBase == 6, "q = [(x, y, z,) psi, theta, phi, then alpha_i, beta_i, gamma_i per arm]");
   static_assert(!Gen::kRuntimeParams, "use a header generated without --runtime-params");
 
   struct Config {
     ArmGeometry<T> arms[NArms];
     T c_p = T(0), c_t = T(0);  // thrust and drag coefficients
-    T weight = T(0);           // m g0 of the whole copter (N)
-    T kp[kSize] = {}, kd[kSize] = {};  // PD gains per coordinate (1/s^2, 1/s), e.g. from attitude_gains.hpp
+    T mass = T(0);             // m of the whole copter (kg, 5.17)
+    T weight = T(0);           // m g0 (N)
+    // Per coordinate: the law's gains (1/s^2, 1/s), e.g. from attitude_gains.hpp; for x, y, z the
+    // LQI's K1 / m, K2 / m and, in ki, K3 / m (1/s^3), e.g. from position_gains.hpp.
+    T kp[kSize] = {}, kd[kSize] = {}, ki[kSize] = {};
     AttitudeReference reference = AttitudeReference::Thesis;
     T dt = T(0.001);          // the period compute() is called at (s)
     T taylor_step = T(0.01);  // h of step 6 (s)
@@ -94,9 +109,14 @@ class HierarchicalAttitudeController {
     // Step 7's base acceleration on the arm rows: v_B (false), or the one the arms' commanded
     // accelerations produce, qdd_B = a_B - M_BB^-1 M_BA v_A (true; measured worse, docs/CONTROL.md).
     bool arm_rows_underactuated_base = false;
+    // Step 6 for the free copter: Xi's path with its feedback part's derivatives too (true; diverges
+    // in the pitch moves on the spot, kept for the negative control of the tests) or with the
+    // feedforward's only (false).
+    bool position_feedback_rates = false;
     // `full`: the time constant (s) of a first-order lag on the base's acceleration feedforward;
     // 0 feeds qdd_d, its jerk and snap as they are (see feedforward()).
     T feedforward_lag = T(0);
+    T position_feedforward_lag = T(0);  // the same for x, y, z
     IkTolerances<T> ik{};
     // The arms' inverse kinematics: the thesis's atan2 inversion, or damped least squares from the
     // previous set-points (arm_inverse_kinematics.hpp), which stays smooth through a vanishing
@@ -104,20 +124,21 @@ class HierarchicalAttitudeController {
     ArmIk ik_method = ArmIk::Atan;
     DlsParameters<T> dls{};
   };
-  // The base's desired attitude and its derivatives (psi, theta, phi); jerk and snap are used by
-  // the `full` reference only.
+  // The base's desired coordinates ((x, y, z in N,) psi, theta, phi) and their derivatives; jerk
+  // and snap are used by the `full` reference only.
   struct BaseReference {
-    T q[3] = {}, qd[3] = {}, qdd[3] = {}, qddd[3] = {}, qdddd[3] = {};
+    T q[kBase] = {}, qd[kBase] = {}, qdd[kBase] = {}, qddd[kBase] = {}, qdddd[kBase] = {};
   };
   struct Output {
-    T tau[kSize];            // the law in every row; the arm rows are the motor torques, the base rows tau_B
+    T tau[kSize];            // the law in every row; the arm rows are the motor torques, the base
+                             // rows Xi (x, y, z; N) and tau_B (the angles; N m)
     T wrench[6];             // [F_B; tau_body] given to the mapper (N, N m, in B)
     T thrust[3 * NArms];     // t = A^+ wrench (gd_i^2 p3_i in B)
     T q_d[kSize], qd_d[kSize], qdd_d[kSize];  // the desired vectors of step 7
   };
 
-  HierarchicalAttitudeController() = default;
-  explicit HierarchicalAttitudeController(Gen model) : model_(model) {}
+  HierarchicalController() = default;
+  explicit HierarchicalController(Gen model) : model_(model) {}
 
   // False if the arms' allocation matrix does not have rank 6.
   bool configure(const Config& c) {
@@ -137,33 +158,46 @@ class HierarchicalAttitudeController {
 
     // The base's acceleration now, from the model at the measured state: the thrusts and drags of
     // the measured arms and propellers, with the arms accelerating as last commanded.
-    T aB[3];
+    T aB[kBase];
     base_acceleration(e, aB);
-    if (cfg_.base_accel_mode == 0)
-      for (int k = 0; k < 3; ++k)
-        aB[k] = (full ? r.qdd[k] : T(0)) + cfg_.kp[k] * (r.q[k] - q[k]) + cfg_.kd[k] * ((printed ? T(0) : r.qd[k]) - qd[k]);
     // `full`: the base's acceleration feedforward and its two derivatives (Config::feedforward_lag).
-    T ff[3], ff1[3], ff2[3];
+    T ff[kBase], ff1[kBase], ff2[kBase];
     feedforward(r, ff, ff1, ff2);
-    // Step 1 and the derivatives of v_B along the closed loop (step 6).
-    T vB[3], vB1[3], vB2[3];
-    for (int k = 0; k < 3; ++k) {
-      const T qd_ref = printed ? T(0) : r.qd[k];
-      const T ep = r.q[k] - q[k], ev = qd_ref - qd[k];
-      vB[k] = ff[k] + cfg_.kp[k] * ep + cfg_.kd[k] * ev;
-      const T e2 = r.qdd[k] - aB[k];
-      vB1[k] = ff1[k] + cfg_.kp[k] * ev + cfg_.kd[k] * e2;
-      const T e3 = r.qddd[k] - vB1[k];
-      vB2[k] = ff2[k] + cfg_.kp[k] * e2 + cfg_.kd[k] * e3;
+    // Steps 0-1 (v_B; for x, y, z Xi = W + m v) and the derivatives of v_B along the closed loop
+    // (step 6). `printed` feeds back -p and -pd on x, y, z (5.23) and a zero rate on the angles (4.298).
+    T vB[kBase], vB1[kBase], vB2[kBase], ep[kBase], ev[kBase];
+    for (int k = 0; k < kBase; ++k) {
+      const bool position = k < kRot;
+      ep[k] = (printed && position ? T(0) : r.q[k]) - q[k];
+      ev[k] = (printed ? T(0) : r.qd[k]) - qd[k];
+      vB[k] = ff[k] + cfg_.kp[k] * ep[k] + cfg_.kd[k] * ev[k] + cfg_.ki[k] * integral_[k];
+    }
+    if (cfg_.base_accel_mode == 0)
+      for (int k = 0; k < kBase; ++k) aB[k] = vB[k];
+    // Xi's path (step 6) carries the feedforward's derivatives only: with the feedback's too, the
+    // tilt set-points' rates close a loop through the arms' lag that diverges in the pitch and
+    // roll moves on the spot (docs/CONTROL.md).
+    for (int k = 0; k < kBase; ++k) {
+      const bool position = k < kRot;
+      if (position && !cfg_.position_feedback_rates) {
+        vB1[k] = ff1[k];
+        vB2[k] = ff2[k];
+        continue;
+      }
+      const T e2 = (printed && position ? T(0) : r.qdd[k]) - aB[k];
+      vB1[k] = ff1[k] + cfg_.kp[k] * ev[k] + cfg_.kd[k] * e2 + cfg_.ki[k] * (r.q[k] - q[k]);
+      const T e3 = (printed && position ? T(0) : r.qddd[k]) - vB1[k];
+      vB2[k] = ff2[k] + cfg_.kp[k] * e2 + cfg_.kd[k] * e3 + cfg_.ki[k] * (r.qd[k] - qd[k]);
     }
     // Step 2: tau_B = M_BB v_B + [C qd + g]_B (+ M_BA qdd_A,d for `full`), with the arm rates of the
     // base rows' C qd from the previous call's set-points.
     T cqd_B[3];
     base_coriolis(q, qd, e, cqd_B);
     T tauB[3], dtauB[3], ddtauB[3];
-    for (int row = 0; row < 3; ++row) {
-      T s = cqd_B[row] + e.g[row], s1 = T(0), s2 = T(0);
-      for (int c = 0; c < 3; ++c) {
+    for (int k = 0; k < 3; ++k) {
+      const int row = kRot + k;
+      T s = cqd_B[k] + e.g[row], s1 = T(0), s2 = T(0);
+      for (int c = 0; c < kBase; ++c) {
         const T m = e.M[row * kSize + c];
         s += m * vB[c];
         s1 += m * vB1[c];
@@ -172,25 +206,25 @@ class HierarchicalAttitudeController {
       if (full)
         for (int i = 0; i < NArms; ++i)
           for (int j = 0; j < 3; ++j) {
-            const int c = 3 + 3 * i + j;
             const T qdd_arm = j == 2 ? set_.rate[i][2] : set_.accel[i][j];
-            s += e.M[row * kSize + c] * qdd_arm;
+            s += e.M[row * kSize + arm(i) + j] * qdd_arm;
           }
-      tauB[row] = s;
-      dtauB[row] = s1;
-      ddtauB[row] = s2;
+      tauB[k] = s;
+      dtauB[k] = s1;
+      ddtauB[k] = s2;
     }
     // Steps 3-6 at s = 0, -h, +h along the nominal path.
+    const Path path{q, qd, aB, tauB, dtauB, ddtauB, vB, vB1, vB2};
     const T h = cfg_.taylor_step;
     ArmSet now{};
     T sp0[NArms][3], spm[NArms][3], spp[NArms][3];
-    setpoints_at(q, qd, aB, tauB, dtauB, ddtauB, T(0), set_, sp0, out.wrench, out.thrust);
+    setpoints_at(path, T(0), set_, sp0, out.wrench, out.thrust);
     T u_scratch[6], t_scratch[3 * NArms];
     ArmSet near{};
     for (int i = 0; i < NArms; ++i)
       for (int j = 0; j < 3; ++j) near.value[i][j] = sp0[i][j];
-    setpoints_at(q, qd, aB, tauB, dtauB, ddtauB, -h, near, spm, u_scratch, t_scratch);
-    setpoints_at(q, qd, aB, tauB, dtauB, ddtauB, h, near, spp, u_scratch, t_scratch);
+    setpoints_at(path, -h, near, spm, u_scratch, t_scratch);
+    setpoints_at(path, h, near, spp, u_scratch, t_scratch);
     for (int i = 0; i < NArms; ++i)
       for (int j = 0; j < 3; ++j) {
         now.value[i][j] = sp0[i][j];
@@ -204,31 +238,32 @@ class HierarchicalAttitudeController {
     desired(r, set_, q, out.q_d, out.qd_d, out.qdd_d);
     for (int k = 0; k < kSize; ++k)
       v[k] = out.qdd_d[k] + cfg_.kp[k] * (out.q_d[k] - q[k]) + cfg_.kd[k] * (out.qd_d[k] - qd[k]);
-    for (int k = 3; k < kSize; ++k) arm_accel_[k] = v[k];
+    for (int k = kBase; k < kSize; ++k) arm_accel_[k] = v[k];
     if (cfg_.arm_rows_underactuated_base) {
       // qdd_B = a_B - M_BB^-1 M_BA v_A: the base's response to the arms' commanded accelerations.
-      T L[3][3], w[3];
-      for (int r2 = 0; r2 < 3; ++r2) {
+      T L[kBase][kBase], w[kBase];
+      for (int r2 = 0; r2 < kBase; ++r2) {
         w[r2] = T(0);
-        for (int c = 3; c < kSize; ++c) w[r2] += e.M[r2 * kSize + c] * v[c];
-        for (int c = 0; c < 3; ++c) L[r2][c] = e.M[r2 * kSize + c];
+        for (int c = kBase; c < kSize; ++c) w[r2] += e.M[r2 * kSize + c] * v[c];
+        for (int c = 0; c < kBase; ++c) L[r2][c] = e.M[r2 * kSize + c];
       }
-      if (linalg::cholesky<T, 3>(L)) linalg::cholesky_solve<T, 3>(L, w);
-      for (int k = 0; k < 3; ++k) v[k] = aB[k] - w[k];
+      if (linalg::cholesky<T, kBase>(L)) linalg::cholesky_solve<T, kBase>(L, w);
+      for (int k = 0; k < kBase; ++k) v[k] = aB[k] - w[k];
     } else {
-      for (int k = 0; k < 3; ++k) v[k] = vB[k];
+      for (int k = 0; k < kBase; ++k) v[k] = vB[k];
     }
     for (int row = 0; row < kSize; ++row) {
       T s = (cfg_.drop_coriolis ? T(0) : e.cqd[row]) + e.g[row] + e.f[row] + e.d[row];
       for (int c = 0; c < kSize; ++c) s += e.M[row * kSize + c] * v[c];
       out.tau[row] = s;
     }
-    for (int row = 0; row < 3; ++row) out.tau[row] = tauB[row];
-    // The feedforward's filter state, one period on (exact for the reference held over it).
-    if (full && cfg_.feedforward_lag > T(0)) {
-      const T a = T(1) - std::exp(-cfg_.dt / cfg_.feedforward_lag);
-      for (int k = 0; k < 3; ++k) qdd_ff_[k] += a * (r.qdd[k] - qdd_ff_[k]);
-    }
+    for (int k = 0; k < kRot; ++k) out.tau[k] = inertial_force(vB[k], k);
+    for (int k = 0; k < 3; ++k) out.tau[kRot + k] = tauB[k];
+    // The integral of 5.21 and the feedforward's filter state, one period on (the filter exact for
+    // the reference held over it).
+    for (int k = 0; k < kRot; ++k) integral_[k] += cfg_.dt * (r.q[k] - q[k]);
+    for (int k = 0; k < kBase; ++k)
+      if (full && lag(k) > T(0)) qdd_ff_[k] += (T(1) - std::exp(-cfg_.dt / lag(k))) * (r.qdd[k] - qdd_ff_[k]);
   }
 
  private:
@@ -239,6 +274,18 @@ class HierarchicalAttitudeController {
   struct ArmSet {
     T value[NArms][3] = {}, rate[NArms][3] = {}, accel[NArms][3] = {};
   };
+  // The nominal closed loop of step 6 at this call: the state, the base's acceleration a_B, tau_B
+  // and v_B with their first two derivatives.
+  struct Path {
+    const T *q, *qd, *aB, *tauB, *dtauB, *ddtauB, *vB, *vB1, *vB2;
+  };
+
+  static constexpr int arm(int i) { return kBase + 3 * i; }
+
+  T lag(int k) const { return k < kRot ? cfg_.position_feedforward_lag : cfg_.feedforward_lag; }
+
+  // Xi = W + m v on the position rows (5.23; W = m g0 n3).
+  T inertial_force(T v, int k) const { return cfg_.mass * v + (k == 2 ? cfg_.weight : T(0)); }
 
   // The base's feedforward of `full`: q_B,d's acceleration, jerk and snap, or with
   // Config::feedforward_lag > 0 the acceleration through a first-order lag and the lag's own
@@ -247,13 +294,13 @@ class HierarchicalAttitudeController {
   // rates are continuous there too. Other references: none.
   void feedforward(const BaseReference& r, T* ff, T* ff1, T* ff2) const {
     const bool full = cfg_.reference == AttitudeReference::Full;
-    for (int k = 0; k < 3; ++k) {
+    for (int k = 0; k < kBase; ++k) {
       if (!full) {
         ff[k] = ff1[k] = ff2[k] = T(0);
-      } else if (cfg_.feedforward_lag > T(0)) {
+      } else if (lag(k) > T(0)) {
         ff[k] = qdd_ff_[k];
-        ff1[k] = (r.qdd[k] - qdd_ff_[k]) / cfg_.feedforward_lag;
-        ff2[k] = (r.qddd[k] - ff1[k]) / cfg_.feedforward_lag;
+        ff1[k] = (r.qdd[k] - qdd_ff_[k]) / lag(k);
+        ff2[k] = (r.qddd[k] - ff1[k]) / lag(k);
       } else {
         ff[k] = r.qdd[k];
         ff1[k] = r.qddd[k];
@@ -264,13 +311,16 @@ class HierarchicalAttitudeController {
 
   void start(const BaseReference& r, const T* q, const T* qd) {
     for (int i = 0; i < NArms; ++i) {
-      set_.value[i][0] = q[3 + 3 * i];
-      set_.value[i][1] = q[4 + 3 * i];
-      set_.value[i][2] = qd[5 + 3 * i];
+      set_.value[i][0] = q[arm(i)];
+      set_.value[i][1] = q[arm(i) + 1];
+      set_.value[i][2] = qd[arm(i) + 2];
       for (int j = 0; j < 3; ++j) set_.rate[i][j] = set_.accel[i][j] = T(0);
     }
     for (int k = 0; k < kSize; ++k) arm_accel_[k] = T(0);
-    for (int k = 0; k < 3; ++k) qdd_ff_[k] = r.qdd[k];  // the lag starts settled
+    for (int k = 0; k < kBase; ++k) {
+      qdd_ff_[k] = r.qdd[k];  // the lag starts settled
+      integral_[k] = T(0);
+    }
     started_ = true;
   }
 
@@ -285,38 +335,38 @@ class HierarchicalAttitudeController {
   // The base rows of the model solved for qdd_B: M_BB qdd_B = -[C qd + f + d + g]_B - M_BA qdd_A,
   // qdd_A the arms' commanded accelerations of the previous call.
   void base_acceleration(const Eval& e, T* aB) const {
-    T L[3][3];
-    for (int r = 0; r < 3; ++r) {
+    T L[kBase][kBase];
+    for (int r = 0; r < kBase; ++r) {
       T s = -(e.cqd[r] + e.f[r] + e.d[r] + e.g[r]);
       if (cfg_.base_accel_mode == 2)
-        for (int c = 3; c < kSize; ++c) s -= e.M[r * kSize + c] * arm_accel_[c];
+        for (int c = kBase; c < kSize; ++c) s -= e.M[r * kSize + c] * arm_accel_[c];
       aB[r] = s;
-      for (int c = 0; c < 3; ++c) L[r][c] = e.M[r * kSize + c];
+      for (int c = 0; c < kBase; ++c) L[r][c] = e.M[r * kSize + c];
     }
-    if (linalg::cholesky<T, 3>(L)) linalg::cholesky_solve<T, 3>(L, aB);
+    if (linalg::cholesky<T, kBase>(L)) linalg::cholesky_solve<T, kBase>(L, aB);
     else
-      for (int r = 0; r < 3; ++r) aB[r] = T(0);
+      for (int r = 0; r < kBase; ++r) aB[r] = T(0);
   }
 
-  // [C qd]_B for step 2: at the measured rates, or with the arms' twist and tilt rates replaced by
-  // the set-points' rates (the propellers' speeds stay measured).
+  // [C qd] of the angle rows for step 2: at the measured rates, or with the arms' twist and tilt
+  // rates replaced by the set-points' rates (the propellers' speeds stay measured).
   void base_coriolis(const T* q, const T* qd, const Eval& e, T* out) const {
     if (cfg_.drop_coriolis) {
       for (int k = 0; k < 3; ++k) out[k] = T(0);
       return;
     }
     if (!cfg_.base_gyro_from_setpoints) {
-      for (int k = 0; k < 3; ++k) out[k] = e.cqd[k];
+      for (int k = 0; k < 3; ++k) out[k] = e.cqd[kRot + k];
       return;
     }
     T qd_mix[kSize], c[kSize];
     for (int k = 0; k < kSize; ++k) qd_mix[k] = qd[k];
     for (int i = 0; i < NArms; ++i) {
-      qd_mix[3 + 3 * i] = set_.rate[i][0];
-      qd_mix[4 + 3 * i] = set_.rate[i][1];
+      qd_mix[arm(i)] = set_.rate[i][0];
+      qd_mix[arm(i) + 1] = set_.rate[i][1];
     }
     model_.coriolis_times_qd(q, qd_mix, c);
-    for (int k = 0; k < 3; ++k) out[k] = c[k];
+    for (int k = 0; k < 3; ++k) out[k] = c[kRot + k];
   }
 
   // The desired vectors of step 7.
@@ -325,13 +375,13 @@ class HierarchicalAttitudeController {
     const bool rates = cfg_.reference != AttitudeReference::Printed;
     const bool arm_accel =
         full || (cfg_.reference == AttitudeReference::Thesis && cfg_.thesis_setpoint_accelerations);
-    for (int k = 0; k < 3; ++k) {
+    for (int k = 0; k < kBase; ++k) {
       q_d[k] = r.q[k];
       qd_d[k] = rates ? r.qd[k] : T(0);
       qdd_d[k] = full ? r.qdd[k] : T(0);
     }
     for (int i = 0; i < NArms; ++i) {
-      const int a = 3 + 3 * i;
+      const int a = arm(i);
       q_d[a] = s.value[i][0];
       q_d[a + 1] = s.value[i][1];
       q_d[a + 2] = q[a + 2];  // the propeller's angle is not controlled (its position gain is 0)
@@ -344,15 +394,14 @@ class HierarchicalAttitudeController {
     }
   }
 
-  // Steps 3-5 at the time offset s along the nominal path (step 6): base angles q_B(s), tau_B(s);
-  // branches nearest `near`'s values. Writes the set-points, the wrench u and the thrusts t.
-  void setpoints_at(const T* q, const T* qd, const T* vB, const T* tauB, const T* dtauB, const T* ddtauB, T s,
-                    const ArmSet& near, T (&sp)[NArms][3], T* u, T* t) const {
+  // Steps 3-5 at the time offset s along the nominal path (step 6): base angles q_B(s), tau_B(s),
+  // Xi(s); branches nearest `near`'s values. Writes the set-points, the wrench u and the thrusts t.
+  void setpoints_at(const Path& p, T s, const ArmSet& near, T (&sp)[NArms][3], T* u, T* t) const {
     const T half_s2 = T(0.5) * s * s;
-    const T th = q[1] + s * qd[1] + half_s2 * vB[1];
-    const T ph = q[2] + s * qd[2] + half_s2 * vB[2];
+    const auto along = [&](int k) { return p.q[k] + s * p.qd[k] + half_s2 * p.aB[k]; };
+    const T ps = along(kRot), th = along(kRot + 1), ph = along(kRot + 2);
     T tau[3];
-    for (int k = 0; k < 3; ++k) tau[k] = tauB[k] + s * dtauB[k] + half_s2 * ddtauB[k];
+    for (int k = 0; k < 3; ++k) tau[k] = p.tauB[k] + s * p.dtauB[k] + half_s2 * p.ddtauB[k];
     const T st = std::sin(th), ct = std::cos(th), sf = std::sin(ph), cf = std::cos(ph);
     // J_w^T x = tau with J_w = [[-s_th, 0, 1], [c_th s_ph, c_ph, 0], [c_th c_ph, -s_ph, 0]].
     const T eps = T(1e-6);
@@ -361,10 +410,15 @@ class HierarchicalAttitudeController {
     u[3] = tau[2];
     u[4] = cf * tau[1] + sf * w;
     u[5] = -sf * tau[1] + cf * w;
-    // R_NB^T n3 = [-s_th, c_th s_ph, c_th c_ph].
-    u[0] = -st * cfg_.weight;
-    u[1] = ct * sf * cfg_.weight;
-    u[2] = ct * cf * cfg_.weight;
+    // F_B = R_NB^T Xi, R_NB = R_z(psi) R_y(theta) R_x(phi); the spherical copter's Xi = W.
+    T xi[3] = {T(0), T(0), cfg_.weight};
+    for (int k = 0; k < kRot; ++k) xi[k] = inertial_force(p.vB[k] + s * p.vB1[k] + half_s2 * p.vB2[k], k);
+    const T sy = std::sin(ps), cy = std::cos(ps);
+    const T a0 = cy * xi[0] + sy * xi[1], a1 = -sy * xi[0] + cy * xi[1];
+    u[0] = ct * a0 - st * xi[2];
+    const T b2 = st * a0 + ct * xi[2];
+    u[1] = cf * a1 + sf * b2;
+    u[2] = -sf * a1 + cf * b2;
     alloc_.thrust_vectors(u, t);
     for (int i = 0; i < NArms; ++i) {
       const ArmSetpoint<T> from{near.value[i][0], near.value[i][1], near.value[i][2]};
@@ -384,7 +438,8 @@ class HierarchicalAttitudeController {
   ArmSet set_{};
   T arm_accel_[kSize] = {};  // the last commanded accelerations (arm rows)
   bool started_ = false;
-  T qdd_ff_[3] = {};  // the lagged base acceleration of feedforward()
+  T qdd_ff_[kBase] = {};    // the lagged base acceleration of feedforward()
+  T integral_[kBase] = {};  // e_i of 5.21 (x, y, z; the angles' entries stay 0)
 };
 
 }  // namespace ttgen::runtime

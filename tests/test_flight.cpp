@@ -1,0 +1,219 @@
+// The free copter's 6-DOF flight (thesis 5.3): the LQI gains (position_gains.hpp), the hierarchical
+// controller with the base free (hierarchical_controller.hpp), and its closed loop on the exact/cad
+// and MuJoCo plants (attitude.hpp) against the targets.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include "attitude.hpp"
+#pragma GCC diagnostic pop
+#include "mujoco_model.hpp"
+
+#include "heap_counter.hpp"
+
+#include <gtest/gtest.h>
+
+#include <complex>
+#include <cstdio>
+#include <cstdlib>
+#include <functional>
+#include <string>
+
+namespace {
+
+namespace rt = ttgen::runtime;
+namespace at = ttgen::experiments::attitude;
+using ttgen::runtime::sim::kDeg;
+constexpr int kN = at::kNFull;
+
+const std::string kSource = TTGEN_SOURCE_DIR;
+
+// Closed-loop limits on the shortened experiments (27.5 s: the first two moves), the issue's
+// targets: on the spot 2 cm / 1 deg and the level square 2 cm / 0.5 cm / 0.3 deg with `full` (on
+// the thesis-ch3/cad model), the square 1 cm (z) / 0.6 deg with `thesis` (thesis/ideal, like for
+// like with Figs. 5.9-5.11). Measured (Release) in the comments of the tests.
+constexpr double kPositionLimit = 0.02, kZLimit = 0.005, kSquareAttitudeLimitDeg = 0.3;
+constexpr double kOnPointAttitudeLimitDeg = 1.0;
+constexpr double kThesisZLimit = 0.01, kThesisAttitudeLimitDeg = 0.6;
+// On the spot the arms also follow their set-points within 1 deg (measured 0.55 deg), which is what
+// the negative control breaks first (5.5 deg).
+constexpr double kOnPointArmLimitDeg = 1.0;
+constexpr double kMujocoLimit = 1e-14;  // rad or m; measured 1.3e-15
+
+ttgen::Model model() { return ttgen::load_model(kSource + "/models/twist_tilt.yaml", "full", "cad"); }
+at::Copter copter() { return at::copter_from_model(model()); }
+
+// The sanitizer build runs ~10x slower: there the scenarios are cut to their first seconds.
+bool short_runs() {
+#if defined(__SANITIZE_ADDRESS__)
+  return true;
+#else
+  const char* v = std::getenv("TTGEN_ATTITUDE_SHORT");
+  return v && std::string(v) == "1";
+#endif
+}
+double scenario_s(const std::string& name) {
+  return short_runs() ? 4.0 : at::make_experiment(name, true, true).duration;
+}
+
+template <class Gen>
+at::ResultN<kN> run(const std::string& experiment, rt::AttitudeReference ref, bool mujoco, double seconds,
+                    const std::function<void(typename at::Controller<Gen>::Config&)>& tweak = {}) {
+  at::Experiment e = at::make_experiment(experiment, true, true);
+  e.duration = seconds;
+  const at::Copter c = copter();
+  at::Controller<Gen> ctrl;
+  auto cfg = at::controller_config<Gen>(c, ref);
+  if (tweak) tweak(cfg);
+  EXPECT_TRUE(ctrl.configure(cfg));
+  at::Options o;
+  o.reference = ref;
+  if (mujoco) return at::simulate(at::MujocoPlant(model(), 1.0 / o.plant_hz), ctrl, e, c, o);
+  return at::simulate(at::FullExactPlant{}, ctrl, e, c, o);
+}
+using FullModel = at::FullThesisCh3CadModel;
+using ThesisModel = at::FullControlModel;
+
+void print(const char* what, const at::ResultN<kN>& r) {
+  std::printf("%s: %.3f s simulated, bounded %s, max position error %.5f m, z %.5f m, attitude %.4f deg, arm %.4f deg\n",
+              what, r.simulated_s, r.metrics.bounded() ? "yes" : "no", r.metrics.max_position_error,
+              r.metrics.max_z_error, r.metrics.max_attitude_error / kDeg, r.metrics.max_arm_error / kDeg);
+}
+
+struct Limits {
+  double position = 1e9, z = 1e9, attitude_deg = 1e9, arm_deg = 1e9;
+};
+bool tracks(const at::ResultN<kN>& r, double seconds, const Limits& l) {
+  return r.metrics.bounded() && r.simulated_s == seconds && r.metrics.max_position_error < l.position &&
+         r.metrics.max_z_error < l.z && r.metrics.max_attitude_error < l.attitude_deg * kDeg &&
+         r.metrics.max_arm_error < l.arm_deg * kDeg;
+}
+void expect_tracks(const at::ResultN<kN>& r, double seconds, const Limits& l) {
+  EXPECT_TRUE(r.metrics.bounded());
+  EXPECT_DOUBLE_EQ(r.simulated_s, seconds);
+  EXPECT_LT(r.metrics.max_position_error, l.position);
+  EXPECT_LT(r.metrics.max_z_error, l.z);
+  EXPECT_LT(r.metrics.max_attitude_error, l.attitude_deg * kDeg);
+  EXPECT_LT(r.metrics.max_arm_error, l.arm_deg * kDeg);
+}
+
+// ---- The LQI gains ----------------------------------------------------------------------------
+
+// 5.22 per axis with 5.3's weights: the closed loop is stable, and the integral gain is
+// sqrt(Q_i / R) (the LQR of an integrator chain's last state), sqrt(5 / 0.1).
+TEST(PositionGains, StableAndIntegralGainAnalytic) {
+  const double m = copter().mass;
+  const rt::PositionGains g = rt::design_position_gains(m);
+  EXPECT_NEAR(g.K3, std::sqrt(50.0), 1e-9);
+  EXPECT_GT(g.K1, 0.0);
+  EXPECT_GT(g.K2, 0.0);
+  // m e''' + K2 e'' + K1 e' + K3 e = 0 for e = the integrated error: Routh for a cubic.
+  EXPECT_GT(g.K2 * g.K1, m * g.K3);
+  // Doubling R halves nothing exactly, but must lower every gain (cheaper force is a stiffer loop).
+  rt::PositionWeights w;
+  w.R = 0.2;
+  const rt::PositionGains soft = rt::design_position_gains(m, w);
+  EXPECT_LT(soft.K1, g.K1);
+  EXPECT_LT(soft.K2, g.K2);
+  EXPECT_LT(soft.K3, g.K3);
+}
+
+// ---- The controller with the base free --------------------------------------------------------
+
+// At hover the inertial force is the weight, vertical, and the mapper gets it in B; compute() does
+// not allocate.
+TEST(FlightController, HoverIsTheWeightAndHeapFree) {
+  const at::Copter c = copter();
+  at::Controller<ThesisModel> ctrl;
+  ASSERT_TRUE(ctrl.configure(at::controller_config<ThesisModel>(c, rt::AttitudeReference::Full)));
+  at::VecN<kN> q, qd;
+  at::initial_state<kN>(c, q, qd);
+  at::Controller<ThesisModel>::BaseReference r;
+  at::Controller<ThesisModel>::Output out{};
+  const long before = g_allocations.load();
+  for (int k = 0; k < 10; ++k) ctrl.compute(r, q.data(), qd.data(), out);
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_NEAR(out.tau[0], 0.0, 1e-12);
+  EXPECT_NEAR(out.tau[1], 0.0, 1e-12);
+  EXPECT_NEAR(out.tau[2], c.mass * c.g0, 1e-12);
+  EXPECT_NEAR(out.wrench[2], c.mass * c.g0, 1e-12);
+}
+
+// The mapper's force is R_NB^T Xi with the model's own R_NB: at a tilted, yawed attitude and away
+// from the reference, MuJoCo's base orientation (xmat) takes the wrench's force back to Xi.
+TEST(FlightController, MapperForceIsXiInTheBaseFrame) {
+  const at::Copter c = copter();
+  at::Controller<ThesisModel> ctrl;
+  ASSERT_TRUE(ctrl.configure(at::controller_config<ThesisModel>(c, rt::AttitudeReference::Thesis)));
+  at::VecN<kN> q, qd;
+  at::initial_state<kN>(c, q, qd);
+  q(0) = 0.3, q(1) = -0.2, q(2) = 0.1, q(3) = 0.7, q(4) = 0.2, q(5) = -0.3;
+  qd(0) = 0.1, qd(1) = 0.2, qd(2) = -0.1;
+  at::Controller<ThesisModel>::BaseReference r;
+  at::Controller<ThesisModel>::Output out{};
+  ctrl.compute(r, q.data(), qd.data(), out);
+  EXPECT_GT(std::abs(out.tau[0]), 1.0);  // a horizontal Xi, so that R_NB's yaw matters
+  ttgen::experiments::MujocoModel mj(model());
+  for (int i = 0; i < kN; ++i) mj.d->qpos[i] = q(i);
+  mj_kinematics(mj.m, mj.d);
+  const double* R = mj.d->xmat + 9 * 1;  // the base, MuJoCo's first body
+  for (int row = 0; row < 3; ++row) {
+    double xi = 0;
+    for (int k = 0; k < 3; ++k) xi += R[3 * row + k] * out.wrench[k];
+    EXPECT_NEAR(xi, out.tau[row], 1e-12) << row;
+  }
+}
+
+// ---- Closed loop ------------------------------------------------------------------------------
+
+// Measured: 0.39 cm, z 0.003 cm, 0.286 deg.
+TEST(FlightClosedLoop, FullReferenceFliesTheLevelSquare) {
+  const double T = scenario_s("level-square");
+  const at::ResultN<kN> r = run<FullModel>("level-square", rt::AttitudeReference::Full, false, T);
+  print("level-square, full, exact/cad", r);
+  expect_tracks(r, T, {kPositionLimit, kZLimit, kSquareAttitudeLimitDeg});
+}
+
+// Measured: z 0.022 cm, 0.321 deg (position 5.9 cm: no feedforward of p''_d).
+TEST(FlightClosedLoop, ThesisReferenceFliesTheLevelSquare) {
+  const double T = scenario_s("level-square");
+  const at::ResultN<kN> r = run<ThesisModel>("level-square", rt::AttitudeReference::Thesis, false, T);
+  print("level-square, thesis, exact/cad", r);
+  expect_tracks(r, T, {1e9, kThesisZLimit, kThesisAttitudeLimitDeg});
+}
+
+// Measured: 0.14 cm, 0.465 deg, arms 0.55 deg.
+TEST(FlightClosedLoop, FullReferenceHoldsPositionThroughYawAndPitch) {
+  const double T = scenario_s("yaw-pitch");
+  const at::ResultN<kN> r = run<FullModel>("yaw-pitch", rt::AttitudeReference::Full, false, T);
+  print("yaw-pitch, full, exact/cad", r);
+  expect_tracks(r, T, {kPositionLimit, 1e9, kOnPointAttitudeLimitDeg, kOnPointArmLimitDeg});
+}
+
+// Negative control: Xi's feedback derivatives on the set-points' path (the loop through the arms'
+// lag of docs/CONTROL.md) must break what the test above asserts (measured: arms 5.5 deg by 27.5 s,
+// unbounded at 28.9 s of the whole experiment).
+TEST(FlightClosedLoop, NegativeControlPositionFeedbackRatesFails) {
+  if (short_runs()) GTEST_SKIP() << "the divergence comes in the pitch move, after the shortened-further scenario";
+  const double T = scenario_s("yaw-pitch");
+  const at::ResultN<kN> r = run<FullModel>("yaw-pitch", rt::AttitudeReference::Full, false, T,
+                                           [](auto& cfg) { cfg.position_feedback_rates = true; });
+  print("yaw-pitch, full, with Xi's feedback rates (negative control)", r);
+  EXPECT_FALSE(tracks(r, T, {kPositionLimit, 1e9, kOnPointAttitudeLimitDeg, kOnPointArmLimitDeg}));
+}
+
+// MuJoCo stepping the MJCF of the same model closes the same loop: over the hover and the start of
+// the first edge the states agree.
+TEST(FlightClosedLoop, MujocoPlantMatchesTheExactCadPlant) {
+  const double T = 3.0;
+  const at::ResultN<kN> a = run<FullModel>("level-square", rt::AttitudeReference::Full, false, T);
+  const at::ResultN<kN> b = run<FullModel>("level-square", rt::AttitudeReference::Full, true, T);
+  ASSERT_EQ(a.log.size(), b.log.size());
+  double worst = 0;
+  for (size_t k = 0; k < a.log.size(); ++k)
+    for (int i = 0; i < kN; ++i)
+      if (at::Layout<kN>::arm_angle(i) || i < at::Layout<kN>::kBase)
+        worst = std::max(worst, std::abs(a.log[k].q[i] - b.log[k].q[i]));
+  std::printf("MuJoCo vs exact/cad, %g s: max coordinate difference %.3g (rad or m)\n", T, worst);
+  EXPECT_LT(worst, kMujocoLimit);
+}
+
+}  // namespace
