@@ -45,6 +45,7 @@ set_tests_properties(bad_input cli_contract model_files generated_is_current tab
 # The generated code as firmware compiles it: float, no exceptions, no RTTI, no double promotion.
 add_executable(firmware_float firmware_float.cpp)
 target_link_libraries(firmware_float PRIVATE ttgen_runtime)
+target_include_directories(firmware_float PRIVATE ${CMAKE_SOURCE_DIR}/firmware)  # flight_controller.hpp
 target_compile_options(firmware_float PRIVATE -fno-exceptions -fno-rtti -Wall -Wextra -Wdouble-promotion -Wfloat-conversion -Werror)
 add_test(NAME firmware_float COMMAND firmware_float)
 ttgen_test(test_thesis_ch4)

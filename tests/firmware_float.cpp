@@ -1,6 +1,7 @@
 // Built with -fno-exceptions -fno-rtti -Wdouble-promotion -Wfloat-conversion -Werror: the
 // generated code and the runtime's controllers must compile as firmware would use them, in float,
 // and produce finite numbers.
+#include "flight_controller.hpp"
 #include "hierarchical_controller.hpp"
 #include "controllers.hpp"
 #include "twist_tilt_full_thesis_ideal.hpp"
@@ -98,12 +99,34 @@ static bool attitude_controller_runs() {
   return ok;
 }
 
+// The free copter's whole controller step in float (firmware/flight_controller.hpp: the 18-DOF
+// thesis/ideal model, host-designed gains): two calls at a tilted, spinning, displaced state with a
+// position reference away from it (the first call initialises the set-points and the integral).
+static bool flight_controller_runs() {
+  namespace fw = ttgen::firmware;
+  fw::FlightController c;
+  if (!c.configure(fw::flight_controller_config())) return false;
+  fw::FlightController::BaseReference r;
+  float q[18], qd[18];
+  fw::flight_test_state(r, q, qd);
+  fw::FlightController::Output out;
+  c.compute(r, q, qd, out);
+  c.compute(r, q, qd, out);
+  bool ok = true;
+  for (float v : out.tau) ok = ok && std::isfinite(v);
+  for (float v : out.wrench) ok = ok && std::isfinite(v);
+  for (float v : out.thrust) ok = ok && std::isfinite(v);
+  for (int k = 0; k < 18; ++k)
+    ok = ok && std::isfinite(out.q_d[k]) && std::isfinite(out.qd_d[k]) && std::isfinite(out.qdd_d[k]);
+  return ok;
+}
+
 int main() {
   const bool ok = controllers_run() && finite_outputs<gen::twist_tilt_quarter_thesis_ch3_ideal::Equations>() &&
                   finite_outputs<gen::twist_tilt_full_thesis_ideal::Equations>() &&
                   finite_outputs<gen::twist_tilt_quarter_thesis_ch3_ideal_runtime::Equations>(
                       gen::twist_tilt_quarter_thesis_ch3_ideal_runtime::default_params<float>()) &&
-                  attitude_controller_runs();
+                  attitude_controller_runs() && flight_controller_runs();
   std::printf(ok ? "1 passed, 0 failed\n" : "0 passed, 1 failed\n");
   return ok ? 0 : 1;
 }
