@@ -1,6 +1,8 @@
 // Speed of the generated code (per function, and M + C qd + g together) against MuJoCo's own
-// computation of the same quantities, and of the derivation itself (derive + check + emit).
+// computation of the same quantities, of the derivation itself (derive + check + emit), and of one
+// step of the free copter's hierarchical controller.
 //   build/bench_dynamics                      (Google Benchmark; --benchmark_filter=... to select)
+#include "attitude.hpp"
 #include "derivation.hpp"
 #include "emit.hpp"
 #include "mjcf.hpp"
@@ -13,6 +15,7 @@
 #include <benchmark/benchmark.h>
 #include <mujoco/mujoco.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <random>
@@ -242,6 +245,51 @@ BENCHMARK_CAPTURE(BM_mujoco_cycled, cad_inverse, "cad", MujocoCall::Inverse)->Na
 BENCHMARK_CAPTURE(BM_mujoco_cycled, ideal_inverse, "ideal", MujocoCall::Inverse)->Name("mujoco_full_ideal/mj_inverse(256)");
 BENCHMARK_CAPTURE(BM_mujoco_cycled, cad_forward, "cad", MujocoCall::Forward)->Name("mujoco_full_cad/mj_forward(256)");
 BENCHMARK_CAPTURE(BM_mujoco_cycled, ideal_forward, "ideal", MujocoCall::Forward)->Name("mujoco_full_ideal/mj_forward(256)");
+
+// One controller step: compute() of the free copter's HierarchicalController in double on the
+// thesis/ideal model, configured as the experiments do (controller_config, `thesis` reference,
+// atan IK, 1 kHz), cycling over 64 states near hover around the reference. The states come in
+// pairs of opposite position errors, so the LQI integral returns to zero every cycle instead of
+// winding up over millions of calls.
+void BM_controller_step(benchmark::State& st) {
+  namespace at = ttgen::experiments::attitude;
+  using C = at::Controller<at::FullControlModel>;
+  const ttgen::Model model = ttgen::load_model(TTGEN_SOURCE_DIR "/models/twist_tilt.yaml", "full", "ideal");
+  const at::Copter copter = at::copter_from_model(model);
+  C controller;
+  if (!controller.configure(at::controller_config<at::FullControlModel>(copter, ttgen::runtime::AttitudeReference::Thesis))) {
+    st.SkipWithError("allocation matrix without rank 6");
+    return;
+  }
+  C::BaseReference r;
+  const double ref_q[6] = {1.0, 0.5, 1.5, 0.5, 0.1, 0.0}, ref_qd[6] = {0.1, 0.05, 0.0, 0.2, -0.1, 0.0};
+  for (int k = 0; k < 6; ++k) r.q[k] = ref_q[k], r.qd[k] = ref_qd[k];
+  constexpr int kSteps = 64;
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> u(-0.2, 0.2);
+  const double hover = std::sqrt(copter.mass * copter.g0 / (4 * copter.c_p));
+  std::vector<State> states(kSteps);
+  for (int i = 0; i < kSteps / 2; ++i) {
+    State& s = states[static_cast<size_t>(i)];
+    for (int k = 0; k < N; ++k) {
+      const bool propeller = k >= 6 && (k - 6) % 3 == 2;
+      s.q[k] = k < 6 ? r.q[k] + u(rng) : u(rng);
+      s.qd[k] = propeller ? copter.arms[static_cast<size_t>((k - 6) / 3)].spin * (hover + 50 * u(rng)) : u(rng);
+    }
+    State& mirror = states[static_cast<size_t>(i + kSteps / 2)];
+    mirror = s;
+    for (int k = 0; k < 3; ++k) mirror.q[k] = 2 * r.q[k] - s.q[k];  // the opposite position error
+  }
+  C::Output out;
+  size_t i = 0;
+  for (auto _ : st) {
+    const State& s = states[i++ % kSteps];
+    controller.compute(r, s.q, s.qd, out);
+    benchmark::DoNotOptimize(out);
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_controller_step)->Name("controller_step/hierarchical/thesis_ideal(64)");
 
 // The derivation: load, derive, compile, check and render (no file written).
 void BM_derive(benchmark::State& st, const char* variant, const char* rules, const char* params) {
