@@ -137,6 +137,9 @@ struct Options {
   bool noise = false;  // SensorNoise on the controller's q and qd
   SensorNoise sensor{};
   unsigned noise_seed = 1;
+  // A hover at the reference's start before t = 0, not logged (s): the Monte Carlo runs' copters,
+  // whose weight and thrust differ from the controller's model, start trimmed by the integrators.
+  double settle_s = 0;
 };
 
 template <int N>
@@ -249,8 +252,9 @@ ResultN<Gen::kSize> simulate(const Plant& plant, Controller<Gen>& controller, co
   std::mt19937 rng(o.noise_seed);
   std::normal_distribution<double> unit(0.0, 1.0);
   V q_meas, qd_meas;
-  for (long k = 0; k <= samples; ++k) {
-    const double t = static_cast<double>(k) / o.controller_hz;
+  const long settle = std::lround(o.settle_s * o.controller_hz);
+  for (long k = -settle; k <= samples; ++k) {
+    const double t = static_cast<double>(std::max(k, 0L)) / o.controller_hz;
     const auto ref = e.at<typename Controller<Gen>::BaseReference>(t);
     q_meas = q;
     qd_meas = qd;
@@ -262,6 +266,15 @@ ResultN<Gen::kSize> simulate(const Plant& plant, Controller<Gen>& controller, co
         qd_meas(i) += unit(rng) * (position ? n.velocity : base || arm ? n.rate : n.propeller_speed);
       }
     controller.compute(ref, q_meas.data(), qd_meas.data(), out);
+    if (k < 0) {  // settling: apply, do not log
+      V tau = V::Zero();
+      for (int i = L::kBase; i < N; ++i) {
+        const double lim = c.torque_limit[static_cast<size_t>(i)];
+        tau(i) = o.saturate ? std::clamp(out.tau[i], -lim, lim) : out.tau[i];
+      }
+      for (int j = 0; j < substeps; ++j) plant.step(q, qd, tau, h);
+      continue;
+    }
     SampleN<N> s{};
     s.t = t;
     V tau = V::Zero();

@@ -223,6 +223,11 @@ void require_committed(const std::string& file, const std::string& variant, cons
                      "); change models/twist_tilt.yaml itself, then scripts/regenerate and scripts/build");
 }
 
+// The Monte Carlo runs first hover this long, unlogged, so that each copter starts the experiment
+// trimmed to its own weight and thrust coefficient (docs/CONTROL.md: without it the worst error is
+// the mistrimmed start's fall, not the maneuver's).
+constexpr double kMonteCarloSettleS = 10.0;
+
 // One Monte Carlo run's outcome (--monte-carlo).
 struct MonteCarloRun {
   unsigned seed = 0;
@@ -250,6 +255,7 @@ std::vector<MonteCarloRun> monte_carlo(const Experiment& e, const Copter& c, con
       controller.configure(cfg);
       Options oi = o;
       oi.noise_seed = s;
+      oi.settle_s = kMonteCarloSettleS;
       const ResultN<kNFull> r = simulate(plant, controller, e, c, oi);
       out[static_cast<size_t>(i)] = {s, r.metrics.bounded(), r.simulated_s, r.metrics.max_position_error,
                                      r.metrics.max_z_error, r.metrics.max_attitude_error};
@@ -407,8 +413,9 @@ int run_copter(const CliFlags& f, const Model& model, rt::ArmIk ik, OutputDir& o
     worst.max_attitude_error = std::max(worst.max_attitude_error, run.max_attitude_error);
   }
   if (!mc.empty()) {
-    std::printf("\nMonte Carlo: %zu runs, parameters scaled by U[%g, %g] (seeds %u-%zu)%s\n", mc.size(), 1 - f.perturb,
-                1 + f.perturb, f.seed, f.seed + mc.size() - 1, f.noise ? ", sensor noise" : "");
+    std::printf("\nMonte Carlo: %zu runs, parameters scaled by U[%g, %g] (seeds %u-%zu), each after a %g s hover%s\n",
+                mc.size(), 1 - f.perturb, 1 + f.perturb, f.seed, f.seed + mc.size() - 1, kMonteCarloSettleS,
+                f.noise ? ", sensor noise" : "");
     std::printf("bounded runs              %d of %zu\n", bounded_runs, mc.size());
     std::printf("worst position error      %8.4f m\n", worst.max_position_error);
     std::printf("worst z error             %8.4f m\n", worst.max_z_error);
@@ -446,7 +453,7 @@ int run_copter(const CliFlags& f, const Model& model, rt::ArmIk ik, OutputDir& o
   if (f.noise) j["sensor_noise"] = true;
   if (!mc.empty())
     j["monte_carlo"] = {{"runs", mc.size()}, {"bounded_runs", bounded_runs}, {"perturb", f.perturb}, {"seed", f.seed},
-                        {"noise", f.noise},
+                        {"noise", f.noise}, {"settle_s", kMonteCarloSettleS},
                         {"worst", {{"max_position_error_m", finite(worst.max_position_error)},
                                    {"max_z_error_m", finite(worst.max_z_error)},
                                    {"max_attitude_error_deg", finite(worst.max_attitude_error / kDeg)}}},
