@@ -233,6 +233,7 @@ struct MonteCarloRun {
   unsigned seed = 0;
   bool bounded = false;
   double simulated_s = 0, max_position_error = 0, max_z_error = 0, max_attitude_error = 0;
+  std::vector<double> factors;  // per ScaledFullCadModel::parameter_names()
 };
 
 // `runs` closed loops of the free copter, run i on the exact/cad plant with every parameter scaled
@@ -250,7 +251,11 @@ std::vector<MonteCarloRun> monte_carlo(const Experiment& e, const Copter& c, con
       std::mt19937 rng(s);
       std::uniform_real_distribution<double> factor(1.0 - perturb, 1.0 + perturb);
       ScaledFullPlant plant;
-      for (double& v : plant.model.values) v *= factor(rng);
+      std::vector<double> factors;
+      for (double& v : plant.model.values) {
+        factors.push_back(factor(rng));
+        v *= factors.back();
+      }
       Controller<Gen> controller;
       controller.configure(cfg);
       Options oi = o;
@@ -258,7 +263,7 @@ std::vector<MonteCarloRun> monte_carlo(const Experiment& e, const Copter& c, con
       oi.settle_s = kMonteCarloSettleS;
       const ResultN<kNFull> r = simulate(plant, controller, e, c, oi);
       out[static_cast<size_t>(i)] = {s, r.metrics.bounded(), r.simulated_s, r.metrics.max_position_error,
-                                     r.metrics.max_z_error, r.metrics.max_attitude_error};
+                                     r.metrics.max_z_error, r.metrics.max_attitude_error, factors};
     }
   };
   std::vector<std::thread> pool(std::max(1u, std::min(std::thread::hardware_concurrency(), static_cast<unsigned>(runs))));
@@ -274,10 +279,15 @@ std::vector<std::string> write_monte_carlo(OutputDir& out, const std::string& st
   const std::string csv = stem + "_monte_carlo.csv", png = stem + "_monte_carlo.png";
   {
     std::ofstream o(out.staged(csv));
-    o << "seed,bounded,simulated_s,max_position_error_m,max_z_error_m,max_attitude_error_deg\n";
-    for (const MonteCarloRun& r : runs)
+    o << "seed,bounded,simulated_s,max_position_error_m,max_z_error_m,max_attitude_error_deg";
+    for (const std::string& name : ScaledFullCadModel::parameter_names()) o << ",factor_" << name;
+    o << "\n";
+    for (const MonteCarloRun& r : runs) {
       o << r.seed << "," << (r.bounded ? 1 : 0) << "," << r.simulated_s << "," << r.max_position_error << ","
-        << r.max_z_error << "," << r.max_attitude_error / kDeg << "\n";
+        << r.max_z_error << "," << r.max_attitude_error / kDeg;
+      for (double v : r.factors) o << "," << v;
+      o << "\n";
+    }
     if (!o) throw std::runtime_error("cannot write " + csv);
   }
   std::ostringstream g;

@@ -11,10 +11,11 @@
 
 #include <gtest/gtest.h>
 
-#include <complex>
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
+#include <random>
 #include <string>
 
 namespace {
@@ -160,6 +161,41 @@ TEST(FlightController, MapperForceIsXiInTheBaseFrame) {
     for (int k = 0; k < 3; ++k) xi += R[3 * row + k] * out.wrench[k];
     EXPECT_NEAR(xi, out.tau[row], 1e-12) << row;
   }
+}
+
+// ---- The Monte Carlo plant --------------------------------------------------------------------
+
+// With every factor 1 the run-time-parameter plant is the baked exact/cad one (so the names map to
+// the header's fields), and a scaled parameter reaches the equations: m_B times 1.2 adds 0.2 m_B to
+// M's x-x entry (the base's translation carries every mass).
+TEST(ScaledPlant, NominalIsTheBakedModelAndScalingReachesIt) {
+  const at::ScaledFullCadModel scaled;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  double q[kN], qd[kN], M[kN * kN], M2[kN * kN], n[kN], n2[kN], tmp[kN];
+  for (int k = 0; k < kN; ++k) q[k] = u(rng), qd[k] = (at::Layout<kN>::arm_angle(k) || k < 6 ? 1.0 : 300.0) * u(rng);
+  const auto bias = [&](const auto& model, double* out) {
+    model.coriolis_times_qd(q, qd, out);
+    model.thrust(q, qd, tmp);
+    for (int k = 0; k < kN; ++k) out[k] += tmp[k];
+    model.drag(q, qd, tmp);
+    for (int k = 0; k < kN; ++k) out[k] += tmp[k];
+    model.gravity(q, qd, tmp);
+    for (int k = 0; k < kN; ++k) out[k] += tmp[k];
+  };
+  scaled.mass_matrix(q, qd, M);
+  at::FullExactCadModel::mass_matrix(q, qd, M2);
+  bias(scaled, n);
+  bias(at::FullExactCadModel{}, n2);
+  for (int k = 0; k < kN * kN; ++k) EXPECT_NEAR(M[k], M2[k], 1e-12) << k;
+  for (int k = 0; k < kN; ++k) EXPECT_NEAR(n[k], n2[k], 1e-9 * (1.0 + std::abs(n2[k]))) << k;
+  const auto& names = at::ScaledFullCadModel::parameter_names();
+  const size_t m_B = static_cast<size_t>(std::find(names.begin(), names.end(), "m_B") - names.begin());
+  ASSERT_LT(m_B, names.size());
+  at::ScaledFullCadModel heavier;
+  heavier.values[m_B] *= 1.2;
+  heavier.mass_matrix(q, qd, M2);
+  EXPECT_NEAR(M2[0] - M[0], 0.2 * scaled.values[m_B], 1e-12);
 }
 
 // ---- Closed loop ------------------------------------------------------------------------------
