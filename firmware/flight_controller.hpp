@@ -23,8 +23,9 @@ namespace ttgen::firmware {
 using FlightModel = ttgen_generated::twist_tilt_full_thesis_ideal::Equations;
 using FlightController = runtime::HierarchicalController<FlightModel, 4, float>;
 
-inline FlightController::Config flight_controller_config() {
-  FlightController::Config cfg;
+// The thesis's four arms and propellers (any Config of the hierarchical controller in float).
+template <class Config>
+inline void set_thesis_arms(Config& cfg) {
   // Per arm: twist axis, tilt axis at alpha = 0 (B); the pivot is l_S along the twist axis.
   const float axes[4][2][3] = {{{1, 0, 0}, {0, 1, 0}}, {{0, 1, 0}, {-1, 0, 0}},
                                {{-1, 0, 0}, {0, -1, 0}}, {{0, -1, 0}, {1, 0, 0}}};
@@ -38,6 +39,11 @@ inline FlightController::Config flight_controller_config() {
   }
   cfg.c_p = 9.14e-5f;
   cfg.c_t = 4.04e-6f;
+}
+
+inline FlightController::Config flight_controller_config() {
+  FlightController::Config cfg;
+  set_thesis_arms(cfg);
   cfg.mass = 2.753f;
   cfg.weight = 27.00f;  // m g0 = 26.999 N
   for (int k = 0; k < 3; ++k) {

@@ -65,17 +65,7 @@ static bool controllers_run() {
 static bool attitude_controller_runs() {
   using C = ttgen::runtime::HierarchicalController<gen::twist_tilt_spherical_thesis_ideal::Equations, 4, float>;
   C::Config cfg;
-  const float axes[4][2][3] = {{{1, 0, 0}, {0, 1, 0}}, {{0, 1, 0}, {-1, 0, 0}}, {{-1, 0, 0}, {0, -1, 0}}, {{0, -1, 0}, {1, 0, 0}}};
-  for (int i = 0; i < 4; ++i) {
-    for (int r = 0; r < 3; ++r) {
-      cfg.arms[i].twist_axis[r] = axes[i][0][r];
-      cfg.arms[i].tilt_axis[r] = axes[i][1][r];
-      cfg.arms[i].pivot[r] = 0.41477f * axes[i][0][r];
-    }
-    cfg.arms[i].spin = i % 2 == 0 ? 1.0f : -1.0f;
-  }
-  cfg.c_p = 9.14e-5f;
-  cfg.c_t = 4.04e-6f;
+  ttgen::firmware::set_thesis_arms(cfg);
   cfg.weight = 27.0f;
   for (int k = 0; k < 15; ++k) {
     cfg.kp[k] = k % 3 == 2 && k > 2 ? 0.0f : 10.0f;

@@ -10,6 +10,7 @@
 #include "twist_tilt_spherical_exact_cad.hpp"
 
 #include "heap_counter.hpp"
+#include "test_support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -385,17 +386,6 @@ TEST(AttitudePlant, CommittedHeaderIsTheFilesExactCadModel) {
 
 // ---- Closed loop ------------------------------------------------------------------------------
 
-// The sanitizer build (-fsanitize=address, scripts/test-sanitizers) runs this file ~10x slower:
-// there the closed-loop scenarios are cut to their first seconds (TTGEN_ATTITUDE_SHORT=1 does the
-// same in any build).
-bool short_runs() {
-#if defined(__SANITIZE_ADDRESS__)
-  return true;
-#else
-  const char* v = std::getenv("TTGEN_ATTITUDE_SHORT");
-  return v && std::string(v) == "1";
-#endif
-}
 
 template <class Gen = at::ControlModel>
 at::Result run(const at::Copter& c, rt::AttitudeReference ref, bool mujoco, double seconds,
@@ -424,7 +414,7 @@ void print(const char* what, const at::Result& r) {
 // The shortened yaw-pitch experiment (hover, yaw 0 -> 180 deg, hold, pitch 0 -> 30 deg: 27.5 s; the
 // first 4 s under the sanitizers) on the exact/cad plant: `full` on the thesis-ch3/cad model (the
 // configuration of the 1 deg targets), `thesis` on the thesis/ideal one (like for like).
-double scenario_s() { return short_runs() ? 4.0 : at::make_experiment("yaw-pitch", true).duration; }
+double scenario_s() { return ttgen::test::short_closed_loops() ? 4.0 : at::make_experiment("yaw-pitch", true).duration; }
 using FullModel = at::ThesisCh3CadModel;
 
 // Bounded over the whole scenario and within the limits (deg): what the two references must do,
@@ -456,7 +446,7 @@ TEST(AttitudeClosedLoop, ThesisReferenceTracksTheShortenedYawPitch) {
 // acceleration v_B instead of the model's (the positive feedback of docs/CONTROL.md), and with the
 // gyroscopic and Coriolis terms left out of N. Each must break what the tests above assert.
 TEST(AttitudeClosedLoop, NegativeControlCommandedBaseAccelerationFails) {
-  if (short_runs()) GTEST_SKIP() << "the shortened-further scenario ends before the divergence (measured at 10.3 s)";
+  if (ttgen::test::short_closed_loops()) GTEST_SKIP() << "the shortened-further scenario ends before the divergence (measured at 10.3 s)";
   const at::Result r = run<FullModel>(copter(), rt::AttitudeReference::Full, false, scenario_s(),
                                       [](auto& cfg) { cfg.base_accel_mode = 0; });
   print("full, rates along v_B (negative control)", r);
@@ -464,7 +454,7 @@ TEST(AttitudeClosedLoop, NegativeControlCommandedBaseAccelerationFails) {
 }
 
 TEST(AttitudeClosedLoop, NegativeControlWithoutGyroscopicTermsFails) {
-  if (short_runs()) GTEST_SKIP() << "the arm error grows in the pitch move, after the shortened-further scenario";
+  if (ttgen::test::short_closed_loops()) GTEST_SKIP() << "the arm error grows in the pitch move, after the shortened-further scenario";
   const at::Result r = run<FullModel>(copter(), rt::AttitudeReference::Full, false, scenario_s(),
                                       [](auto& cfg) { cfg.drop_coriolis = true; });
   print("full, C qd left out of N (negative control)", r);

@@ -8,6 +8,7 @@
 #include "mujoco_model.hpp"
 
 #include "heap_counter.hpp"
+#include "test_support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -42,17 +43,8 @@ constexpr double kMujocoLimit = 1e-14;  // rad or m; measured 1.3e-15
 ttgen::Model model() { return ttgen::load_model(kSource + "/models/twist_tilt.yaml", "full", "cad"); }
 at::Copter copter() { return at::copter_from_model(model()); }
 
-// The sanitizer build runs ~10x slower: there the scenarios are cut to their first seconds.
-bool short_runs() {
-#if defined(__SANITIZE_ADDRESS__)
-  return true;
-#else
-  const char* v = std::getenv("TTGEN_ATTITUDE_SHORT");
-  return v && std::string(v) == "1";
-#endif
-}
 double scenario_s(const std::string& name) {
-  return short_runs() ? 4.0 : at::make_experiment(name, true, true).duration;
+  return ttgen::test::short_closed_loops() ? 4.0 : at::make_experiment(name, true, true).duration;
 }
 
 template <class Gen>
@@ -228,7 +220,7 @@ TEST(FlightClosedLoop, FullReferenceHoldsPositionThroughYawAndPitch) {
 // lag of docs/CONTROL.md) must break what the test above asserts (measured: arms 5.5 deg by 27.5 s,
 // unbounded at 28.9 s of the whole experiment).
 TEST(FlightClosedLoop, NegativeControlPositionFeedbackRatesFails) {
-  if (short_runs()) GTEST_SKIP() << "the divergence comes in the pitch move, after the shortened-further scenario";
+  if (ttgen::test::short_closed_loops()) GTEST_SKIP() << "the divergence comes in the pitch move, after the shortened-further scenario";
   const double T = scenario_s("yaw-pitch");
   const at::ResultN<kN> r = run<FullModel>("yaw-pitch", rt::AttitudeReference::Full, false, T,
                                            [](auto& cfg) { cfg.position_feedback_rates = true; });

@@ -5,10 +5,23 @@
 #include "program.hpp"
 
 #include <Eigen/Dense>
+#include <cstdlib>
 #include <memory>
 #include <string>
 
 namespace ttgen::test {
+
+// The sanitizer build (-fsanitize=address, scripts/test-sanitizers) runs the closed loops ~10x
+// slower: there their scenarios are cut to their first seconds (TTGEN_ATTITUDE_SHORT=1 does the
+// same in any build).
+inline bool short_closed_loops() {
+#if defined(__SANITIZE_ADDRESS__)
+  return true;
+#else
+  const char* v = std::getenv("TTGEN_ATTITUDE_SHORT");
+  return v && std::string(v) == "1";
+#endif
+}
 
 inline std::string model_path(const std::string& file = "twist_tilt") {
   return std::string(TTGEN_SOURCE_DIR) + "/models/" + file + ".yaml";
