@@ -266,18 +266,17 @@ ResultN<Gen::kSize> simulate(const Plant& plant, Controller<Gen>& controller, co
         qd_meas(i) += unit(rng) * (position ? n.velocity : base || arm ? n.rate : n.propeller_speed);
       }
     controller.compute(ref, q_meas.data(), qd_meas.data(), out);
+    V tau = V::Zero();  // the motors' torques (arm rows), clipped at their limits
+    for (int i = L::kBase; i < N; ++i) {
+      const double lim = c.torque_limit[static_cast<size_t>(i)];
+      tau(i) = o.saturate ? std::clamp(out.tau[i], -lim, lim) : out.tau[i];
+    }
     if (k < 0) {  // settling: apply, do not log
-      V tau = V::Zero();
-      for (int i = L::kBase; i < N; ++i) {
-        const double lim = c.torque_limit[static_cast<size_t>(i)];
-        tau(i) = o.saturate ? std::clamp(out.tau[i], -lim, lim) : out.tau[i];
-      }
       for (int j = 0; j < substeps; ++j) plant.step(q, qd, tau, h);
       continue;
     }
     SampleN<N> s{};
     s.t = t;
-    V tau = V::Zero();
     bool inside = true;
     double position_error = 0;
     for (int i = 0; i < L::kBase; ++i) {
@@ -292,11 +291,7 @@ ResultN<Gen::kSize> simulate(const Plant& plant, Controller<Gen>& controller, co
       s.q_d[i] = out.q_d[i];
       s.qd_d[i] = out.qd_d[i];
       s.tau_cmd[i] = out.tau[i];
-      if (i >= L::kBase) {
-        const double lim = c.torque_limit[static_cast<size_t>(i)];
-        tau(i) = o.saturate ? std::clamp(out.tau[i], -lim, lim) : out.tau[i];
-        if (L::arm_angle(i)) inside = inside && std::abs(q(i) - out.q_d[i]) < kEnvelope;
-      }
+      if (L::arm_angle(i)) inside = inside && std::abs(q(i) - out.q_d[i]) < kEnvelope;
       s.tau[i] = tau(i);
     }
     for (int i = 0; i < 6; ++i) s.wrench[i] = out.wrench[i];

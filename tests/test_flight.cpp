@@ -100,7 +100,7 @@ TEST(PositionGains, StableAndIntegralGainAnalytic) {
   EXPECT_GT(g.K2, 0.0);
   // m e''' + K2 e'' + K1 e' + K3 e = 0 for e = the integrated error: Routh for a cubic.
   EXPECT_GT(g.K2 * g.K1, m * g.K3);
-  // Doubling R halves nothing exactly, but must lower every gain (cheaper force is a stiffer loop).
+  // A dearer force (R doubled) must lower every gain: a softer loop.
   rt::PositionWeights w;
   w.R = 0.2;
   const rt::PositionGains soft = rt::design_position_gains(m, w);
