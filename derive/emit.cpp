@@ -1,5 +1,7 @@
 #include "emit.hpp"
 
+#include "newton_euler.hpp"
+
 #include <kainjow/mustache.hpp>
 
 #include <algorithm>
@@ -9,6 +11,7 @@
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -142,6 +145,7 @@ FunctionBody program_body(const Program& program, CppPrinter& printer, const Mod
     };
     local(c.q.get_name(), "q[" + idx + "]");
     local(c.qd.get_name(), "qd[" + idx + "]");
+    local(c.qdd.get_name(), "qdd[" + idx + "]");
     if (used_set.count(c.s.get_name())) ++b.trig;
     if (used_set.count(c.c.get_name())) ++b.trig;
     local(c.s.get_name(), syntax.call("sin", "q[" + idx + "]"));
@@ -236,25 +240,38 @@ Language parse_language(const std::string& name) {
 namespace {
 
 // dynamics, inverse_dynamics and forward_dynamics: programs combined from the equations' own
-// (M, C qd, f, d, g), so one CSE runs over all their outputs and nothing is expanded again.
+// (M, f, d and the bias C qd + g), so one CSE runs over all their outputs and nothing is expanded
+// again. The exact model's bias and inverse dynamics come from the Newton-Euler pass; the
+// rule-rewritten models' from C qd + g.
 struct Fused {
   data functions{data::type::list};
   std::vector<EmittedFunction> emitted;
 };
 
-Fused fused_functions(const Model& model, const std::vector<Program>& programs, const Syntax& syntax, bool runtime,
-                      const std::set<std::string>& param_names) {
+struct NewtonEulerPrograms {
+  Program bias;  // C qd + g
+  Program tau;   // M qdd + C qd + g
+};
+
+Fused fused_functions(const Model& model, const std::vector<Program>& programs, const NewtonEulerPrograms* ne,
+                      const Syntax& syntax, bool runtime, const std::set<std::string>& param_names) {
   const int n = model.size();
   const Program &M = programs[0], &Cqd = programs[2], &f = programs[3], &dr = programs[4], &g = programs[5];
-  std::vector<Program::Sum> dyn_sums, full_sums;
+  std::vector<Program::Sum> dyn_sums, full_sums, tau_sums;
   for (int i = 0; i < n; ++i)
     for (int j = i; j < n; ++j) {
       dyn_sums.push_back({i * n + j, {{&M, i * n + j}}});
       full_sums.push_back({i * n + j, {{&M, i * n + j}}});
     }
   for (int i = 0; i < n; ++i) {
-    dyn_sums.push_back({n * n + i, {{&Cqd, i}, {&g, i}}});
-    full_sums.push_back({n * n + i, {{&Cqd, i}, {&f, i}, {&dr, i}, {&g, i}}});
+    if (ne) {
+      dyn_sums.push_back({n * n + i, {{&ne->bias, i}}});
+      full_sums.push_back({n * n + i, {{&ne->bias, i}, {&f, i}, {&dr, i}}});
+      tau_sums.push_back({i, {{&ne->tau, i}, {&f, i}, {&dr, i}}});
+    } else {
+      dyn_sums.push_back({n * n + i, {{&Cqd, i}, {&g, i}}});
+      full_sums.push_back({n * n + i, {{&Cqd, i}, {&f, i}, {&dr, i}, {&g, i}}});
+    }
   }
   const Program dyn = Program::combine(dyn_sums), full = Program::combine(full_sums);
   const std::string I = std::to_string(n);
@@ -313,7 +330,23 @@ Fused fused_functions(const Model& model, const std::vector<Program>& programs, 
   }
   const std::string h_doc = "h = C(q, qd) qd + f(q, qd) + d(q, qd) + g(q)";
 
-  {  // inverse_dynamics: tau = M qdd + h
+  if (ne) {  // inverse_dynamics: the Newton-Euler pass with qdd, plus f + d
+    const Program inv = Program::combine(tau_sums);
+    CppPrinter printer(inv, runtime, param_names, syntax);
+    const FunctionBody body = program_body(inv, printer, model, syntax);
+    Statements st;
+    std::vector<bool> written(n, false);
+    for (const auto& o : inv.outputs()) {
+      st.add("", "tau[" + std::to_string(o.index) + "]", "=", printer.output(o));
+      written[o.index] = true;
+    }
+    for (int i = 0; i < n; ++i)
+      if (!written[i]) st.add("", "tau[" + std::to_string(i) + "]", "=", syntax.constant(0));
+    add("inverse_dynamics",
+        "tau = M(q) qdd + " + h_doc.substr(4) + " by the recursive Newton-Euler algorithm over the body tree",
+        {"q", "qd", "qdd"}, {"tau"}, body, data{data::type::list}, st, inv.op_count(),
+        std::to_string(inv.outputs().size()) + " nonzero entries");
+  } else {  // inverse_dynamics: tau = M qdd + h
     CppPrinter printer(full, runtime, param_names, syntax);
     const FunctionBody body = program_body(full, printer, model, syntax);
     Statements st;
@@ -488,7 +521,14 @@ EmitResult render(const Derivation& d, const EmitOptions& options) {
     functions.push_back(f);
     result.functions.push_back({out.name, ops, body.temps, body.trig});
   }
-  Fused fused = fused_functions(model, programs, syntax, options.runtime_parameters, param_names);
+  // The exact model keeps its tree structure: bias and inverse dynamics by Newton-Euler.
+  std::optional<NewtonEulerPrograms> ne;
+  if (d.rules.rules.empty()) {
+    const GiNaC::exmap constants = options.runtime_parameters ? GiNaC::exmap{} : model.parameter_values();
+    ne = NewtonEulerPrograms{newton_euler(model, d.kinematics, {false, true}, constants),
+                             newton_euler(model, d.kinematics, {true, true}, constants)};
+  }
+  Fused fused = fused_functions(model, programs, ne ? &*ne : nullptr, syntax, options.runtime_parameters, param_names);
   result.functions.insert(result.functions.end(), fused.emitted.begin(), fused.emitted.end());
 
   data coordinates{data::type::list};

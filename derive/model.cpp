@@ -136,10 +136,10 @@ const std::set<std::string> kGeneratedNames = {"T", "q", "qd", "p", "out", "M", 
                                                 "ttgen_real", "restrict"};
 
 // Names the emitted code itself uses for locals: temporaries t<k>, sin/cos s_<q>/c_<q>, speeds
-// <q>_dot, and in the fused functions the entries m_<i>_<j>, a_<i>_<j>, l_<i>_<j> of M and its
+// <q>_dot, accelerations <q>_ddot, and in the fused functions the entries m_<i>_<j>, a_<i>_<j>, l_<i>_<j> of M and its
 // factor, h_<i>, z_<i>, inv_d_<i>. A model name of that shape could collide, so it is refused.
 bool collides_with_generated(const std::string& name) {
-  static const std::regex generated(R"((t[0-9]+)|([sc]_.*)|(.*_dot)|(__.*)|(_[A-Z].*)|([malhz]_[0-9]+(_[0-9]+)?)|(inv_d_[0-9]+))");
+  static const std::regex generated(R"((t[0-9]+)|([sc]_.*)|(.*_d?dot)|(__.*)|(_[A-Z].*)|([malhz]_[0-9]+(_[0-9]+)?)|(inv_d_[0-9]+))");
   return std::regex_match(name, generated);
 }
 
@@ -644,14 +644,14 @@ Model load_model_text(const std::string& text, const std::string& path, const st
       const std::string cname = str(ctx, require(ctx, joint, jkey, "coordinate"), jkey + ".coordinate");
       require_identifier(ctx, jkey + ".coordinate", cname, "");
       if (collides_with_generated(cname))
-        ctx.fail(jkey + ".coordinate", "expected a C++ identifier not of the forms t<k>, s_*, c_*, *_dot, got '" + cname + "'");
+        ctx.fail(jkey + ".coordinate", "expected a C++ identifier not of the forms t<k>, s_*, c_*, *_dot, *_ddot, got '" + cname + "'");
       if (coordinate_names.count(cname) || model.parameters.count(cname))
         ctx.fail(jkey + ".coordinate", "duplicate name '" + cname + "'");
       coordinate_names.insert(cname);
       Coordinate c;
       c.name = cname;
       c.type = body.joint;
-      c.q = realsymbol(cname), c.qd = realsymbol(cname + "_dot");
+      c.q = realsymbol(cname), c.qd = realsymbol(cname + "_dot"), c.qdd = realsymbol(cname + "_ddot");
       c.s = realsymbol("s_" + cname), c.c = realsymbol("c_" + cname);
       c.actuated = joint["actuated"] && flag(ctx, joint["actuated"], jkey + ".actuated");
       c.fast = joint["fast"] && flag(ctx, joint["fast"], jkey + ".fast");

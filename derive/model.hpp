@@ -33,6 +33,7 @@ struct Coordinate {
   std::string name;          // e.g. "alpha1"; also the C++ local in emitted code
   JointType type = JointType::Revolute;
   GiNaC::realsymbol q, qd;   // position and speed
+  GiNaC::realsymbol qdd;     // acceleration (inverse dynamics)
   GiNaC::realsymbol s, c;    // sin q and cos q (revolute only)
   bool actuated = false;
   bool fast = false;         // a propeller: spins orders of magnitude faster than the rest

@@ -31,9 +31,22 @@ uint64_t text_hash(const std::string& s) {
 
 }  // namespace
 
-Program::Program(const std::vector<std::pair<int, ex>>& outputs, const GiNaC::exmap& constants) {
+Program::Program(const std::vector<std::pair<int, ex>>& outputs, const GiNaC::exmap& constants)
+    : Program({}, outputs, constants) {}
+
+Program::Program(const std::vector<Definition>& definitions, const std::vector<std::pair<int, ex>>& outputs,
+                 const GiNaC::exmap& constants) {
   std::map<std::string, numeric> values;
   for (const auto& [symbol, value] : constants) values.emplace(ex_to<GiNaC::symbol>(symbol).get_name(), ex_to<numeric>(value));
+  for (const auto& [symbol, value] : definitions) {
+    int node = value.is_zero() ? -1 : polynomial_node(value, values);
+    if (node < 0) {  // zero once the constants are folded in
+      ProgramNode zero{ProgramNode::Op::Const};
+      node = add_node(zero);
+    }
+    if (!defined_.emplace(symbol.get_name(), node).second)
+      throw std::logic_error("intermediate '" + symbol.get_name() + "' defined twice");
+  }
   std::vector<ProgramOutput> raw_outputs;
   for (const auto& [index, e] : outputs) {
     if (e.is_zero()) continue;
@@ -42,6 +55,7 @@ Program::Program(const std::vector<std::pair<int, ex>>& outputs, const GiNaC::ex
   }
   std::vector<ProgramNode> raw = std::move(nodes_);
   nodes_.clear();
+  defined_.clear();
   finish(std::move(raw), raw_outputs);
 }
 
@@ -264,6 +278,10 @@ int Program::polynomial_node(const ex& expression, const std::map<std::string, n
 
   std::vector<int> atom_nodes;
   for (const auto& a : atoms) {
+    if (const auto d = defined_.find(a); d != defined_.end()) {
+      atom_nodes.push_back(d->second);
+      continue;
+    }
     ProgramNode in{ProgramNode::Op::Input};
     in.name = a.rfind("abs:", 0) == 0 ? a.substr(4) : a;
     int node = add_node(in);

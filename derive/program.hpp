@@ -44,6 +44,17 @@ class Program {
   // than substituting them into large expressions first).
   explicit Program(const std::vector<std::pair<int, GiNaC::ex>>& outputs, const GiNaC::exmap& constants = {});
 
+  // A named intermediate: `symbol` stands for `value` in later definitions and in the outputs.
+  // Each definition is expanded and factored on its own, so a chain of small definitions (the
+  // per-body quantities of a tree traversal) stays a chain: nothing is expanded across them.
+  struct Definition {
+    GiNaC::symbol symbol;
+    GiNaC::ex value;
+  };
+  // Definitions in order (each uses only inputs and earlier definitions), then the outputs.
+  Program(const std::vector<Definition>& definitions, const std::vector<std::pair<int, GiNaC::ex>>& outputs,
+          const GiNaC::exmap& constants);
+
   // One program over sums of other programs' outputs, with one CSE over all of them (nothing is
   // expanded again): output `index` = the sum of the listed outputs, each named by its program
   // and its flat index there (an index a program does not output is a structural zero). Outputs
@@ -75,6 +86,7 @@ class Program {
   int add_node(ProgramNode n);
   std::vector<ProgramNode> nodes_;
   std::vector<ProgramOutput> outputs_;
+  std::map<std::string, int> defined_;  // while constructing: definition name -> its node
 };
 
 // A Program ready to run: its nodes flattened into one array and its inputs resolved to slots once,

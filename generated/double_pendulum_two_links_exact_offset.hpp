@@ -120,7 +120,7 @@ inline void gravity([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T
 }
 
 // M(q) (row-major n x n) and bias = C(q, qd) qd + g(q) (MuJoCo's qfrc_bias) in one pass: one CSE over both
-// 33 operations (12 add, 21 mul, 0 div, 0 abs), 4 sin/cos, 0 temporaries, 5 nonzero entries
+// 108 operations (35 add, 73 mul, 0 div, 0 abs), 4 sin/cos, 18 temporaries, 5 nonzero entries
 template <typename T>
 inline void dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* M, T* bias) {
   const T q1_dot = qd[k_q1];
@@ -131,35 +131,68 @@ inline void dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, 
   const T c_q2 = std::cos(q[k_q2]);
   for (int k = 0; k < 4; ++k) M[k] = T(0);
   for (int k = 0; k < 2; ++k) bias[k] = T(0);
+  const T t0 = T(0.36)*c_q2 + T(0.64);
+  const T t1 = T(0.6)*q1_dot*s_q2;
+  const T t2 = T(0.6)*q2_dot*t1;
+  const T t3 = T(0.48) - T(0.48)*c_q2;
+  const T t4 = q1_dot*t3;
+  const T t5 = t4 + T(0.6)*q2_dot;
+  const T t6 = T(9.81)*s_q1;
+  const T t7 = T(0.36) + T(0.64)*c_q2;
+  const T t8 = T(9.81)*c_q1;
+  const T t9 = q1_dot*q1_dot;
+  const T t10 = T(0.8)*(t6*t7 + s_q2*(T(0.8)*t8 + T(0.4)*t9)) - T(0.16)*t5*t1 - T(0.16)*t2;
+  const T t11 = T(0.010667)*t2 + T(0.010267)*t5*t1 - T(0.2)*t10;
+  const T t12 = T(0.3)*t9;
+  const T t13 = q1_dot*t0;
+  const T t14 = T(0.8)*q2_dot + t13;
+  const T t15 = T(0.8)*q2_dot*t1;
+  const T t16 = T(0.8)*(s_q2*(T(0.6)*t8 + t12) - t6*t3) + T(0.16)*t14*t1 + T(0.16)*t15;
+  const T t17 = T(0.2)*t16 + T(0.010267)*t14*t1 + T(0.010667)*t15;
   M[0] = -(T(0.01521612)*s_q2*s_q2 - T(0.16)*c_q2 - T(0.3428398));
   M[1] = T(0.0341336) + T(0.064)*c_q2;
   M[3] = T(0.042667);
-  bias[0] = -(q2_dot*s_q2*(q1_dot*(T(0.16) + T(0.03043224)*c_q2) + T(0.064)*q2_dot) - (c_q1*(T(1.25568)*s_q2 - T(0.141264)) + s_q1*(T(6.867) + T(1.5696)*c_q2)));
-  bias[1] = T(1.5696)*c_q1*s_q2 + T(1.25568)*c_q2*s_q1 + q1_dot*q1_dot*s_q2*(T(0.01521612)*c_q2 + T(0.08));
+  bias[0] = -(t0*t11 + T(0.012)*(t12 + T(1.2)*t8) + T(0.5)*(t3*t16 + T(0.8)*s_q2*(T(0.8)*(c_q2*(t8 + T(0.5)*t9) - T(0.8)*s_q2*t6) + T(0.16)*t5*t5 + T(0.16)*t14*t14) - t7*t10) + T(0.6)*s_q2*T(4e-04)*q2_dot*(T(0.8)*t4 - T(0.6)*t13) - T(0.25)*(T(0.0144)*t9 + T(1.2)*t6) - t17*t3);
+  bias[1] = -(T(0.8)*t11 - T(0.6)*t17);
   M[2] = M[1];
 }
 
-// tau = M(q) qdd + C(q, qd) qd + f(q, qd) + d(q, qd) + g(q) (structural zeros of M skipped)
-// 41 operations (16 add, 25 mul, 0 div, 0 abs), 4 sin/cos, 0 temporaries, 5 nonzero entries of M and h
+// tau = M(q) qdd + C(q, qd) qd + f(q, qd) + d(q, qd) + g(q) by the recursive Newton-Euler algorithm over the body tree
+// 128 operations (45 add, 83 mul, 0 div, 0 abs), 4 sin/cos, 18 temporaries, 2 nonzero entries
 template <typename T>
 inline void inverse_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const T* qdd, T* tau) {
   const T q1_dot = qd[k_q1];
+  const T q1_ddot = qdd[k_q1];
   const T s_q1 = std::sin(q[k_q1]);
   const T c_q1 = std::cos(q[k_q1]);
   const T q2_dot = qd[k_q2];
+  const T q2_ddot = qdd[k_q2];
   const T s_q2 = std::sin(q[k_q2]);
   const T c_q2 = std::cos(q[k_q2]);
-  const T m_0_0 = -(T(0.01521612)*s_q2*s_q2 - T(0.16)*c_q2 - T(0.3428398));
-  const T m_0_1 = T(0.0341336) + T(0.064)*c_q2;
-  const T m_1_1 = T(0.042667);
-  const T h_0 = -(q2_dot*s_q2*(q1_dot*(T(0.16) + T(0.03043224)*c_q2) + T(0.064)*q2_dot) - (c_q1*(T(1.25568)*s_q2 - T(0.141264)) + s_q1*(T(6.867) + T(1.5696)*c_q2)));
-  const T h_1 = T(1.5696)*c_q1*s_q2 + T(1.25568)*c_q2*s_q1 + q1_dot*q1_dot*s_q2*(T(0.01521612)*c_q2 + T(0.08));
-  tau[0] = h_0 + m_0_0*qdd[0] + m_0_1*qdd[1];
-  tau[1] = h_1 + m_0_1*qdd[0] + m_1_1*qdd[1];
+  const T t0 = T(0.48) - T(0.48)*c_q2;
+  const T t1 = T(0.6)*q1_dot*s_q2;
+  const T t2 = q1_ddot*t0 + T(0.8)*q2_dot*t1 + T(0.6)*q2_ddot;
+  const T t3 = T(0.36)*c_q2 + T(0.64);
+  const T t4 = q1_dot*t3;
+  const T t5 = T(0.8)*q2_dot + t4;
+  const T t6 = T(9.81)*c_q1;
+  const T t7 = q1_dot*q1_dot;
+  const T t8 = T(0.3)*t7;
+  const T t9 = T(9.81)*s_q1;
+  const T t10 = T(0.16)*t5*t1 + T(0.16)*t2 + T(0.8)*(s_q2*(T(0.6)*t6 + t8) + q1_ddot*(T(0.24)*c_q2 - T(0.24)) - t9*t0);
+  const T t11 = T(0.010667)*t2 + T(0.2)*t10 + T(0.010267)*t5*t1;
+  const T t12 = q1_dot*t0;
+  const T t13 = t12 + T(0.6)*q2_dot;
+  const T t14 = T(0.8)*q2_ddot - T(0.6)*q2_dot*t1 + q1_ddot*t3;
+  const T t15 = T(0.36) + T(0.64)*c_q2;
+  const T t16 = T(0.16)*t14 - T(0.16)*t13*t1 + T(0.8)*(t9*t15 + s_q2*(T(0.8)*t6 + T(0.4)*t7) + q1_ddot*(T(0.32)*c_q2 + T(0.18)));
+  const T t17 = T(0.010267)*t13*t1 - T(0.010667)*t14 - T(0.2)*t16;
+  tau[0] = t11*t0 - (t3*t17 - (T(0.6)*s_q2*T(4e-04)*(T(0.6)*q1_ddot*s_q2 - q2_dot*(T(0.8)*t12 - T(0.6)*t4)) + T(0.025)*q1_ddot + T(0.25)*(T(0.3)*q1_ddot + T(0.0144)*t7 + T(1.2)*t9) + T(0.012)*(T(0.0144)*q1_ddot - t8 - T(1.2)*t6) + T(0.5)*(t16*t15 - (t10*t0 + T(0.8)*s_q2*(T(0.16)*t13*t13 + T(0.16)*t5*t5 - T(0.8)*(s_q2*(T(0.8)*t9 + T(0.4)*q1_ddot) - c_q2*(t6 + T(0.5)*t7)))))));
+  tau[1] = -(T(0.8)*t17 - T(0.6)*t11);
 }
 
 // qdd solving M(q) qdd = tau - h, h = C(q, qd) qd + f(q, qd) + d(q, qd) + g(q): M = L^T D L unrolled over M's structural nonzeros (the last coordinate eliminated first, as MuJoCo's mj_factorM), then two triangular solves
-// 46 operations (17 add, 27 mul, 2 div, 0 abs), 4 sin/cos, 0 temporaries, 1 off-diagonal factor entries, 0 fill-in
+// 121 operations (40 add, 79 mul, 2 div, 0 abs), 4 sin/cos, 18 temporaries, 1 off-diagonal factor entries, 0 fill-in
 template <typename T>
 inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const T* tau, T* qdd) {
   const T q1_dot = qd[k_q1];
@@ -168,11 +201,29 @@ inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
   const T q2_dot = qd[k_q2];
   const T s_q2 = std::sin(q[k_q2]);
   const T c_q2 = std::cos(q[k_q2]);
+  const T t0 = T(0.36)*c_q2 + T(0.64);
+  const T t1 = T(0.6)*q1_dot*s_q2;
+  const T t2 = T(0.6)*q2_dot*t1;
+  const T t3 = T(0.48) - T(0.48)*c_q2;
+  const T t4 = q1_dot*t3;
+  const T t5 = t4 + T(0.6)*q2_dot;
+  const T t6 = T(9.81)*s_q1;
+  const T t7 = T(0.36) + T(0.64)*c_q2;
+  const T t8 = T(9.81)*c_q1;
+  const T t9 = q1_dot*q1_dot;
+  const T t10 = T(0.8)*(t6*t7 + s_q2*(T(0.8)*t8 + T(0.4)*t9)) - T(0.16)*t5*t1 - T(0.16)*t2;
+  const T t11 = T(0.010667)*t2 + T(0.010267)*t5*t1 - T(0.2)*t10;
+  const T t12 = T(0.3)*t9;
+  const T t13 = q1_dot*t0;
+  const T t14 = T(0.8)*q2_dot + t13;
+  const T t15 = T(0.8)*q2_dot*t1;
+  const T t16 = T(0.8)*(s_q2*(T(0.6)*t8 + t12) - t6*t3) + T(0.16)*t14*t1 + T(0.16)*t15;
+  const T t17 = T(0.2)*t16 + T(0.010267)*t14*t1 + T(0.010667)*t15;
   T a_0_0 = -(T(0.01521612)*s_q2*s_q2 - T(0.16)*c_q2 - T(0.3428398));
   T a_1_0 = T(0.0341336) + T(0.064)*c_q2;
   T a_1_1 = T(0.042667);
-  const T h_0 = -(q2_dot*s_q2*(q1_dot*(T(0.16) + T(0.03043224)*c_q2) + T(0.064)*q2_dot) - (c_q1*(T(1.25568)*s_q2 - T(0.141264)) + s_q1*(T(6.867) + T(1.5696)*c_q2)));
-  const T h_1 = T(1.5696)*c_q1*s_q2 + T(1.25568)*c_q2*s_q1 + q1_dot*q1_dot*s_q2*(T(0.01521612)*c_q2 + T(0.08));
+  const T h_0 = -(t0*t11 + T(0.012)*(t12 + T(1.2)*t8) + T(0.5)*(t3*t16 + T(0.8)*s_q2*(T(0.8)*(c_q2*(t8 + T(0.5)*t9) - T(0.8)*s_q2*t6) + T(0.16)*t5*t5 + T(0.16)*t14*t14) - t7*t10) + T(0.6)*s_q2*T(4e-04)*q2_dot*(T(0.8)*t4 - T(0.6)*t13) - T(0.25)*(T(0.0144)*t9 + T(1.2)*t6) - t17*t3);
+  const T h_1 = -(T(0.8)*t11 - T(0.6)*t17);
   const T inv_d_1 = T(1)/a_1_1;
   const T l_1_0 = a_1_0*inv_d_1;
   a_0_0 -= l_1_0*a_1_0;

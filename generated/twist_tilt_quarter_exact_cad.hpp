@@ -194,7 +194,7 @@ inline void gravity([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T
 }
 
 // M(q) (row-major n x n) and bias = C(q, qd) qd + g(q) (MuJoCo's qfrc_bias) in one pass: one CSE over both
-// 127 operations (45 add, 82 mul, 0 div, 0 abs), 6 sin/cos, 10 temporaries, 9 nonzero entries
+// 217 operations (85 add, 132 mul, 0 div, 0 abs), 6 sin/cos, 32 temporaries, 9 nonzero entries
 template <typename T>
 inline void dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* M, T* bias) {
   const T alpha1_dot = qd[k_alpha1];
@@ -208,70 +208,108 @@ inline void dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, 
   const T c_gamma1 = std::cos(q[k_gamma1]);
   for (int k = 0; k < 9; ++k) M[k] = T(0);
   for (int k = 0; k < 3; ++k) bias[k] = T(0);
-  const T t0 = s_gamma1*s_gamma1;
-  const T t1 = T(0.0005104299951)*t0;
-  const T t2 = T(1.3420182e-06)*c_gamma1 - T(4.38e-07);
-  const T t3 = t1 + T(0.000704312391937);
-  const T t4 = T(4.1687e-05) - T(0.0005104299951)*c_gamma1*s_gamma1;
-  const T t5 = T(6.710091e-07)*s_gamma1;
-  const T t6 = t5 + T(0.000328246764009);
-  const T t7 = s_beta1*s_beta1;
-  const T t8 = T(0.0010208599902)*t0;
-  const T t9 = T(1.3420182e-06)*c_gamma1*s_beta1;
-  M[0] = -(t1 - T(1.567984757206647) + s_beta1*(c_beta1*t2 - s_beta1*t3));
-  M[1] = -(c_beta1*t4 + s_beta1*t6);
+  const T t0 = T(0.0005104299951)*s_gamma1*s_gamma1;
+  const T t1 = T(6.710091e-07)*s_gamma1;
+  const T t2 = T(9.80665)*c_alpha1;
+  const T t3 = alpha1_dot*alpha1_dot;
+  const T t4 = alpha1_dot*s_beta1;
+  const T t5 = alpha1_dot*c_beta1;
+  const T t6 = T(4.1687e-05)*t5;
+  const T t7 = T(0.000324996)*t4;
+  const T t8 = T(2.19e-07)*t5;
+  const T t9 = T(0.000324996)*beta1_dot;
+  const T t10 = T(0.0002799969)*beta1_dot - T(0.0025596567)*t4;
+  const T t11 = c_beta1*t2;
+  const T t12 = t5*t5;
+  const T t13 = beta1_dot*t4;
+  const T t14 = s_gamma1*t5 - beta1_dot*c_gamma1;
+  const T t15 = c_gamma1*t13 + gamma1_dot*t14;
+  const T t16 = beta1_dot*t5;
+  const T t17 = c_gamma1*t5 + beta1_dot*s_gamma1;
+  const T t18 = gamma1_dot + t4;
+  const T t19 = T(0.000516211)*t15 + T(6.57e-07)*t16 - t14*(T(6.57e-07)*t17 - T(0.000514137)*t18);
+  const T t20 = T(9.80665)*s_alpha1;
+  const T t21 = gamma1_dot*t17 - s_gamma1*t13;
+  const T t22 = T(6.57e-07)*t18;
+  const T t23 = T(5.781e-06)*t21 + T(1e-05)*(T(4.9e-07)*t21 - T(0.049)*(T(0.02859)*t12 - t11 + T(0.02859)*beta1_dot*beta1_dot) + T(4.9e-07)*t17*t18) - T(6.57e-07)*t17*t17 + (t22 + T(3.707e-06)*t17)*t18;
+  const T t24 = T(0.02859)*beta1_dot*t4 + T(0.02859)*t13 + t20;
+  const T t25 = s_beta1*t2;
+  const T t26 = T(0.02859)*t5*t4;
+  const T t27 = T(4.9e-07)*t16 + T(0.049)*(c_gamma1*t24 + s_gamma1*(t25 - t26)) - T(4.9e-07)*t14*t17;
+  const T t28 = T(0.049)*(c_gamma1*(t26 - t25) + s_gamma1*t24) - T(4.9e-07)*t14*t14 - T(4.9e-07)*t18*t18;
+  const T t29 = T(2.19e-07)*t4 - T(4.1687e-05)*beta1_dot;
+  const T t30 = T(0.0025596567)*t16 + T(0.22047)*t25 - t5*(T(0.0025596567)*beta1_dot + T(0.0002799969)*t4);
+  const T t31 = (t22 - T(0.00051043)*t17)*t14 - (T(6.57e-07)*t15 + T(1e-05)*t27 + T(0.000519918)*t16);
+  M[0] = -(t0 - T(1.567984757206647) + s_beta1*(c_beta1*(T(1.3420182e-06)*c_gamma1 - T(4.38e-07)) - s_beta1*(t0 + T(0.000704312391937))));
+  M[1] = -(c_beta1*(T(4.1687e-05) - T(0.0005104299951)*c_gamma1*s_gamma1) + s_beta1*(t1 + T(0.000328246764009)));
   M[2] = -(T(6.710091e-07)*c_beta1*c_gamma1 - T(0.0005199180049)*s_beta1);
-  M[4] = T(0.003980135617863) + t1;
-  M[5] = -t5;
+  M[4] = T(0.003980135617863) + t0;
+  M[5] = -t1;
   M[8] = T(0.0005199180049);
-  bias[0] = -(gamma1_dot*s_gamma1*(alpha1_dot*(c_gamma1*(T(0.0010208599902) - T(0.0010208599902)*t7) - T(1.3420182e-06)*c_beta1*s_beta1) - T(6.710091e-07)*c_beta1*gamma1_dot) - beta1_dot*(beta1_dot*(s_beta1*t4 - c_beta1*t6) + c_beta1*gamma1_dot*(T(0.001030348) - t8) + alpha1_dot*(s_beta1*(c_beta1*(T(0.001408624783874) + t8) + s_beta1*(T(2.6840364e-06)*c_gamma1 - T(8.76e-07))) - t2)) - (c_alpha1*(T(0.186969816281745) + T(4.8052585e-06)*s_gamma1) + s_alpha1*(T(4.8052585e-06)*c_gamma1*s_beta1 - T(0.016484065650885)*c_beta1 + T(3.3265137465e-05))));
-  bias[1] = -(c_alpha1*(T(0.016484065650885)*s_beta1 + T(4.8052585e-06)*c_beta1*c_gamma1) + alpha1_dot*(gamma1_dot*(c_beta1*(T(9.4880098e-06) + t8) + t9) + alpha1_dot*(s_beta1*(s_beta1*t2 + c_beta1*t3) - (T(6.710091e-07)*c_gamma1 - T(2.19e-07)))) - c_gamma1*gamma1_dot*(T(0.0010208599902)*beta1_dot*s_gamma1 - T(6.710091e-07)*gamma1_dot));
-  bias[2] = alpha1_dot*(beta1_dot*(T(9.4880098e-06)*c_beta1 + t9) + s_gamma1*(T(0.0010208599902)*beta1_dot*c_beta1*s_gamma1 + alpha1_dot*(c_gamma1*(T(0.0005104299951) - T(0.0005104299951)*t7) - T(6.710091e-07)*c_beta1*s_beta1))) - T(0.0005104299951)*c_gamma1*s_gamma1*beta1_dot*beta1_dot + T(4.8052585e-06)*c_gamma1*s_alpha1 + T(4.8052585e-06)*c_alpha1*s_beta1*s_gamma1;
+  bias[0] = T(0.04866)*(T(0.33921)*t2 + T(3.3921e-06)*t3) + c_beta1*(t4*(t6 + t7 + T(0.195415357)*beta1_dot) + beta1_dot*(t8 - t9) - (T(0.01161)*(beta1_dot*t10 - (T(0.22047)*t11 - T(0.0002799969)*t12 - T(0.0025596567)*t13)) + c_gamma1*t19 + T(0.00127)*(T(0.22047)*t20 + T(0.0002799969)*t13 - T(0.0025596567)*t12 + t10*t4) - s_gamma1*t23 + T(0.02859)*(c_gamma1*t27 + s_gamma1*t28) + T(0.198608291)*t13 - T(2.19e-07)*t16)) - s_beta1*(t5*(T(0.194674344)*beta1_dot + t6 + t7) + beta1_dot*t29 + T(2.19e-07)*t13 - T(0.01161)*t30 + t31 - T(0.199349304)*t16) - T(1e-05)*(T(0.0165059586)*t3 - T(0.33921)*t20);
+  bias[1] = -(T(0.000324996)*t16 - T(4.1687e-05)*t13 + s_gamma1*t19 + T(0.00127)*t30 - T(0.02859)*(c_gamma1*t28 - s_gamma1*t27) + c_gamma1*t23 - t29*t4 + t5*(t8 - t9 + T(0.000741013)*t4));
+  bias[2] = -t31;
   M[3] = M[1];
   M[6] = M[2];
   M[7] = M[5];
 }
 
-// tau = M(q) qdd + C(q, qd) qd + f(q, qd) + d(q, qd) + g(q) (structural zeros of M skipped)
-// 153 operations (56 add, 96 mul, 0 div, 1 abs), 6 sin/cos, 11 temporaries, 9 nonzero entries of M and h
+// tau = M(q) qdd + C(q, qd) qd + f(q, qd) + d(q, qd) + g(q) by the recursive Newton-Euler algorithm over the body tree
+// 227 operations (91 add, 135 mul, 0 div, 1 abs), 6 sin/cos, 33 temporaries, 3 nonzero entries
 template <typename T>
 inline void inverse_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const T* qdd, T* tau) {
   const T alpha1_dot = qd[k_alpha1];
+  const T alpha1_ddot = qdd[k_alpha1];
   const T s_alpha1 = std::sin(q[k_alpha1]);
   const T c_alpha1 = std::cos(q[k_alpha1]);
   const T beta1_dot = qd[k_beta1];
+  const T beta1_ddot = qdd[k_beta1];
   const T s_beta1 = std::sin(q[k_beta1]);
   const T c_beta1 = std::cos(q[k_beta1]);
   const T gamma1_dot = qd[k_gamma1];
+  const T gamma1_ddot = qdd[k_gamma1];
   const T s_gamma1 = std::sin(q[k_gamma1]);
   const T c_gamma1 = std::cos(q[k_gamma1]);
-  const T t0 = s_gamma1*s_gamma1;
-  const T t1 = T(0.0005104299951)*t0;
-  const T t2 = T(1.3420182e-06)*c_gamma1 - T(4.38e-07);
-  const T t3 = t1 + T(0.000704312391937);
-  const T t4 = T(4.1687e-05) - T(0.0005104299951)*c_gamma1*s_gamma1;
-  const T t5 = T(6.710091e-07)*s_gamma1;
-  const T t6 = t5 + T(0.000328246764009);
-  const T t7 = s_beta1*s_beta1;
-  const T t8 = T(0.0010208599902)*t0;
-  const T t9 = std::abs(gamma1_dot);
-  const T t10 = T(1.3420182e-06)*c_gamma1*s_beta1;
-  const T m_0_0 = -(t1 - T(1.567984757206647) + s_beta1*(c_beta1*t2 - s_beta1*t3));
-  const T m_0_1 = -(c_beta1*t4 + s_beta1*t6);
-  const T m_0_2 = -(T(6.710091e-07)*c_beta1*c_gamma1 - T(0.0005199180049)*s_beta1);
-  const T m_1_1 = T(0.003980135617863) + t1;
-  const T m_1_2 = -t5;
-  const T m_2_2 = T(0.0005199180049);
-  const T h_0 = -(gamma1_dot*s_gamma1*(alpha1_dot*(c_gamma1*(T(0.0010208599902) - T(0.0010208599902)*t7) - T(1.3420182e-06)*c_beta1*s_beta1) - T(6.710091e-07)*c_beta1*gamma1_dot) - beta1_dot*(beta1_dot*(s_beta1*t4 - c_beta1*t6) + c_beta1*gamma1_dot*(T(0.001030348) - t8) + alpha1_dot*(s_beta1*(c_beta1*(T(0.001408624783874) + t8) + s_beta1*(T(2.6840364e-06)*c_gamma1 - T(8.76e-07))) - t2)) - (c_alpha1*(T(0.186969816281745) + T(4.8052585e-06)*s_gamma1) + s_alpha1*(T(4.8052585e-06)*c_gamma1*s_beta1 - T(0.016484065650885)*c_beta1 + T(3.3265137465e-05))) - T(4.04e-06)*gamma1_dot*s_beta1*t9);
-  const T h_1 = -(c_alpha1*(T(0.016484065650885)*s_beta1 + T(4.8052585e-06)*c_beta1*c_gamma1) + alpha1_dot*(gamma1_dot*(c_beta1*(T(9.4880098e-06) + t8) + t10) + alpha1_dot*(s_beta1*(s_beta1*t2 + c_beta1*t3) - (T(6.710091e-07)*c_gamma1 - T(2.19e-07)))) - c_gamma1*gamma1_dot*(T(0.0010208599902)*beta1_dot*s_gamma1 - T(6.710091e-07)*gamma1_dot));
-  const T h_2 = alpha1_dot*(beta1_dot*(T(9.4880098e-06)*c_beta1 + t10) + s_gamma1*(T(0.0010208599902)*beta1_dot*c_beta1*s_gamma1 + alpha1_dot*(c_gamma1*(T(0.0005104299951) - T(0.0005104299951)*t7) - T(6.710091e-07)*c_beta1*s_beta1))) - T(0.0005104299951)*c_gamma1*s_gamma1*beta1_dot*beta1_dot + T(4.04e-06)*gamma1_dot*t9 + T(4.8052585e-06)*c_gamma1*s_alpha1 + T(4.8052585e-06)*c_alpha1*s_beta1*s_gamma1;
-  tau[0] = h_0 + m_0_0*qdd[0] + m_0_1*qdd[1] + m_0_2*qdd[2];
-  tau[1] = h_1 + m_0_1*qdd[0] + m_1_1*qdd[1] + m_1_2*qdd[2];
-  tau[2] = h_2 + m_0_2*qdd[0] + m_1_2*qdd[1] + m_2_2*qdd[2];
+  const T t0 = alpha1_dot*s_beta1;
+  const T t1 = T(2.19e-07)*t0 - T(4.1687e-05)*beta1_dot;
+  const T t2 = alpha1_dot*c_beta1;
+  const T t3 = alpha1_ddot*s_beta1 + beta1_dot*t2;
+  const T t4 = T(9.80665)*c_alpha1;
+  const T t5 = s_beta1*t4;
+  const T t6 = T(0.0002799969)*beta1_ddot - T(0.0025596567)*t3 - T(0.22047)*t5 + t2*(T(0.0025596567)*beta1_dot + T(0.0002799969)*t0);
+  const T t7 = gamma1_dot + t0;
+  const T t8 = T(6.57e-07)*t7;
+  const T t9 = c_gamma1*t2 + beta1_dot*s_gamma1;
+  const T t10 = s_gamma1*t2 - beta1_dot*c_gamma1;
+  const T t11 = alpha1_ddot*c_beta1 - beta1_dot*t0;
+  const T t12 = T(9.80665)*s_alpha1;
+  const T t13 = T(0.02859)*beta1_dot*t0 - T(0.02859)*t11 + t12;
+  const T t14 = T(0.02859)*beta1_ddot;
+  const T t15 = T(0.02859)*t2*t0;
+  const T t16 = gamma1_ddot + t3;
+  const T t17 = T(0.049)*(c_gamma1*t13 + s_gamma1*(t5 - t14 - t15)) + T(4.9e-07)*t16 - T(4.9e-07)*t10*t9;
+  const T t18 = c_gamma1*t11 - gamma1_dot*t10 + beta1_ddot*s_gamma1;
+  const T t19 = (t8 - T(0.00051043)*t9)*t10 - (T(1e-05)*t17 - T(6.57e-07)*t18 + T(0.000519918)*t16);
+  const T t20 = T(4.1687e-05)*t2;
+  const T t21 = T(0.000324996)*t0;
+  const T t22 = alpha1_dot*alpha1_dot;
+  const T t23 = T(2.19e-07)*t2;
+  const T t24 = T(0.000324996)*beta1_dot;
+  const T t25 = gamma1_dot*t9 - beta1_ddot*c_gamma1 + s_gamma1*t11;
+  const T t26 = t2*t2;
+  const T t27 = c_beta1*t4;
+  const T t28 = (t8 + T(3.707e-06)*t9)*t7 + T(1e-05)*(T(4.9e-07)*t25 - T(0.049)*(T(0.02859)*t26 - t27 + T(0.02859)*beta1_dot*beta1_dot) + T(4.9e-07)*t9*t7) + T(5.781e-06)*t25 - T(6.57e-07)*t9*t9;
+  const T t29 = T(0.0002799969)*beta1_dot - T(0.0025596567)*t0;
+  const T t30 = T(4.9e-07)*t10*t10 - T(0.049)*(s_gamma1*t13 + c_gamma1*(t14 + t15 - t5)) + T(4.9e-07)*t7*t7;
+  const T t31 = T(0.000516211)*t18 - T(6.57e-07)*t16 + t10*(T(6.57e-07)*t9 - T(0.000514137)*t7);
+  const T t32 = std::abs(gamma1_dot);
+  tau[0] = -(s_beta1*(beta1_dot*t1 + T(0.01161)*t6 + T(0.000324996)*beta1_ddot - T(0.199349304)*t3 + t19 - T(2.19e-07)*t11 + t2*(T(0.194674344)*beta1_dot + t20 + t21)) - T(1.36798695)*alpha1_ddot + T(1e-05)*(T(0.0165059586)*t22 - T(0.33921)*t12 - T(3.3921e-06)*alpha1_ddot) - T(0.04866)*(T(0.33921)*t4 + T(3.3921e-06)*t22 + T(0.0165059586)*alpha1_ddot) - c_beta1*(t0*(t20 + t21 + T(0.195415357)*beta1_dot) + beta1_dot*(t23 - t24) + T(0.198608291)*t11 + T(2.19e-07)*t3 + s_gamma1*t28 - T(4.1687e-05)*beta1_ddot - T(0.00127)*(T(0.22047)*t12 - T(0.0002799969)*t11 - T(0.0025596567)*t26 + t29*t0) + T(0.02859)*(s_gamma1*t30 - c_gamma1*t17) + c_gamma1*t31 - T(0.01161)*(beta1_dot*t29 - (T(0.0025596567)*t11 + T(0.22047)*t27 - T(0.0002799969)*t26))) - T(4.04e-06)*gamma1_dot*s_beta1*t32);
+  tau[1] = t1*t0 + T(0.00127)*t6 - c_gamma1*t28 - T(0.000324996)*t3 - T(4.1687e-05)*t11 - T(0.02859)*(c_gamma1*t30 + s_gamma1*t17) + s_gamma1*t31 + T(0.003933947)*beta1_ddot - t2*(t23 - t24 + T(0.000741013)*t0);
+  tau[2] = -(t19 - T(4.04e-06)*gamma1_dot*t32);
 }
 
 // qdd solving M(q) qdd = tau - h, h = C(q, qd) qd + f(q, qd) + d(q, qd) + g(q): M = L^T D L unrolled over M's structural nonzeros (the last coordinate eliminated first, as MuJoCo's mj_factorM), then two triangular solves
-// 167 operations (60 add, 103 mul, 3 div, 1 abs), 6 sin/cos, 11 temporaries, 3 off-diagonal factor entries, 0 fill-in
+// 257 operations (100 add, 153 mul, 3 div, 1 abs), 6 sin/cos, 33 temporaries, 3 off-diagonal factor entries, 0 fill-in
 template <typename T>
 inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const T* tau, T* qdd) {
   const T alpha1_dot = qd[k_alpha1];
@@ -283,26 +321,48 @@ inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
   const T gamma1_dot = qd[k_gamma1];
   const T s_gamma1 = std::sin(q[k_gamma1]);
   const T c_gamma1 = std::cos(q[k_gamma1]);
-  const T t0 = s_gamma1*s_gamma1;
-  const T t1 = T(0.0005104299951)*t0;
-  const T t2 = T(1.3420182e-06)*c_gamma1 - T(4.38e-07);
-  const T t3 = t1 + T(0.000704312391937);
-  const T t4 = T(4.1687e-05) - T(0.0005104299951)*c_gamma1*s_gamma1;
-  const T t5 = T(6.710091e-07)*s_gamma1;
-  const T t6 = t5 + T(0.000328246764009);
-  const T t7 = s_beta1*s_beta1;
-  const T t8 = T(0.0010208599902)*t0;
-  const T t9 = std::abs(gamma1_dot);
-  const T t10 = T(1.3420182e-06)*c_gamma1*s_beta1;
-  T a_0_0 = -(t1 - T(1.567984757206647) + s_beta1*(c_beta1*t2 - s_beta1*t3));
-  T a_1_0 = -(c_beta1*t4 + s_beta1*t6);
+  const T t0 = T(0.0005104299951)*s_gamma1*s_gamma1;
+  const T t1 = T(6.710091e-07)*s_gamma1;
+  const T t2 = T(9.80665)*c_alpha1;
+  const T t3 = alpha1_dot*alpha1_dot;
+  const T t4 = alpha1_dot*s_beta1;
+  const T t5 = alpha1_dot*c_beta1;
+  const T t6 = T(4.1687e-05)*t5;
+  const T t7 = T(0.000324996)*t4;
+  const T t8 = T(2.19e-07)*t5;
+  const T t9 = T(0.000324996)*beta1_dot;
+  const T t10 = T(0.0002799969)*beta1_dot - T(0.0025596567)*t4;
+  const T t11 = c_beta1*t2;
+  const T t12 = t5*t5;
+  const T t13 = beta1_dot*t4;
+  const T t14 = s_gamma1*t5 - beta1_dot*c_gamma1;
+  const T t15 = c_gamma1*t13 + gamma1_dot*t14;
+  const T t16 = beta1_dot*t5;
+  const T t17 = c_gamma1*t5 + beta1_dot*s_gamma1;
+  const T t18 = gamma1_dot + t4;
+  const T t19 = T(0.000516211)*t15 + T(6.57e-07)*t16 - t14*(T(6.57e-07)*t17 - T(0.000514137)*t18);
+  const T t20 = T(9.80665)*s_alpha1;
+  const T t21 = gamma1_dot*t17 - s_gamma1*t13;
+  const T t22 = T(6.57e-07)*t18;
+  const T t23 = T(5.781e-06)*t21 + T(1e-05)*(T(4.9e-07)*t21 - T(0.049)*(T(0.02859)*t12 - t11 + T(0.02859)*beta1_dot*beta1_dot) + T(4.9e-07)*t17*t18) - T(6.57e-07)*t17*t17 + (t22 + T(3.707e-06)*t17)*t18;
+  const T t24 = T(0.02859)*beta1_dot*t4 + T(0.02859)*t13 + t20;
+  const T t25 = s_beta1*t2;
+  const T t26 = T(0.02859)*t5*t4;
+  const T t27 = T(4.9e-07)*t16 + T(0.049)*(c_gamma1*t24 + s_gamma1*(t25 - t26)) - T(4.9e-07)*t14*t17;
+  const T t28 = T(0.049)*(c_gamma1*(t26 - t25) + s_gamma1*t24) - T(4.9e-07)*t14*t14 - T(4.9e-07)*t18*t18;
+  const T t29 = T(2.19e-07)*t4 - T(4.1687e-05)*beta1_dot;
+  const T t30 = T(0.0025596567)*t16 + T(0.22047)*t25 - t5*(T(0.0025596567)*beta1_dot + T(0.0002799969)*t4);
+  const T t31 = (t22 - T(0.00051043)*t17)*t14 - (T(6.57e-07)*t15 + T(1e-05)*t27 + T(0.000519918)*t16);
+  const T t32 = std::abs(gamma1_dot);
+  T a_0_0 = -(t0 - T(1.567984757206647) + s_beta1*(c_beta1*(T(1.3420182e-06)*c_gamma1 - T(4.38e-07)) - s_beta1*(t0 + T(0.000704312391937))));
+  T a_1_0 = -(c_beta1*(T(4.1687e-05) - T(0.0005104299951)*c_gamma1*s_gamma1) + s_beta1*(t1 + T(0.000328246764009)));
   T a_2_0 = -(T(6.710091e-07)*c_beta1*c_gamma1 - T(0.0005199180049)*s_beta1);
-  T a_1_1 = T(0.003980135617863) + t1;
-  T a_2_1 = -t5;
+  T a_1_1 = T(0.003980135617863) + t0;
+  T a_2_1 = -t1;
   T a_2_2 = T(0.0005199180049);
-  const T h_0 = -(gamma1_dot*s_gamma1*(alpha1_dot*(c_gamma1*(T(0.0010208599902) - T(0.0010208599902)*t7) - T(1.3420182e-06)*c_beta1*s_beta1) - T(6.710091e-07)*c_beta1*gamma1_dot) - beta1_dot*(beta1_dot*(s_beta1*t4 - c_beta1*t6) + c_beta1*gamma1_dot*(T(0.001030348) - t8) + alpha1_dot*(s_beta1*(c_beta1*(T(0.001408624783874) + t8) + s_beta1*(T(2.6840364e-06)*c_gamma1 - T(8.76e-07))) - t2)) - (c_alpha1*(T(0.186969816281745) + T(4.8052585e-06)*s_gamma1) + s_alpha1*(T(4.8052585e-06)*c_gamma1*s_beta1 - T(0.016484065650885)*c_beta1 + T(3.3265137465e-05))) - T(4.04e-06)*gamma1_dot*s_beta1*t9);
-  const T h_1 = -(c_alpha1*(T(0.016484065650885)*s_beta1 + T(4.8052585e-06)*c_beta1*c_gamma1) + alpha1_dot*(gamma1_dot*(c_beta1*(T(9.4880098e-06) + t8) + t10) + alpha1_dot*(s_beta1*(s_beta1*t2 + c_beta1*t3) - (T(6.710091e-07)*c_gamma1 - T(2.19e-07)))) - c_gamma1*gamma1_dot*(T(0.0010208599902)*beta1_dot*s_gamma1 - T(6.710091e-07)*gamma1_dot));
-  const T h_2 = alpha1_dot*(beta1_dot*(T(9.4880098e-06)*c_beta1 + t10) + s_gamma1*(T(0.0010208599902)*beta1_dot*c_beta1*s_gamma1 + alpha1_dot*(c_gamma1*(T(0.0005104299951) - T(0.0005104299951)*t7) - T(6.710091e-07)*c_beta1*s_beta1))) - T(0.0005104299951)*c_gamma1*s_gamma1*beta1_dot*beta1_dot + T(4.04e-06)*gamma1_dot*t9 + T(4.8052585e-06)*c_gamma1*s_alpha1 + T(4.8052585e-06)*c_alpha1*s_beta1*s_gamma1;
+  const T h_0 = T(0.04866)*(T(0.33921)*t2 + T(3.3921e-06)*t3) + c_beta1*(t4*(t6 + t7 + T(0.195415357)*beta1_dot) + beta1_dot*(t8 - t9) - (T(0.01161)*(beta1_dot*t10 - (T(0.22047)*t11 - T(0.0002799969)*t12 - T(0.0025596567)*t13)) + c_gamma1*t19 + T(0.00127)*(T(0.22047)*t20 + T(0.0002799969)*t13 - T(0.0025596567)*t12 + t10*t4) - s_gamma1*t23 + T(0.02859)*(c_gamma1*t27 + s_gamma1*t28) + T(0.198608291)*t13 - T(2.19e-07)*t16)) - s_beta1*(t5*(T(0.194674344)*beta1_dot + t6 + t7) + beta1_dot*t29 + T(2.19e-07)*t13 - T(0.01161)*t30 + t31 - T(0.199349304)*t16) - T(1e-05)*(T(0.0165059586)*t3 - T(0.33921)*t20) + T(4.04e-06)*gamma1_dot*s_beta1*t32;
+  const T h_1 = -(T(0.000324996)*t16 - T(4.1687e-05)*t13 + s_gamma1*t19 + T(0.00127)*t30 - T(0.02859)*(c_gamma1*t28 - s_gamma1*t27) + c_gamma1*t23 - t29*t4 + t5*(t8 - t9 + T(0.000741013)*t4));
+  const T h_2 = -(t31 - T(4.04e-06)*gamma1_dot*t32);
   const T inv_d_2 = T(1)/a_2_2;
   const T l_2_0 = a_2_0*inv_d_2;
   const T l_2_1 = a_2_1*inv_d_2;

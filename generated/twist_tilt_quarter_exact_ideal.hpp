@@ -184,7 +184,7 @@ inline void gravity([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T
 }
 
 // M(q) (row-major n x n) and bias = C(q, qd) qd + g(q) (MuJoCo's qfrc_bias) in one pass: one CSE over both
-// 69 operations (19 add, 50 mul, 0 div, 0 abs), 6 sin/cos, 5 temporaries, 8 nonzero entries
+// 93 operations (30 add, 63 mul, 0 div, 0 abs), 6 sin/cos, 16 temporaries, 8 nonzero entries
 template <typename T>
 inline void dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* M, T* bias) {
   const T alpha1_dot = qd[k_alpha1];
@@ -198,57 +198,74 @@ inline void dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, 
   const T c_gamma1 = std::cos(q[k_gamma1]);
   for (int k = 0; k < 9; ++k) M[k] = T(0);
   for (int k = 0; k < 3; ++k) bias[k] = T(0);
-  const T t0 = s_gamma1*s_gamma1;
-  const T t1 = T(0.00051043)*t0;
-  const T t2 = s_beta1*(t1 + T(0.0007046679831));
-  const T t3 = T(0.00102086)*t0;
-  const T t4 = s_beta1*s_beta1;
-  M[0] = s_beta1*t2 - (t1 - T(1.5671515040169));
+  const T t0 = T(0.00051043)*s_gamma1*s_gamma1;
+  const T t1 = alpha1_dot*s_beta1;
+  const T t2 = alpha1_dot*c_beta1;
+  const T t3 = T(0.02859)*t2*t1;
+  const T t4 = s_beta1*T(9.80665)*c_alpha1;
+  const T t5 = beta1_dot*t1;
+  const T t6 = T(0.02859)*beta1_dot*t1 + T(0.02859)*t5 + T(9.80665)*s_alpha1;
+  const T t7 = T(0.049)*(c_gamma1*(t3 - t4) + s_gamma1*t6);
+  const T t8 = T(0.049)*(c_gamma1*t6 + s_gamma1*(t4 - t3));
+  const T t9 = c_gamma1*t2 + beta1_dot*s_gamma1;
+  const T t10 = gamma1_dot + t1;
+  const T t11 = T(5.781e-06)*(gamma1_dot*t9 - s_gamma1*t5) + T(3.707e-06)*t9*t10;
+  const T t12 = s_gamma1*t2 - beta1_dot*c_gamma1;
+  const T t13 = T(0.000516211)*(c_gamma1*t5 + gamma1_dot*t12) + T(0.000514137)*t12*t10;
+  const T t14 = beta1_dot*t2;
+  const T t15 = T(0.00051043)*t12*t9 + T(0.000519918)*t14;
+  M[0] = s_beta1*s_beta1*(t0 + T(0.0007046679831)) - (t0 - T(1.5671515040169));
   M[1] = T(0.00051043)*c_beta1*c_gamma1*s_gamma1;
   M[2] = T(0.000519918)*s_beta1;
-  M[4] = T(0.0039797800169) + t1;
+  M[4] = T(0.0039797800169) + t0;
   M[8] = T(0.000519918);
-  bias[0] = -(T(0.0137382340515)*c_beta1*s_alpha1 - (beta1_dot*(c_beta1*(alpha1_dot*s_beta1*(t3 + T(0.0014093359662)) + gamma1_dot*(T(0.001030348) - t3)) - T(0.00051043)*beta1_dot*c_gamma1*s_beta1*s_gamma1) + alpha1_dot*c_gamma1*gamma1_dot*s_gamma1*(T(0.00102086)*t4 - T(0.00102086))));
-  bias[1] = -(T(0.0137382340515)*c_alpha1*s_beta1 + alpha1_dot*c_beta1*(gamma1_dot*(T(9.488e-06) + t3) + alpha1_dot*t2) - T(0.00102086)*beta1_dot*c_gamma1*gamma1_dot*s_gamma1);
-  bias[2] = -(T(0.00051043)*c_gamma1*s_gamma1*beta1_dot*beta1_dot - alpha1_dot*(s_gamma1*(T(0.00102086)*beta1_dot*c_beta1*s_gamma1 - alpha1_dot*c_gamma1*(T(0.00051043)*t4 - T(0.00051043))) + T(9.488e-06)*beta1_dot*c_beta1));
+  bias[0] = c_beta1*(T(0.195415357)*beta1_dot*t1 - T(0.02859)*(s_gamma1*t7 + c_gamma1*t8) + s_gamma1*t11 - c_gamma1*t13 - T(0.198608291)*t5) - s_beta1*(T(0.194674344)*beta1_dot*t2 - T(0.199349304)*t14 - t15);
+  bias[1] = -(s_gamma1*t13 + T(0.02859)*(s_gamma1*t8 - c_gamma1*t7) + T(0.000741013)*t2*t1 + c_gamma1*t11);
+  bias[2] = t15;
   M[3] = M[1];
   M[6] = M[2];
 }
 
-// tau = M(q) qdd + C(q, qd) qd + f(q, qd) + d(q, qd) + g(q) (structural zeros of M skipped)
-// 91 operations (28 add, 62 mul, 0 div, 1 abs), 6 sin/cos, 6 temporaries, 8 nonzero entries of M and h
+// tau = M(q) qdd + C(q, qd) qd + f(q, qd) + d(q, qd) + g(q) by the recursive Newton-Euler algorithm over the body tree
+// 105 operations (37 add, 67 mul, 0 div, 1 abs), 6 sin/cos, 17 temporaries, 3 nonzero entries
 template <typename T>
 inline void inverse_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const T* qdd, T* tau) {
   const T alpha1_dot = qd[k_alpha1];
+  const T alpha1_ddot = qdd[k_alpha1];
   const T s_alpha1 = std::sin(q[k_alpha1]);
   const T c_alpha1 = std::cos(q[k_alpha1]);
   const T beta1_dot = qd[k_beta1];
+  const T beta1_ddot = qdd[k_beta1];
   const T s_beta1 = std::sin(q[k_beta1]);
   const T c_beta1 = std::cos(q[k_beta1]);
   const T gamma1_dot = qd[k_gamma1];
+  const T gamma1_ddot = qdd[k_gamma1];
   const T s_gamma1 = std::sin(q[k_gamma1]);
   const T c_gamma1 = std::cos(q[k_gamma1]);
-  const T t0 = s_gamma1*s_gamma1;
-  const T t1 = T(0.00051043)*t0;
-  const T t2 = s_beta1*(t1 + T(0.0007046679831));
-  const T t3 = T(0.00102086)*t0;
-  const T t4 = s_beta1*s_beta1;
-  const T t5 = std::abs(gamma1_dot);
-  const T m_0_0 = s_beta1*t2 - (t1 - T(1.5671515040169));
-  const T m_0_1 = T(0.00051043)*c_beta1*c_gamma1*s_gamma1;
-  const T m_0_2 = T(0.000519918)*s_beta1;
-  const T m_1_1 = T(0.0039797800169) + t1;
-  const T m_2_2 = T(0.000519918);
-  const T h_0 = -(T(0.0137382340515)*c_beta1*s_alpha1 - (beta1_dot*(c_beta1*(alpha1_dot*s_beta1*(t3 + T(0.0014093359662)) + gamma1_dot*(T(0.001030348) - t3)) - T(0.00051043)*beta1_dot*c_gamma1*s_beta1*s_gamma1) + alpha1_dot*c_gamma1*gamma1_dot*s_gamma1*(T(0.00102086)*t4 - T(0.00102086))) - T(4.04e-06)*gamma1_dot*s_beta1*t5);
-  const T h_1 = -(T(0.0137382340515)*c_alpha1*s_beta1 + alpha1_dot*c_beta1*(gamma1_dot*(T(9.488e-06) + t3) + alpha1_dot*t2) - T(0.00102086)*beta1_dot*c_gamma1*gamma1_dot*s_gamma1);
-  const T h_2 = -(T(0.00051043)*c_gamma1*s_gamma1*beta1_dot*beta1_dot - alpha1_dot*(s_gamma1*(T(0.00102086)*beta1_dot*c_beta1*s_gamma1 - alpha1_dot*c_gamma1*(T(0.00051043)*t4 - T(0.00051043))) + T(9.488e-06)*beta1_dot*c_beta1) - T(4.04e-06)*gamma1_dot*t5);
-  tau[0] = h_0 + m_0_0*qdd[0] + m_0_1*qdd[1] + m_0_2*qdd[2];
-  tau[1] = h_1 + m_0_1*qdd[0] + m_1_1*qdd[1];
-  tau[2] = h_2 + m_0_2*qdd[0] + m_2_2*qdd[2];
+  const T t0 = alpha1_dot*s_beta1;
+  const T t1 = alpha1_ddot*c_beta1 - beta1_dot*t0;
+  const T t2 = alpha1_dot*c_beta1;
+  const T t3 = s_gamma1*t2 - beta1_dot*c_gamma1;
+  const T t4 = gamma1_dot + t0;
+  const T t5 = T(0.000516211)*(c_gamma1*t1 - gamma1_dot*t3 + beta1_ddot*s_gamma1) - T(0.000514137)*t3*t4;
+  const T t6 = T(0.02859)*beta1_dot*t0 - T(0.02859)*t1 + T(9.80665)*s_alpha1;
+  const T t7 = s_beta1*T(9.80665)*c_alpha1;
+  const T t8 = T(0.02859)*beta1_ddot;
+  const T t9 = T(0.02859)*t2*t0;
+  const T t10 = T(0.049)*(c_gamma1*t6 + s_gamma1*(t7 - t8 - t9));
+  const T t11 = T(0.049)*(s_gamma1*t6 + c_gamma1*(t8 + t9 - t7));
+  const T t12 = c_gamma1*t2 + beta1_dot*s_gamma1;
+  const T t13 = T(5.781e-06)*(gamma1_dot*t12 - beta1_ddot*c_gamma1 + s_gamma1*t1) + T(3.707e-06)*t12*t4;
+  const T t14 = alpha1_ddot*s_beta1 + beta1_dot*t2;
+  const T t15 = T(0.000519918)*(gamma1_ddot + t14) + T(0.00051043)*t3*t12;
+  const T t16 = std::abs(gamma1_dot);
+  tau[0] = T(1.36798695)*alpha1_ddot + c_beta1*(c_gamma1*t5 + T(0.198608291)*t1 - T(0.02859)*(c_gamma1*t10 + s_gamma1*t11) + T(0.195415357)*beta1_dot*t0 + s_gamma1*t13) + s_beta1*(T(0.199349304)*t14 - T(0.194674344)*beta1_dot*t2 + t15) + T(4.04e-06)*gamma1_dot*s_beta1*t16;
+  tau[1] = -(c_gamma1*t13 + T(0.000741013)*t2*t0 - T(0.02859)*(c_gamma1*t11 - s_gamma1*t10) - T(0.003933947)*beta1_ddot - s_gamma1*t5);
+  tau[2] = T(4.04e-06)*gamma1_dot*t16 + t15;
 }
 
 // qdd solving M(q) qdd = tau - h, h = C(q, qd) qd + f(q, qd) + d(q, qd) + g(q): M = L^T D L unrolled over M's structural nonzeros (the last coordinate eliminated first, as MuJoCo's mj_factorM), then two triangular solves
-// 100 operations (30 add, 66 mul, 3 div, 1 abs), 6 sin/cos, 6 temporaries, 2 off-diagonal factor entries, 0 fill-in
+// 124 operations (41 add, 79 mul, 3 div, 1 abs), 6 sin/cos, 17 temporaries, 2 off-diagonal factor entries, 0 fill-in
 template <typename T>
 inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const T* tau, T* qdd) {
   const T alpha1_dot = qd[k_alpha1];
@@ -260,20 +277,31 @@ inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
   const T gamma1_dot = qd[k_gamma1];
   const T s_gamma1 = std::sin(q[k_gamma1]);
   const T c_gamma1 = std::cos(q[k_gamma1]);
-  const T t0 = s_gamma1*s_gamma1;
-  const T t1 = T(0.00051043)*t0;
-  const T t2 = s_beta1*(t1 + T(0.0007046679831));
-  const T t3 = T(0.00102086)*t0;
-  const T t4 = s_beta1*s_beta1;
-  const T t5 = std::abs(gamma1_dot);
-  T a_0_0 = s_beta1*t2 - (t1 - T(1.5671515040169));
+  const T t0 = T(0.00051043)*s_gamma1*s_gamma1;
+  const T t1 = alpha1_dot*s_beta1;
+  const T t2 = alpha1_dot*c_beta1;
+  const T t3 = T(0.02859)*t2*t1;
+  const T t4 = s_beta1*T(9.80665)*c_alpha1;
+  const T t5 = beta1_dot*t1;
+  const T t6 = T(0.02859)*beta1_dot*t1 + T(0.02859)*t5 + T(9.80665)*s_alpha1;
+  const T t7 = T(0.049)*(c_gamma1*(t3 - t4) + s_gamma1*t6);
+  const T t8 = T(0.049)*(c_gamma1*t6 + s_gamma1*(t4 - t3));
+  const T t9 = c_gamma1*t2 + beta1_dot*s_gamma1;
+  const T t10 = gamma1_dot + t1;
+  const T t11 = T(5.781e-06)*(gamma1_dot*t9 - s_gamma1*t5) + T(3.707e-06)*t9*t10;
+  const T t12 = s_gamma1*t2 - beta1_dot*c_gamma1;
+  const T t13 = T(0.000516211)*(c_gamma1*t5 + gamma1_dot*t12) + T(0.000514137)*t12*t10;
+  const T t14 = beta1_dot*t2;
+  const T t15 = T(0.00051043)*t12*t9 + T(0.000519918)*t14;
+  const T t16 = std::abs(gamma1_dot);
+  T a_0_0 = s_beta1*s_beta1*(t0 + T(0.0007046679831)) - (t0 - T(1.5671515040169));
   T a_1_0 = T(0.00051043)*c_beta1*c_gamma1*s_gamma1;
   T a_2_0 = T(0.000519918)*s_beta1;
-  T a_1_1 = T(0.0039797800169) + t1;
+  T a_1_1 = T(0.0039797800169) + t0;
   T a_2_2 = T(0.000519918);
-  const T h_0 = -(T(0.0137382340515)*c_beta1*s_alpha1 - (beta1_dot*(c_beta1*(alpha1_dot*s_beta1*(t3 + T(0.0014093359662)) + gamma1_dot*(T(0.001030348) - t3)) - T(0.00051043)*beta1_dot*c_gamma1*s_beta1*s_gamma1) + alpha1_dot*c_gamma1*gamma1_dot*s_gamma1*(T(0.00102086)*t4 - T(0.00102086))) - T(4.04e-06)*gamma1_dot*s_beta1*t5);
-  const T h_1 = -(T(0.0137382340515)*c_alpha1*s_beta1 + alpha1_dot*c_beta1*(gamma1_dot*(T(9.488e-06) + t3) + alpha1_dot*t2) - T(0.00102086)*beta1_dot*c_gamma1*gamma1_dot*s_gamma1);
-  const T h_2 = -(T(0.00051043)*c_gamma1*s_gamma1*beta1_dot*beta1_dot - alpha1_dot*(s_gamma1*(T(0.00102086)*beta1_dot*c_beta1*s_gamma1 - alpha1_dot*c_gamma1*(T(0.00051043)*t4 - T(0.00051043))) + T(9.488e-06)*beta1_dot*c_beta1) - T(4.04e-06)*gamma1_dot*t5);
+  const T h_0 = c_beta1*(T(0.195415357)*beta1_dot*t1 - T(0.02859)*(s_gamma1*t7 + c_gamma1*t8) + s_gamma1*t11 - c_gamma1*t13 - T(0.198608291)*t5) - s_beta1*(T(0.194674344)*beta1_dot*t2 - T(0.199349304)*t14 - t15) + T(4.04e-06)*gamma1_dot*s_beta1*t16;
+  const T h_1 = -(s_gamma1*t13 + T(0.02859)*(s_gamma1*t8 - c_gamma1*t7) + T(0.000741013)*t2*t1 + c_gamma1*t11);
+  const T h_2 = T(4.04e-06)*gamma1_dot*t16 + t15;
   const T inv_d_2 = T(1)/a_2_2;
   const T l_2_0 = a_2_0*inv_d_2;
   a_0_0 -= l_2_0*a_2_0;

@@ -421,6 +421,11 @@ replace 'coordinate: psi}' 'coordinate: g}'
 derive_bad "${BASE_ARGS[@]}"
 expect_error "$MODEL" "bodies[3].joint.coordinate" "expected a C++ identifier" "'g'" "reserved by the generated code"
 
+new_case coordinate_named_like_an_acceleration
+replace 'coordinate: theta,' 'coordinate: psi_ddot,'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "bodies[4].joint.coordinate" "not of the forms" "*_ddot" "'psi_ddot'"
+
 new_case nonexistent_model_file
 MODEL=$CASE_DIR/no_such_model.yaml
 derive_bad "${BASE_ARGS[@]}"

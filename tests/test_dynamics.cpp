@@ -44,6 +44,10 @@ constexpr double kDoubleSame = 5e-15;       // measured 4.3e-16 (M, bias, tau)
 constexpr double kDoubleForward = 1e-12;    // measured 1.1e-13
 constexpr double kFloatSame = 4e-6;         // measured 3.7e-07
 constexpr double kFloatForward = 7e-4;      // measured 6.2e-05
+// The exact model's bias and inverse dynamics come from the Newton-Euler pass, another algorithm
+// than the separate functions' Lagrange equations: the round-off of two different sums.
+constexpr double kDoubleOtherAlgorithm = 6e-14;  // measured 6.0e-15 (quarter/exact/ideal bias)
+constexpr double kFloatOtherAlgorithm = 4e-5;    // measured 4.1e-06
 // Against MuJoCo: its RNE pass carries its own round-off (test_mujoco: 3.2e-12 for C qd + g).
 constexpr double kMujocoM = 1.5e-14;        // measured 1.2e-15
 constexpr double kMujocoBias = 5e-12;       // measured 4.1e-13
@@ -115,13 +119,16 @@ void check_separate(const std::string& file, const std::string& variant, const s
   ASSERT_EQ(G::kSize, model.size());
   const Errors ed = against_separate<G, double>(model, 40, p.template as<double>()...);
   const Errors ef = against_separate<G, float>(model, 40, p.template as<float>()...);
+  const bool newton_euler = rules == "exact";
+  const double double_bias = newton_euler ? kDoubleOtherAlgorithm : kDoubleSame;
+  const double float_bias = newton_euler ? kFloatOtherAlgorithm : kFloatSame;
   EXPECT_LT(ed.M, kDoubleSame);
-  EXPECT_LT(ed.bias, kDoubleSame);
-  EXPECT_LT(ed.inverse, kDoubleSame);
+  EXPECT_LT(ed.bias, double_bias);
+  EXPECT_LT(ed.inverse, double_bias);
   EXPECT_LT(ed.forward, kDoubleForward);
   EXPECT_LT(ef.M, kFloatSame);
-  EXPECT_LT(ef.bias, kFloatSame);
-  EXPECT_LT(ef.inverse, kFloatSame);
+  EXPECT_LT(ef.bias, float_bias);
+  EXPECT_LT(ef.inverse, float_bias);
   EXPECT_LT(ef.forward, kFloatForward);
   std::printf("  [%s/%s/%s/%s] double: M %.1e, bias %.1e, inverse %.1e, forward %.1e; float: %.1e, %.1e, %.1e, %.1e\n",
               file.c_str(), variant.c_str(), rules.c_str(), params.c_str(), ed.M, ed.bias, ed.inverse, ed.forward, ef.M,
@@ -190,6 +197,28 @@ TEST(FusedFunctions, CombineSumsOutputsAndSharesNodes) {
   // Shared: x, y and x - y are one node each, though both programs have them (the two new sums
   // are the only nodes added).
   EXPECT_LT(c.nodes().size(), a.nodes().size() + b.nodes().size());
+}
+
+// Program definitions, which keep the Newton-Euler pass's per-body quantities: a chain of
+// squarings stays a chain (expanded, u_12 = (x + y)^4096 would have 4097 terms), with its value.
+TEST(FusedFunctions, DefinitionsStayAChain) {
+  const GiNaC::realsymbol x("x"), y("y");
+  std::vector<Program::Definition> chain;
+  GiNaC::symbol previous("__u0");
+  chain.push_back({previous, (x + y) / 2});
+  for (int k = 1; k <= 12; ++k) {
+    GiNaC::symbol u("__u" + std::to_string(k));
+    chain.push_back({u, previous * previous});
+    previous = u;
+  }
+  const Program p(chain, {{0, previous - 1}, {1, chain[1].symbol + 3 * x}}, {});
+  const double in[2] = {1.2, 0.8};  // (x + y) / 2 = 1: every u_k is 1
+  double v[2] = {0, 0};
+  CompiledProgram(p, {{"x", 0}, {"y", 1}}).run(in, v);
+  EXPECT_DOUBLE_EQ(v[0], 0.0);
+  EXPECT_DOUBLE_EQ(v[1], 1.0 + 3.6);
+  EXPECT_EQ(p.op_count().total(), 18);  // 12 squarings, x/2 + y/2 (3 ops), -1, + 3 x (2 ops)
+  EXPECT_EQ(p.inputs(), (std::vector<std::string>{"x", "y"}));  // no definition is an input
 }
 
 // (2): the exact headers against MuJoCo.
