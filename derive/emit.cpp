@@ -251,12 +251,14 @@ struct Fused {
 struct NewtonEulerPrograms {
   Program bias;  // C qd + g
   Program tau;   // M qdd + C qd + g
+  Program M;     // by composite rigid bodies, or the mass_matrix program where that is cheaper
 };
 
 Fused fused_functions(const Model& model, const std::vector<Program>& programs, const NewtonEulerPrograms* ne,
                       const Syntax& syntax, bool runtime, const std::set<std::string>& param_names) {
   const int n = model.size();
-  const Program &M = programs[0], &Cqd = programs[2], &f = programs[3], &dr = programs[4], &g = programs[5];
+  const Program &M = ne ? ne->M : programs[0], &Cqd = programs[2], &f = programs[3], &dr = programs[4],
+                &g = programs[5];
   std::vector<Program::Sum> dyn_sums, full_sums, tau_sums;
   for (int i = 0; i < n; ++i)
     for (int j = i; j < n; ++j) {
@@ -278,7 +280,7 @@ Fused fused_functions(const Model& model, const std::vector<Program>& programs, 
   const auto at = [](int i, int j) { return std::to_string(i) + "_" + std::to_string(j); };
   Fused result;
   const auto add = [&](const std::string& name, const std::string& doc, const std::vector<std::string>& inputs,
-                       const std::vector<std::string>& outputs, const FunctionBody& body, data zero, const Statements& st,
+                       const std::vector<std::string>& outputs, const FunctionBody& body, const Statements& st,
                        OpCount ops, const std::string& tail) {
     data fn;
     fn.set("name", name);
@@ -288,20 +290,9 @@ Fused fused_functions(const Model& model, const std::vector<Program>& programs, 
     fn.set("outputs", names(outputs));
     fn.set("locals", body.locals);
     fn.set("temporaries", body.temporaries);
-    fn.set("zero", zero);
     fn.set("statements", st.list_);
     result.functions.push_back(fn);
     result.emitted.push_back({name, ops, body.temps, body.trig});
-  };
-  const auto zero_fill = [](const std::vector<std::pair<std::string, int>>& arrays) {
-    data list{data::type::list};
-    for (const auto& [name, size] : arrays) {
-      data z;
-      z.set("name", name);
-      z.set("size", std::to_string(size));
-      list.push_back(z);
-    }
-    return list;
   };
 
   {  // dynamics: M and bias = C qd + g
@@ -311,13 +302,22 @@ Fused fused_functions(const Model& model, const std::vector<Program>& programs, 
     for (const auto& o : dyn.outputs())
       st.add("", o.index < n * n ? "M[" + std::to_string(o.index) + "]" : "bias[" + std::to_string(o.index - n * n) + "]",
              "=", printer.output(o));
+    std::vector<bool> written(n * n + n, false);
     for (const auto& o : dyn.outputs()) {
       const int i = o.index / n, j = o.index % n;
-      if (o.index < n * n && i != j) st.add("", "M[" + std::to_string(j * n + i) + "]", "=", "M[" + std::to_string(o.index) + "]");
+      written[o.index] = true;
+      if (o.index < n * n && i != j) {
+        st.add("", "M[" + std::to_string(j * n + i) + "]", "=", "M[" + std::to_string(o.index) + "]");
+        written[j * n + i] = true;
+      }
     }
+    for (int k = 0; k < n * n + n; ++k)  // the structural zeros, one store each
+      if (!written[k])
+        st.add("", k < n * n ? "M[" + std::to_string(k) + "]" : "bias[" + std::to_string(k - n * n) + "]", "=",
+               syntax.constant(0));
     add("dynamics",
         "M(q) (row-major n x n) and bias = C(q, qd) qd + g(q) (MuJoCo's qfrc_bias) in one pass: one CSE over both",
-        {"q", "qd"}, {"M", "bias"}, body, zero_fill({{"M", n * n}, {"bias", n}}), st, dyn.op_count(),
+        {"q", "qd"}, {"M", "bias"}, body, st, dyn.op_count(),
         std::to_string(dyn.outputs().size()) + " nonzero entries");
   }
 
@@ -344,7 +344,7 @@ Fused fused_functions(const Model& model, const std::vector<Program>& programs, 
       if (!written[i]) st.add("", "tau[" + std::to_string(i) + "]", "=", syntax.constant(0));
     add("inverse_dynamics",
         "tau = M(q) qdd + " + h_doc.substr(4) + " by the recursive Newton-Euler algorithm over the body tree",
-        {"q", "qd", "qdd"}, {"tau"}, body, data{data::type::list}, st, inv.op_count(),
+        {"q", "qd", "qdd"}, {"tau"}, body, st, inv.op_count(),
         std::to_string(inv.outputs().size()) + " nonzero entries");
   } else {  // inverse_dynamics: tau = M qdd + h
     CppPrinter printer(full, runtime, param_names, syntax);
@@ -368,7 +368,7 @@ Fused fused_functions(const Model& model, const std::vector<Program>& programs, 
       st.add("", "tau[" + std::to_string(i) + "]", "=", e.empty() ? syntax.constant(0) : e);
     }
     add("inverse_dynamics", "tau = M(q) qdd + " + h_doc.substr(4) + " (structural zeros of M skipped)",
-        {"q", "qd", "qdd"}, {"tau"}, body, data{data::type::list}, st, ops,
+        {"q", "qd", "qdd"}, {"tau"}, body, st, ops,
         std::to_string(full.outputs().size()) + " nonzero entries of M and h");
   }
 
@@ -437,7 +437,7 @@ Fused fused_functions(const Model& model, const std::vector<Program>& programs, 
         "qdd solving M(q) qdd = tau - h, " + h_doc +
             ": M = L^T D L unrolled over M's structural nonzeros (the last coordinate eliminated first, as "
             "MuJoCo's mj_factorM), then two triangular solves",
-        {"q", "qd", "tau"}, {"qdd"}, body, data{data::type::list}, st, ops,
+        {"q", "qd", "tau"}, {"qdd"}, body, st, ops,
         std::to_string(l_count) + " off-diagonal factor entries, " + std::to_string(fill) + " fill-in");
   }
   return result;
@@ -499,6 +499,8 @@ EmitResult render(const Derivation& d, const EmitOptions& options) {
       a.set("expr", printer.output(o));
       assignments.push_back(a);
     }
+    std::vector<bool> written(out.rows * out.cols, false);
+    for (const auto& o : program.outputs()) written[o.index] = true;
     if (out.symmetric) {
       for (const auto& o : program.outputs()) {
         const int i = o.index / out.cols, j = o.index % out.cols;
@@ -507,7 +509,17 @@ EmitResult render(const Derivation& d, const EmitOptions& options) {
         a.set("index", std::to_string(j * out.cols + i));
         a.set("expr", "out[" + std::to_string(o.index) + "]");
         assignments.push_back(a);
+        written[j * out.cols + i] = true;
       }
+    }
+    // The structural zeros, one store each: a loop zeroing the whole array first was slower
+    // (about 10 % of the 18-DOF exact dynamics, measured).
+    for (size_t k = 0; k < written.size(); ++k) {
+      if (written[k]) continue;
+      data a;
+      a.set("index", std::to_string(k));
+      a.set("expr", syntax.constant(0));
+      assignments.push_back(a);
     }
     const OpCount ops = program.op_count();
     data f;
@@ -525,8 +537,10 @@ EmitResult render(const Derivation& d, const EmitOptions& options) {
   std::optional<NewtonEulerPrograms> ne;
   if (d.rules.rules.empty()) {
     const GiNaC::exmap constants = options.runtime_parameters ? GiNaC::exmap{} : model.parameter_values();
+    Program crb = composite_mass_matrix(model, d.kinematics, constants);
     ne = NewtonEulerPrograms{newton_euler(model, d.kinematics, {false, true}, constants),
-                             newton_euler(model, d.kinematics, {true, true}, constants)};
+                             newton_euler(model, d.kinematics, {true, true}, constants),
+                             crb.op_count().total() < programs[0].op_count().total() ? std::move(crb) : programs[0]};
   }
   Fused fused = fused_functions(model, programs, ne ? &*ne : nullptr, syntax, options.runtime_parameters, param_names);
   result.functions.insert(result.functions.end(), fused.emitted.begin(), fused.emitted.end());

@@ -56,7 +56,6 @@ template <typename T>
 inline void mass_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T s_q2 = std::sin(q[k_q2]);
   const T c_q2 = std::cos(q[k_q2]);
-  for (int k = 0; k < 4; ++k) out[k] = T(0);
   out[0] = -(T(0.01521612)*s_q2*s_q2 - T(0.16)*c_q2 - T(0.3428398));
   out[1] = T(0.0341336) + T(0.064)*c_q2;
   out[3] = T(0.042667);
@@ -71,12 +70,12 @@ inline void coriolis_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const 
   const T q2_dot = qd[k_q2];
   const T s_q2 = std::sin(q[k_q2]);
   const T c_q2 = std::cos(q[k_q2]);
-  for (int k = 0; k < 4; ++k) out[k] = T(0);
   const T t0 = T(0.01521612)*c_q2 + T(0.08);
   const T t1 = s_q2*t0;
   out[0] = -q2_dot*t1;
   out[1] = -s_q2*(T(0.064)*q2_dot + q1_dot*t0);
   out[2] = q1_dot*t1;
+  out[3] = T(0);
 }
 
 // C(q, qd) qd
@@ -87,7 +86,6 @@ inline void coriolis_times_qd([[maybe_unused]] const T* q, [[maybe_unused]] cons
   const T q2_dot = qd[k_q2];
   const T s_q2 = std::sin(q[k_q2]);
   const T c_q2 = std::cos(q[k_q2]);
-  for (int k = 0; k < 2; ++k) out[k] = T(0);
   out[0] = -q2_dot*s_q2*(q1_dot*(T(0.16) + T(0.03043224)*c_q2) + T(0.064)*q2_dot);
   out[1] = q1_dot*q1_dot*s_q2*(T(0.01521612)*c_q2 + T(0.08));
 }
@@ -96,14 +94,16 @@ inline void coriolis_times_qd([[maybe_unused]] const T* q, [[maybe_unused]] cons
 // 0 operations (0 add, 0 mul, 0 div, 0 abs), 0 sin/cos, 0 temporaries, 0 nonzero entries
 template <typename T>
 inline void thrust([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
-  for (int k = 0; k < 2; ++k) out[k] = T(0);
+  out[0] = T(0);
+  out[1] = T(0);
 }
 
 // d(q, qd): minus the generalized force of the propeller drag torques
 // 0 operations (0 add, 0 mul, 0 div, 0 abs), 0 sin/cos, 0 temporaries, 0 nonzero entries
 template <typename T>
 inline void drag([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
-  for (int k = 0; k < 2; ++k) out[k] = T(0);
+  out[0] = T(0);
+  out[1] = T(0);
 }
 
 // g(q) = dU/dq
@@ -114,7 +114,6 @@ inline void gravity([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T
   const T c_q1 = std::cos(q[k_q1]);
   const T s_q2 = std::sin(q[k_q2]);
   const T c_q2 = std::cos(q[k_q2]);
-  for (int k = 0; k < 2; ++k) out[k] = T(0);
   out[0] = c_q1*(T(1.25568)*s_q2 - T(0.141264)) + s_q1*(T(6.867) + T(1.5696)*c_q2);
   out[1] = T(1.5696)*c_q1*s_q2 + T(1.25568)*c_q2*s_q1;
 }
@@ -129,8 +128,6 @@ inline void dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, 
   const T q2_dot = qd[k_q2];
   const T s_q2 = std::sin(q[k_q2]);
   const T c_q2 = std::cos(q[k_q2]);
-  for (int k = 0; k < 4; ++k) M[k] = T(0);
-  for (int k = 0; k < 2; ++k) bias[k] = T(0);
   const T t0 = T(0.36)*c_q2 + T(0.64);
   const T t1 = T(0.6)*q1_dot*s_q2;
   const T t2 = T(0.6)*q2_dot*t1;

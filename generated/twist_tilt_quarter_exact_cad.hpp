@@ -91,7 +91,6 @@ inline void mass_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* q
   const T c_beta1 = std::cos(q[k_beta1]);
   const T s_gamma1 = std::sin(q[k_gamma1]);
   const T c_gamma1 = std::cos(q[k_gamma1]);
-  for (int k = 0; k < 9; ++k) out[k] = T(0);
   const T t0 = T(0.0005104299951)*s_gamma1*s_gamma1;
   const T t1 = T(6.710091e-07)*s_gamma1;
   out[0] = -(t0 - T(1.567984757206647) + s_beta1*(c_beta1*(T(1.3420182e-06)*c_gamma1 - T(4.38e-07)) - s_beta1*(t0 + T(0.000704312391937))));
@@ -116,7 +115,6 @@ inline void coriolis_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const 
   const T gamma1_dot = qd[k_gamma1];
   const T s_gamma1 = std::sin(q[k_gamma1]);
   const T c_gamma1 = std::cos(q[k_gamma1]);
-  for (int k = 0; k < 9; ++k) out[k] = T(0);
   const T t0 = T(0.0005104299951)*s_gamma1*s_gamma1;
   const T t1 = s_beta1*(s_beta1*(T(1.3420182e-06)*c_gamma1 - T(4.38e-07)) + c_beta1*(t0 + T(0.000704312391937))) - (T(6.710091e-07)*c_gamma1 - T(2.19e-07));
   const T t2 = c_gamma1*(T(0.0005104299951) - T(0.0005104299951)*s_beta1*s_beta1) - T(6.710091e-07)*c_beta1*s_beta1;
@@ -134,6 +132,7 @@ inline void coriolis_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const 
   out[5] = -(c_gamma1*t4 + t8);
   out[6] = s_gamma1*(t5 + T(0.0005104299951)*beta1_dot*c_beta1*s_gamma1) + beta1_dot*(t6 + T(4.7440049e-06)*c_beta1);
   out[7] = -(T(0.0005104299951)*beta1_dot*c_gamma1*s_gamma1 - t8);
+  out[8] = T(0);
 }
 
 // C(q, qd) qd
@@ -147,7 +146,6 @@ inline void coriolis_times_qd([[maybe_unused]] const T* q, [[maybe_unused]] cons
   const T gamma1_dot = qd[k_gamma1];
   const T s_gamma1 = std::sin(q[k_gamma1]);
   const T c_gamma1 = std::cos(q[k_gamma1]);
-  for (int k = 0; k < 3; ++k) out[k] = T(0);
   const T t0 = s_beta1*s_beta1;
   const T t1 = s_gamma1*s_gamma1;
   const T t2 = T(0.0010208599902)*t1;
@@ -162,7 +160,9 @@ inline void coriolis_times_qd([[maybe_unused]] const T* q, [[maybe_unused]] cons
 // 0 operations (0 add, 0 mul, 0 div, 0 abs), 0 sin/cos, 0 temporaries, 0 nonzero entries
 template <typename T>
 inline void thrust([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
-  for (int k = 0; k < 3; ++k) out[k] = T(0);
+  out[0] = T(0);
+  out[1] = T(0);
+  out[2] = T(0);
 }
 
 // d(q, qd): minus the generalized force of the propeller drag torques
@@ -171,10 +171,10 @@ template <typename T>
 inline void drag([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T s_beta1 = std::sin(q[k_beta1]);
   const T gamma1_dot = qd[k_gamma1];
-  for (int k = 0; k < 3; ++k) out[k] = T(0);
   const T t0 = std::abs(gamma1_dot);
   out[0] = T(4.04e-06)*gamma1_dot*s_beta1*t0;
   out[2] = T(4.04e-06)*gamma1_dot*t0;
+  out[1] = T(0);
 }
 
 // g(q) = dU/dq
@@ -187,7 +187,6 @@ inline void gravity([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T
   const T c_beta1 = std::cos(q[k_beta1]);
   const T s_gamma1 = std::sin(q[k_gamma1]);
   const T c_gamma1 = std::cos(q[k_gamma1]);
-  for (int k = 0; k < 3; ++k) out[k] = T(0);
   out[0] = c_alpha1*(T(0.186969816281745) + T(4.8052585e-06)*s_gamma1) + s_alpha1*(T(4.8052585e-06)*c_gamma1*s_beta1 - T(0.016484065650885)*c_beta1 + T(3.3265137465e-05));
   out[1] = -c_alpha1*(T(0.016484065650885)*s_beta1 + T(4.8052585e-06)*c_beta1*c_gamma1);
   out[2] = T(4.8052585e-06)*c_gamma1*s_alpha1 + T(4.8052585e-06)*c_alpha1*s_beta1*s_gamma1;
@@ -206,8 +205,6 @@ inline void dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, 
   const T gamma1_dot = qd[k_gamma1];
   const T s_gamma1 = std::sin(q[k_gamma1]);
   const T c_gamma1 = std::cos(q[k_gamma1]);
-  for (int k = 0; k < 9; ++k) M[k] = T(0);
-  for (int k = 0; k < 3; ++k) bias[k] = T(0);
   const T t0 = T(0.0005104299951)*s_gamma1*s_gamma1;
   const T t1 = T(6.710091e-07)*s_gamma1;
   const T t2 = T(9.80665)*c_alpha1;

@@ -91,7 +91,6 @@ inline void mass_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* q
   const T c_beta1 = std::cos(q[k_beta1]);
   const T s_gamma1 = std::sin(q[k_gamma1]);
   const T c_gamma1 = std::cos(q[k_gamma1]);
-  for (int k = 0; k < 9; ++k) out[k] = T(0);
   const T t0 = T(0.00051043)*s_gamma1*s_gamma1;
   out[0] = s_beta1*s_beta1*(t0 + T(0.0007046679831)) - (t0 - T(1.5671515040169));
   out[1] = T(0.00051043)*c_beta1*c_gamma1*s_gamma1;
@@ -100,6 +99,8 @@ inline void mass_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* q
   out[8] = T(0.000519918);
   out[3] = out[1];
   out[6] = out[2];
+  out[5] = T(0);
+  out[7] = T(0);
 }
 
 // C(q, qd), row-major n x n (Christoffel factorization; gyroscopic terms in the slow speed's column)
@@ -113,7 +114,6 @@ inline void coriolis_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const 
   const T gamma1_dot = qd[k_gamma1];
   const T s_gamma1 = std::sin(q[k_gamma1]);
   const T c_gamma1 = std::cos(q[k_gamma1]);
-  for (int k = 0; k < 9; ++k) out[k] = T(0);
   const T t0 = T(0.00051043)*c_gamma1*gamma1_dot*s_gamma1;
   const T t1 = T(0.00051043)*s_gamma1*s_gamma1;
   const T t2 = t1 + T(0.0007046679831);
@@ -129,6 +129,7 @@ inline void coriolis_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const 
   out[5] = -t6;
   out[6] = T(4.744e-06)*beta1_dot*c_beta1 - t4;
   out[7] = t6;
+  out[8] = T(0);
 }
 
 // C(q, qd) qd
@@ -142,7 +143,6 @@ inline void coriolis_times_qd([[maybe_unused]] const T* q, [[maybe_unused]] cons
   const T gamma1_dot = qd[k_gamma1];
   const T s_gamma1 = std::sin(q[k_gamma1]);
   const T c_gamma1 = std::cos(q[k_gamma1]);
-  for (int k = 0; k < 3; ++k) out[k] = T(0);
   const T t0 = s_gamma1*s_gamma1;
   const T t1 = T(0.00102086)*t0;
   const T t2 = s_beta1*s_beta1;
@@ -155,7 +155,9 @@ inline void coriolis_times_qd([[maybe_unused]] const T* q, [[maybe_unused]] cons
 // 0 operations (0 add, 0 mul, 0 div, 0 abs), 0 sin/cos, 0 temporaries, 0 nonzero entries
 template <typename T>
 inline void thrust([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
-  for (int k = 0; k < 3; ++k) out[k] = T(0);
+  out[0] = T(0);
+  out[1] = T(0);
+  out[2] = T(0);
 }
 
 // d(q, qd): minus the generalized force of the propeller drag torques
@@ -164,10 +166,10 @@ template <typename T>
 inline void drag([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T s_beta1 = std::sin(q[k_beta1]);
   const T gamma1_dot = qd[k_gamma1];
-  for (int k = 0; k < 3; ++k) out[k] = T(0);
   const T t0 = std::abs(gamma1_dot);
   out[0] = T(4.04e-06)*gamma1_dot*s_beta1*t0;
   out[2] = T(4.04e-06)*gamma1_dot*t0;
+  out[1] = T(0);
 }
 
 // g(q) = dU/dq
@@ -178,9 +180,9 @@ inline void gravity([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T
   const T c_alpha1 = std::cos(q[k_alpha1]);
   const T s_beta1 = std::sin(q[k_beta1]);
   const T c_beta1 = std::cos(q[k_beta1]);
-  for (int k = 0; k < 3; ++k) out[k] = T(0);
   out[0] = -T(0.0137382340515)*c_beta1*s_alpha1;
   out[1] = -T(0.0137382340515)*c_alpha1*s_beta1;
+  out[2] = T(0);
 }
 
 // M(q) (row-major n x n) and bias = C(q, qd) qd + g(q) (MuJoCo's qfrc_bias) in one pass: one CSE over both
@@ -196,8 +198,6 @@ inline void dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, 
   const T gamma1_dot = qd[k_gamma1];
   const T s_gamma1 = std::sin(q[k_gamma1]);
   const T c_gamma1 = std::cos(q[k_gamma1]);
-  for (int k = 0; k < 9; ++k) M[k] = T(0);
-  for (int k = 0; k < 3; ++k) bias[k] = T(0);
   const T t0 = T(0.00051043)*s_gamma1*s_gamma1;
   const T t1 = alpha1_dot*s_beta1;
   const T t2 = alpha1_dot*c_beta1;
@@ -224,6 +224,8 @@ inline void dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, 
   bias[2] = t15;
   M[3] = M[1];
   M[6] = M[2];
+  M[5] = T(0);
+  M[7] = T(0);
 }
 
 // tau = M(q) qdd + C(q, qd) qd + f(q, qd) + d(q, qd) + g(q) by the recursive Newton-Euler algorithm over the body tree

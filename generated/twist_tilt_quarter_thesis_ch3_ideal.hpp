@@ -88,10 +88,15 @@ constexpr double kTorqueLimit[kSize] = {
 template <typename T>
 inline void mass_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T s_beta1 = std::sin(q[k_beta1]);
-  for (int k = 0; k < 9; ++k) out[k] = T(0);
   out[0] = T(1.5666352930169) - T(4.00520169e-05)*s_beta1*s_beta1;
   out[4] = T(0.0039739990169);
   out[8] = T(0.000519918);
+  out[1] = T(0);
+  out[2] = T(0);
+  out[3] = T(0);
+  out[5] = T(0);
+  out[6] = T(0);
+  out[7] = T(0);
 }
 
 // C(q, qd), row-major n x n (Christoffel factorization; gyroscopic terms in the slow speed's column)
@@ -103,11 +108,16 @@ inline void coriolis_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const 
   const T s_beta1 = std::sin(q[k_beta1]);
   const T c_beta1 = std::cos(q[k_beta1]);
   const T gamma1_dot = qd[k_gamma1];
-  for (int k = 0; k < 9; ++k) out[k] = T(0);
   const T t0 = c_beta1*(T(4.00520169e-05)*alpha1_dot*s_beta1 - T(0.000519918)*gamma1_dot);
   out[0] = -T(4.00520169e-05)*beta1_dot*c_beta1*s_beta1;
   out[1] = -t0;
   out[3] = t0;
+  out[2] = T(0);
+  out[4] = T(0);
+  out[5] = T(0);
+  out[6] = T(0);
+  out[7] = T(0);
+  out[8] = T(0);
 }
 
 // C(q, qd) qd
@@ -119,17 +129,19 @@ inline void coriolis_times_qd([[maybe_unused]] const T* q, [[maybe_unused]] cons
   const T s_beta1 = std::sin(q[k_beta1]);
   const T c_beta1 = std::cos(q[k_beta1]);
   const T gamma1_dot = qd[k_gamma1];
-  for (int k = 0; k < 3; ++k) out[k] = T(0);
   const T t0 = T(0.000519918)*gamma1_dot;
   out[0] = -beta1_dot*c_beta1*(T(8.01040338e-05)*alpha1_dot*s_beta1 - t0);
   out[1] = alpha1_dot*c_beta1*(T(4.00520169e-05)*alpha1_dot*s_beta1 - t0);
+  out[2] = T(0);
 }
 
 // f(q, qd): minus the generalized force of the propeller thrusts
 // 0 operations (0 add, 0 mul, 0 div, 0 abs), 0 sin/cos, 0 temporaries, 0 nonzero entries
 template <typename T>
 inline void thrust([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
-  for (int k = 0; k < 3; ++k) out[k] = T(0);
+  out[0] = T(0);
+  out[1] = T(0);
+  out[2] = T(0);
 }
 
 // d(q, qd): minus the generalized force of the propeller drag torques
@@ -138,10 +150,10 @@ template <typename T>
 inline void drag([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T s_beta1 = std::sin(q[k_beta1]);
   const T gamma1_dot = qd[k_gamma1];
-  for (int k = 0; k < 3; ++k) out[k] = T(0);
   const T t0 = std::abs(gamma1_dot);
   out[0] = T(4.04e-06)*gamma1_dot*s_beta1*t0;
   out[2] = T(4.04e-06)*gamma1_dot*t0;
+  out[1] = T(0);
 }
 
 // g(q) = dU/dq
@@ -152,9 +164,9 @@ inline void gravity([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T
   const T c_alpha1 = std::cos(q[k_alpha1]);
   const T s_beta1 = std::sin(q[k_beta1]);
   const T c_beta1 = std::cos(q[k_beta1]);
-  for (int k = 0; k < 3; ++k) out[k] = T(0);
   out[0] = -T(0.0137382340515)*c_beta1*s_alpha1;
   out[1] = -T(0.0137382340515)*c_alpha1*s_beta1;
+  out[2] = T(0);
 }
 
 // M(q) (row-major n x n) and bias = C(q, qd) qd + g(q) (MuJoCo's qfrc_bias) in one pass: one CSE over both
@@ -168,14 +180,19 @@ inline void dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, 
   const T s_beta1 = std::sin(q[k_beta1]);
   const T c_beta1 = std::cos(q[k_beta1]);
   const T gamma1_dot = qd[k_gamma1];
-  for (int k = 0; k < 9; ++k) M[k] = T(0);
-  for (int k = 0; k < 3; ++k) bias[k] = T(0);
   const T t0 = T(0.000519918)*gamma1_dot;
   M[0] = T(1.5666352930169) - T(4.00520169e-05)*s_beta1*s_beta1;
   M[4] = T(0.0039739990169);
   M[8] = T(0.000519918);
   bias[0] = -(beta1_dot*c_beta1*(T(8.01040338e-05)*alpha1_dot*s_beta1 - t0) + T(0.0137382340515)*c_beta1*s_alpha1);
   bias[1] = -(T(0.0137382340515)*c_alpha1*s_beta1 - alpha1_dot*c_beta1*(T(4.00520169e-05)*alpha1_dot*s_beta1 - t0));
+  M[1] = T(0);
+  M[2] = T(0);
+  M[3] = T(0);
+  M[5] = T(0);
+  M[6] = T(0);
+  M[7] = T(0);
+  bias[2] = T(0);
 }
 
 // tau = M(q) qdd + C(q, qd) qd + f(q, qd) + d(q, qd) + g(q) (structural zeros of M skipped)

@@ -150,10 +150,15 @@ constexpr Params<T> default_params() {
 template <typename T>
 inline void mass_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const Params<T>& p, T* out) {
   const T s_beta1 = std::sin(q[k_beta1]);
-  for (int k = 0; k < 9; ++k) out[k] = T(0);
   out[0] = p.l_P*p.l_P*p.m_P*(T(1) - s_beta1*s_beta1) + p.I_A_xx + p.I_S_xx;
   out[4] = p.I_S_yy + p.m_P*p.l_P*p.l_P;
   out[8] = p.I_P_zz;
+  out[1] = T(0);
+  out[2] = T(0);
+  out[3] = T(0);
+  out[5] = T(0);
+  out[6] = T(0);
+  out[7] = T(0);
 }
 
 // C(q, qd), row-major n x n (Christoffel factorization; gyroscopic terms in the slow speed's column)
@@ -165,12 +170,17 @@ inline void coriolis_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const 
   const T s_beta1 = std::sin(q[k_beta1]);
   const T c_beta1 = std::cos(q[k_beta1]);
   const T gamma1_dot = qd[k_gamma1];
-  for (int k = 0; k < 9; ++k) out[k] = T(0);
   const T t0 = p.l_P*p.l_P;
   const T t1 = c_beta1*(alpha1_dot*p.m_P*s_beta1*t0 - p.I_P_zz*gamma1_dot);
   out[0] = -beta1_dot*c_beta1*p.m_P*s_beta1*t0;
   out[1] = -t1;
   out[3] = t1;
+  out[2] = T(0);
+  out[4] = T(0);
+  out[5] = T(0);
+  out[6] = T(0);
+  out[7] = T(0);
+  out[8] = T(0);
 }
 
 // C(q, qd) qd
@@ -182,18 +192,20 @@ inline void coriolis_times_qd([[maybe_unused]] const T* q, [[maybe_unused]] cons
   const T s_beta1 = std::sin(q[k_beta1]);
   const T c_beta1 = std::cos(q[k_beta1]);
   const T gamma1_dot = qd[k_gamma1];
-  for (int k = 0; k < 3; ++k) out[k] = T(0);
   const T t0 = p.l_P*p.l_P;
   const T t1 = p.I_P_zz*gamma1_dot;
   out[0] = -beta1_dot*c_beta1*(T(2)*alpha1_dot*p.m_P*s_beta1*t0 - t1);
   out[1] = alpha1_dot*c_beta1*(alpha1_dot*p.m_P*s_beta1*t0 - t1);
+  out[2] = T(0);
 }
 
 // f(q, qd): minus the generalized force of the propeller thrusts
 // 0 operations (0 add, 0 mul, 0 div, 0 abs), 0 sin/cos, 0 temporaries, 0 nonzero entries
 template <typename T>
 inline void thrust([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const Params<T>& p, T* out) {
-  for (int k = 0; k < 3; ++k) out[k] = T(0);
+  out[0] = T(0);
+  out[1] = T(0);
+  out[2] = T(0);
 }
 
 // d(q, qd): minus the generalized force of the propeller drag torques
@@ -202,10 +214,10 @@ template <typename T>
 inline void drag([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const Params<T>& p, T* out) {
   const T s_beta1 = std::sin(q[k_beta1]);
   const T gamma1_dot = qd[k_gamma1];
-  for (int k = 0; k < 3; ++k) out[k] = T(0);
   const T t0 = std::abs(gamma1_dot);
   out[0] = p.c_t*gamma1_dot*s_beta1*t0;
   out[2] = p.c_t*gamma1_dot*t0;
+  out[1] = T(0);
 }
 
 // g(q) = dU/dq
@@ -216,9 +228,9 @@ inline void gravity([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [
   const T c_alpha1 = std::cos(q[k_alpha1]);
   const T s_beta1 = std::sin(q[k_beta1]);
   const T c_beta1 = std::cos(q[k_beta1]);
-  for (int k = 0; k < 3; ++k) out[k] = T(0);
   out[0] = -c_beta1*p.g0*p.l_P*p.m_P*s_alpha1;
   out[1] = -c_alpha1*p.g0*p.l_P*p.m_P*s_beta1;
+  out[2] = T(0);
 }
 
 // M(q) (row-major n x n) and bias = C(q, qd) qd + g(q) (MuJoCo's qfrc_bias) in one pass: one CSE over both
@@ -232,8 +244,6 @@ inline void dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, 
   const T s_beta1 = std::sin(q[k_beta1]);
   const T c_beta1 = std::cos(q[k_beta1]);
   const T gamma1_dot = qd[k_gamma1];
-  for (int k = 0; k < 9; ++k) M[k] = T(0);
-  for (int k = 0; k < 3; ++k) bias[k] = T(0);
   const T t0 = p.l_P*p.l_P;
   const T t1 = p.I_P_zz*gamma1_dot;
   M[0] = p.l_P*p.l_P*p.m_P*(T(1) - s_beta1*s_beta1) + p.I_A_xx + p.I_S_xx;
@@ -241,6 +251,13 @@ inline void dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, 
   M[8] = p.I_P_zz;
   bias[0] = -(c_beta1*p.g0*p.l_P*p.m_P*s_alpha1 + beta1_dot*c_beta1*(T(2)*alpha1_dot*p.m_P*s_beta1*t0 - t1));
   bias[1] = alpha1_dot*c_beta1*(alpha1_dot*p.m_P*s_beta1*t0 - t1) - c_alpha1*p.g0*p.l_P*p.m_P*s_beta1;
+  M[1] = T(0);
+  M[2] = T(0);
+  M[3] = T(0);
+  M[5] = T(0);
+  M[6] = T(0);
+  M[7] = T(0);
+  bias[2] = T(0);
 }
 
 // tau = M(q) qdd + C(q, qd) qd + f(q, qd) + d(q, qd) + g(q) (structural zeros of M skipped)

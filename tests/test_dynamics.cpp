@@ -3,11 +3,14 @@
 // unrolled sparse L^T D L) — in double and float:
 //   (1) against the header's own separate functions (mass_matrix, coriolis_times_qd, thrust,
 //       drag, gravity) at random states, for every rule set;
+//   (3) the stages behind the exact headers' fused functions, against the Euler-Lagrange
+//       programs: the Newton-Euler pass (C qd and C qd + g) and the composite-rigid-body M;
 //   (2) for the exact headers, against MuJoCo (libmujoco, the MJCF of the same model file):
 //       M and qfrc_bias after mj_forward, mj_inverse's qfrc_inverse, and the qacc of mj_forward,
 //       with the propellers' thrust and drag applied as the same wrenches (MujocoModel).
 // Errors are relative to the largest absolute entry of the reference at that state.
 #include "mujoco_model.hpp"
+#include "newton_euler.hpp"
 #include "test_support.hpp"
 
 #include "double_pendulum_two_links_exact_offset.hpp"
@@ -219,6 +222,50 @@ TEST(FusedFunctions, DefinitionsStayAChain) {
   EXPECT_DOUBLE_EQ(v[1], 1.0 + 3.6);
   EXPECT_EQ(p.op_count().total(), 18);  // 12 squarings, x/2 + y/2 (3 ops), -1, + 3 x (2 ops)
   EXPECT_EQ(p.inputs(), (std::vector<std::string>{"x", "y"}));  // no definition is an input
+}
+
+// (3): newton_euler and composite_mass_matrix against the Euler-Lagrange equations of the same
+// derivation, for every exact model (other parameter sets and variants than the headers' too).
+constexpr double kOtherAlgorithm = 3e-14;  // measured 2.9e-15 (relative to the largest entry)
+
+TEST(NewtonEuler, EqualsEulerLagrangeOnEveryExactModel) {
+  const std::vector<std::array<std::string, 3>> cases = {
+      {"twist_tilt", "quarter", "ideal"}, {"twist_tilt", "quarter", "cad"}, {"twist_tilt", "spherical", "cad"},
+      {"twist_tilt", "full", "ideal"},    {"twist_tilt", "full", "cad"},    {"double_pendulum", "two_links", "offset"},
+      {"x_twist_tilt", "full", "cad"},  {"hexa_twist_tilt", "spherical", "ideal"}};
+  for (const auto& [file, variant, params] : cases) {
+    const Derived r = derive_model(variant, "exact", params, false, file);
+    const Model& model = *r.model;
+    const int n = model.size();
+    const GiNaC::exmap values = model.parameter_values();
+    const auto slots = state_slots(model);
+    const CompiledProgram M_crb(composite_mass_matrix(model, r.d.kinematics, values), slots),
+        Cqd_ne(newton_euler(model, r.d.kinematics, {false, false}, values), slots),
+        bias_ne(newton_euler(model, r.d.kinematics, {false, true}, values), slots);
+    const Evaluator lagrange(r);
+    double eM = 0, eC = 0, eb = 0;
+    for (const State& s : sample_states(model, 20, 5u)) {
+      const std::vector<double> in = state_array(model, s);
+      const Numeric ref = lagrange(s);
+      std::vector<double> M(n * n, 0.0), Cqd(n, 0.0), bias(n, 0.0), M_ref(n * n, 0.0), Cqd_ref(n), bias_ref(n);
+      M_crb.run(in.data(), M.data());
+      Cqd_ne.run(in.data(), Cqd.data());
+      bias_ne.run(in.data(), bias.data());
+      for (int i = 0; i < n; ++i) {
+        for (int j = i; j < n; ++j) M_ref[i * n + j] = ref.M(i, j);  // the upper triangle, as output
+        Cqd_ref[i] = ref.Cqd(i);
+        bias_ref[i] = ref.Cqd(i) + ref.g(i);
+      }
+      eM = std::max(eM, rel(M, M_ref));
+      eC = std::max(eC, rel(Cqd, Cqd_ref));
+      eb = std::max(eb, rel(bias, bias_ref));
+    }
+    EXPECT_LT(eM, kOtherAlgorithm) << file << "/" << variant << "/" << params;
+    EXPECT_LT(eC, kOtherAlgorithm) << file << "/" << variant << "/" << params;
+    EXPECT_LT(eb, kOtherAlgorithm) << file << "/" << variant << "/" << params;
+    std::printf("  [%s/%s/%s] composite M %.1e, Newton-Euler C qd %.1e, C qd + g %.1e\n", file.c_str(),
+                variant.c_str(), params.c_str(), eM, eC, eb);
+  }
 }
 
 // (2): the exact headers against MuJoCo.
