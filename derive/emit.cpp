@@ -251,14 +251,12 @@ struct Fused {
 struct NewtonEulerPrograms {
   Program bias;  // C qd + g
   Program tau;   // M qdd + C qd + g
-  Program M;     // by composite rigid bodies, or the mass_matrix program where that is cheaper
 };
 
 Fused fused_functions(const Model& model, const std::vector<Program>& programs, const NewtonEulerPrograms* ne,
                       const Syntax& syntax, bool runtime, const std::set<std::string>& param_names) {
   const int n = model.size();
-  const Program &M = ne ? ne->M : programs[0], &Cqd = programs[2], &f = programs[3], &dr = programs[4],
-                &g = programs[5];
+  const Program &M = programs[0], &Cqd = programs[2], &f = programs[3], &dr = programs[4], &g = programs[5];
   std::vector<Program::Sum> dyn_sums, full_sums, tau_sums;
   for (int i = 0; i < n; ++i)
     for (int j = i; j < n; ++j) {
@@ -486,6 +484,25 @@ EmitResult render(const Derivation& d, const EmitOptions& options) {
   std::vector<Program> programs;
   for (size_t f_index = 0; f_index < outputs.size(); ++f_index)
     programs.push_back(options.runtime_parameters ? compile_output(outputs[f_index], {}) : d.compiled[f_index]);
+  // The exact model keeps its tree structure: C qd, the bias and the inverse dynamics by
+  // Newton-Euler, M by composite rigid bodies where that is cheaper than the expanded entries.
+  std::optional<NewtonEulerPrograms> ne;
+  std::vector<std::string> docs;
+  for (const auto& out : outputs) docs.push_back(out.doc);
+  if (d.rules.rules.empty()) {
+    const GiNaC::exmap constants = options.runtime_parameters ? GiNaC::exmap{} : model.parameter_values();
+    Program crb = composite_mass_matrix(model, d.kinematics, constants);
+    if (crb.op_count().total() < programs[0].op_count().total()) {
+      programs[0] = std::move(crb);
+      docs[0] += ", by the composite-rigid-body algorithm";
+    }
+    programs[2] = newton_euler(model, d.kinematics, {false, false}, constants);
+    docs[2] += ", by the recursive Newton-Euler algorithm without gravity";
+    ne = NewtonEulerPrograms{newton_euler(model, d.kinematics, {false, true}, constants),
+                             newton_euler(model, d.kinematics, {true, true}, constants)};
+    require_float_range(ne->bias, model.file, "dynamics");
+    require_float_range(ne->tau, model.file, "inverse_dynamics");
+  }
   for (size_t f_index = 0; f_index < outputs.size(); ++f_index) {
     const EquationOutputs& out = outputs[f_index];
     const Program& program = programs[f_index];
@@ -524,7 +541,7 @@ EmitResult render(const Derivation& d, const EmitOptions& options) {
     const OpCount ops = program.op_count();
     data f;
     f.set("name", out.name);
-    f.set("doc", out.doc);
+    f.set("doc", docs[f_index]);
     f.set("op_summary", summary_text(ops, body.trig, body.temps, std::to_string(program.outputs().size()) + " nonzero entries"));
     f.set("out_size", std::to_string(out.rows * out.cols));
     f.set("locals", body.locals);
@@ -534,14 +551,6 @@ EmitResult render(const Derivation& d, const EmitOptions& options) {
     result.functions.push_back({out.name, ops, body.temps, body.trig});
   }
   // The exact model keeps its tree structure: bias and inverse dynamics by Newton-Euler.
-  std::optional<NewtonEulerPrograms> ne;
-  if (d.rules.rules.empty()) {
-    const GiNaC::exmap constants = options.runtime_parameters ? GiNaC::exmap{} : model.parameter_values();
-    Program crb = composite_mass_matrix(model, d.kinematics, constants);
-    ne = NewtonEulerPrograms{newton_euler(model, d.kinematics, {false, true}, constants),
-                             newton_euler(model, d.kinematics, {true, true}, constants),
-                             crb.op_count().total() < programs[0].op_count().total() ? std::move(crb) : programs[0]};
-  }
   Fused fused = fused_functions(model, programs, ne ? &*ne : nullptr, syntax, options.runtime_parameters, param_names);
   result.functions.insert(result.functions.end(), fused.emitted.begin(), fused.emitted.end());
 

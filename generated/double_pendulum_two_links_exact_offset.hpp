@@ -78,16 +78,30 @@ inline void coriolis_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const 
   out[3] = T(0);
 }
 
-// C(q, qd) qd
-// 12 operations (3 add, 9 mul, 0 div, 0 abs), 2 sin/cos, 0 temporaries, 2 nonzero entries
+// C(q, qd) qd, by the recursive Newton-Euler algorithm without gravity
+// 84 operations (24 add, 60 mul, 0 div, 0 abs), 2 sin/cos, 14 temporaries, 2 nonzero entries
 template <typename T>
 inline void coriolis_times_qd([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T q1_dot = qd[k_q1];
   const T q2_dot = qd[k_q2];
   const T s_q2 = std::sin(q[k_q2]);
   const T c_q2 = std::cos(q[k_q2]);
-  out[0] = -q2_dot*s_q2*(q1_dot*(T(0.16) + T(0.03043224)*c_q2) + T(0.064)*q2_dot);
-  out[1] = q1_dot*q1_dot*s_q2*(T(0.01521612)*c_q2 + T(0.08));
+  const T t0 = T(0.36)*c_q2 + T(0.64);
+  const T t1 = q1_dot*t0;
+  const T t2 = T(0.8)*q2_dot + t1;
+  const T t3 = T(0.6)*q1_dot*s_q2;
+  const T t4 = T(0.8)*q2_dot*t3;
+  const T t5 = q1_dot*q1_dot;
+  const T t6 = T(0.8)*T(0.3)*s_q2*t5 + T(0.16)*t2*t3 + T(0.16)*t4;
+  const T t7 = T(0.010267)*t2*t3 + T(0.010667)*t4 + T(0.2)*t6;
+  const T t8 = T(0.6)*q2_dot*t3;
+  const T t9 = T(0.48) - T(0.48)*c_q2;
+  const T t10 = q1_dot*t9;
+  const T t11 = t10 + T(0.6)*q2_dot;
+  const T t12 = T(0.8)*T(0.4)*s_q2*t5 - T(0.16)*t11*t3 - T(0.16)*t8;
+  const T t13 = T(0.010667)*t8 - T(0.2)*t12 + T(0.010267)*t11*t3;
+  out[1] = T(0.6)*t7 - T(0.8)*t13;
+  out[0] = t9*t7 + T(0.25)*T(0.0144)*t5 - T(0.012)*T(0.3)*t5 - T(0.6)*s_q2*T(4e-04)*q2_dot*(T(0.8)*t10 - T(0.6)*t1) - T(0.5)*(T(0.8)*s_q2*(T(0.8)*T(0.5)*c_q2*t5 + T(0.16)*t11*t11 + T(0.16)*t2*t2) + t6*t9 - t12*(T(0.36) + T(0.64)*c_q2)) - t0*t13;
 }
 
 // f(q, qd): minus the generalized force of the propeller thrusts

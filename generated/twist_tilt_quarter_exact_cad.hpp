@@ -135,8 +135,8 @@ inline void coriolis_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const 
   out[8] = T(0);
 }
 
-// C(q, qd) qd
-// 89 operations (30 add, 59 mul, 0 div, 0 abs), 4 sin/cos, 5 temporaries, 3 nonzero entries
+// C(q, qd) qd, by the recursive Newton-Euler algorithm without gravity
+// 180 operations (67 add, 113 mul, 0 div, 0 abs), 4 sin/cos, 25 temporaries, 3 nonzero entries
 template <typename T>
 inline void coriolis_times_qd([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T alpha1_dot = qd[k_alpha1];
@@ -146,14 +146,34 @@ inline void coriolis_times_qd([[maybe_unused]] const T* q, [[maybe_unused]] cons
   const T gamma1_dot = qd[k_gamma1];
   const T s_gamma1 = std::sin(q[k_gamma1]);
   const T c_gamma1 = std::cos(q[k_gamma1]);
-  const T t0 = s_beta1*s_beta1;
-  const T t1 = s_gamma1*s_gamma1;
-  const T t2 = T(0.0010208599902)*t1;
-  const T t3 = T(1.3420182e-06)*c_gamma1 - T(4.38e-07);
-  const T t4 = T(1.3420182e-06)*c_gamma1*s_beta1;
-  out[0] = -(gamma1_dot*s_gamma1*(alpha1_dot*(c_gamma1*(T(0.0010208599902) - T(0.0010208599902)*t0) - T(1.3420182e-06)*c_beta1*s_beta1) - T(6.710091e-07)*c_beta1*gamma1_dot) - beta1_dot*(beta1_dot*(s_beta1*(T(4.1687e-05) - T(0.0005104299951)*c_gamma1*s_gamma1) - c_beta1*(T(6.710091e-07)*s_gamma1 + T(0.000328246764009))) + c_beta1*gamma1_dot*(T(0.001030348) - t2) + alpha1_dot*(s_beta1*(c_beta1*(T(0.001408624783874) + t2) + s_beta1*(T(2.6840364e-06)*c_gamma1 - T(8.76e-07))) - t3)));
-  out[1] = -(alpha1_dot*(gamma1_dot*(c_beta1*(T(9.4880098e-06) + t2) + t4) + alpha1_dot*(s_beta1*(s_beta1*t3 + c_beta1*(T(0.0005104299951)*t1 + T(0.000704312391937))) - (T(6.710091e-07)*c_gamma1 - T(2.19e-07)))) - c_gamma1*gamma1_dot*(T(0.0010208599902)*beta1_dot*s_gamma1 - T(6.710091e-07)*gamma1_dot));
-  out[2] = alpha1_dot*(beta1_dot*(T(9.4880098e-06)*c_beta1 + t4) + s_gamma1*(T(0.0010208599902)*beta1_dot*c_beta1*s_gamma1 + alpha1_dot*(c_gamma1*(T(0.0005104299951) - T(0.0005104299951)*t0) - T(6.710091e-07)*c_beta1*s_beta1))) - T(0.0005104299951)*c_gamma1*s_gamma1*beta1_dot*beta1_dot;
+  const T t0 = alpha1_dot*s_beta1;
+  const T t1 = gamma1_dot + t0;
+  const T t2 = alpha1_dot*c_beta1;
+  const T t3 = c_gamma1*t2 + beta1_dot*s_gamma1;
+  const T t4 = s_gamma1*t2 - beta1_dot*c_gamma1;
+  const T t5 = beta1_dot*t0;
+  const T t6 = beta1_dot*t2;
+  const T t7 = T(0.049)*((T(0.02859)*beta1_dot*c_gamma1 - T(0.02859)*s_gamma1*t2)*t0 + T(0.02859)*c_gamma1*t5) + T(4.9e-07)*t6 - T(4.9e-07)*t4*t3;
+  const T t8 = c_gamma1*t5 + gamma1_dot*t4;
+  const T t9 = (T(6.57e-07)*t1 - T(0.00051043)*t3)*t4 - (T(1e-05)*t7 + T(6.57e-07)*t8 + T(0.000519918)*t6);
+  const T t10 = T(2.19e-07)*t2;
+  const T t11 = T(0.000324996)*beta1_dot;
+  const T t12 = T(6.57e-07)*t3;
+  const T t13 = T(0.000516211)*t8 + T(6.57e-07)*t6 - t4*(t12 - T(0.000514137)*t1);
+  const T t14 = T(0.0025596567)*t6 - t2*(T(0.0025596567)*beta1_dot + T(0.0002799969)*t0);
+  const T t15 = gamma1_dot*t3 - s_gamma1*t5;
+  const T t16 = t2*t2;
+  const T t17 = t1*t1;
+  const T t18 = t3*(T(3.707e-06)*t1 - t12) + T(1e-05)*(T(4.9e-07)*t15 + T(4.9e-07)*t3*t1 - T(0.049)*(T(0.02859)*t16 + T(0.02859)*beta1_dot*beta1_dot)) + T(5.781e-06)*t15 + T(6.57e-07)*t17;
+  const T t19 = T(4.9e-07)*t4*t4 - T(0.049)*((T(0.02859)*beta1_dot*s_gamma1 + T(0.02859)*c_gamma1*t2)*t0 + T(0.02859)*s_gamma1*t5) + T(4.9e-07)*t17;
+  const T t20 = T(2.19e-07)*t0 - T(4.1687e-05)*beta1_dot;
+  const T t21 = alpha1_dot*alpha1_dot;
+  const T t22 = T(4.1687e-05)*t2;
+  const T t23 = T(0.000324996)*t0;
+  const T t24 = T(0.0002799969)*beta1_dot - T(0.0025596567)*t0;
+  out[2] = -t9;
+  out[1] = -(t2*(t10 - t11 + T(0.000741013)*t0) + T(0.000324996)*t6 - T(4.1687e-05)*t5 + s_gamma1*t13 + T(0.00127)*t14 + c_gamma1*t18 + T(0.02859)*(s_gamma1*t7 + c_gamma1*t19) - t20*t0);
+  out[0] = T(0.04866)*T(3.3921e-06)*t21 + c_beta1*(t0*(t22 + t23 + T(0.195415357)*beta1_dot) + beta1_dot*(t10 - t11) + s_gamma1*t18 - T(0.02859)*(c_gamma1*t7 - s_gamma1*t19) - T(0.01161)*(beta1_dot*t24 + T(0.0002799969)*t16 + T(0.0025596567)*t5) - c_gamma1*t13 - T(0.00127)*(T(0.0002799969)*t5 - T(0.0025596567)*t16 + t24*t0) - T(0.198608291)*t5 + T(2.19e-07)*t6) - T(1e-05)*T(0.0165059586)*t21 - s_beta1*(t2*(T(0.194674344)*beta1_dot + t22 + t23) + beta1_dot*t20 + T(2.19e-07)*t5 - T(0.199349304)*t6 + t9 - T(0.01161)*t14);
 }
 
 // f(q, qd): minus the generalized force of the propeller thrusts

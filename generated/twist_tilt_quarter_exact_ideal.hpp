@@ -132,8 +132,8 @@ inline void coriolis_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const 
   out[8] = T(0);
 }
 
-// C(q, qd) qd
-// 55 operations (14 add, 41 mul, 0 div, 0 abs), 4 sin/cos, 3 temporaries, 3 nonzero entries
+// C(q, qd) qd, by the recursive Newton-Euler algorithm without gravity
+// 81 operations (24 add, 57 mul, 0 div, 0 abs), 4 sin/cos, 12 temporaries, 3 nonzero entries
 template <typename T>
 inline void coriolis_times_qd([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T alpha1_dot = qd[k_alpha1];
@@ -143,12 +143,21 @@ inline void coriolis_times_qd([[maybe_unused]] const T* q, [[maybe_unused]] cons
   const T gamma1_dot = qd[k_gamma1];
   const T s_gamma1 = std::sin(q[k_gamma1]);
   const T c_gamma1 = std::cos(q[k_gamma1]);
-  const T t0 = s_gamma1*s_gamma1;
-  const T t1 = T(0.00102086)*t0;
-  const T t2 = s_beta1*s_beta1;
-  out[0] = beta1_dot*(c_beta1*(alpha1_dot*s_beta1*(t1 + T(0.0014093359662)) + gamma1_dot*(T(0.001030348) - t1)) - T(0.00051043)*beta1_dot*c_gamma1*s_beta1*s_gamma1) + alpha1_dot*c_gamma1*gamma1_dot*s_gamma1*(T(0.00102086)*t2 - T(0.00102086));
-  out[1] = -(alpha1_dot*c_beta1*(gamma1_dot*(T(9.488e-06) + t1) + alpha1_dot*s_beta1*(T(0.00051043)*t0 + T(0.0007046679831))) - T(0.00102086)*beta1_dot*c_gamma1*gamma1_dot*s_gamma1);
-  out[2] = -(T(0.00051043)*c_gamma1*s_gamma1*beta1_dot*beta1_dot - alpha1_dot*(s_gamma1*(T(0.00102086)*beta1_dot*c_beta1*s_gamma1 - alpha1_dot*c_gamma1*(T(0.00051043)*t2 - T(0.00051043))) + T(9.488e-06)*beta1_dot*c_beta1));
+  const T t0 = alpha1_dot*c_beta1;
+  const T t1 = s_gamma1*t0 - beta1_dot*c_gamma1;
+  const T t2 = c_gamma1*t0 + beta1_dot*s_gamma1;
+  const T t3 = beta1_dot*t0;
+  const T t4 = T(0.00051043)*t1*t2 + T(0.000519918)*t3;
+  const T t5 = alpha1_dot*s_beta1;
+  const T t6 = beta1_dot*t5;
+  const T t7 = gamma1_dot + t5;
+  const T t8 = T(0.000516211)*(c_gamma1*t6 + gamma1_dot*t1) + T(0.000514137)*t1*t7;
+  const T t9 = T(5.781e-06)*(gamma1_dot*t2 - s_gamma1*t6) + T(3.707e-06)*t2*t7;
+  const T t10 = T(0.049)*((T(0.02859)*beta1_dot*s_gamma1 + T(0.02859)*c_gamma1*t0)*t5 + T(0.02859)*s_gamma1*t6);
+  const T t11 = T(0.049)*((T(0.02859)*beta1_dot*c_gamma1 - T(0.02859)*s_gamma1*t0)*t5 + T(0.02859)*c_gamma1*t6);
+  out[2] = t4;
+  out[1] = -(s_gamma1*t8 + T(0.000741013)*t0*t5 + c_gamma1*t9 - T(0.02859)*(c_gamma1*t10 - s_gamma1*t11));
+  out[0] = c_beta1*(T(0.195415357)*beta1_dot*t5 - T(0.02859)*(s_gamma1*t10 + c_gamma1*t11) + s_gamma1*t9 - c_gamma1*t8 - T(0.198608291)*t6) - s_beta1*(T(0.194674344)*beta1_dot*t0 - T(0.199349304)*t3 - t4);
 }
 
 // f(q, qd): minus the generalized force of the propeller thrusts
