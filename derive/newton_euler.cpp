@@ -20,6 +20,26 @@ class Intermediates {
   std::vector<Program::Definition> definitions;
 };
 
+// Each body's joint axis (exact entries) and its pivot in the parent's axes (a prismatic joint
+// slides it along the mounted axis), as compute_kinematics places them.
+struct JointGeometry {
+  std::vector<Vec3> axis, r_PB;
+};
+
+JointGeometry joint_geometry(const Model& model) {
+  JointGeometry g;
+  for (const Body& body : model.bodies) {
+    Vec3 a;
+    for (int i = 0; i < 3; ++i) a[i] = exact_decimal(body.axis[i]);
+    Vec3 r = body.origin;
+    if (body.coordinate >= 0 && body.joint == JointType::Prismatic)
+      r = r + model.coordinates[body.coordinate].q * (body.R_parent_mount * a);
+    g.axis.push_back(a);
+    g.r_PB.push_back(r);
+  }
+  return g;
+}
+
 struct BodyMotion {
   Vec3 omega_BN, omega_dot_BN, a_B;  // in B axes: angular velocity, its derivative, origin acceleration
 };
@@ -35,36 +55,31 @@ Program newton_euler(const Model& model, const Kinematics& kin, const NewtonEule
 
   // Forward pass, parents before children: motion of each body from its parent's.
   std::vector<BodyMotion> motion(bodies);
-  std::vector<Vec3> r_PB(bodies), axis(bodies);
+  const JointGeometry joints = joint_geometry(model);
+  const std::vector<Vec3>&axis = joints.axis, &r_PB = joints.r_PB;
   for (size_t b = 0; b < bodies; ++b) {
     const Body& body = model.bodies[b];
     const Mat3& R_PB = kin.bodies[b].R_PB;
     const BodyMotion parent = body.parent >= 0 ? motion[body.parent] : BodyMotion{zero3(), zero3(), a_N};
-    Vec3 a;
-    for (int i = 0; i < 3; ++i) a[i] = exact_decimal(body.axis[i]);
-    axis[b] = a;
-    r_PB[b] = body.origin;
+    const Vec3& a = axis[b];
+    const Vec3& r = r_PB[b];
     BodyMotion m;
     const Vec3 omega_PN_B = lets.let(transpose_times(R_PB, parent.omega_BN));
     m.omega_BN = omega_PN_B;
     m.omega_dot_BN = transpose_times(R_PB, parent.omega_dot_BN);
+    // The pivot's acceleration, carried from the parent's origin.
+    m.a_B = transpose_times(
+        R_PB, parent.a_B + cross(parent.omega_dot_BN, r) + cross(parent.omega_BN, cross(parent.omega_BN, r)));
     if (body.coordinate >= 0) {
       const Coordinate& k = model.coordinates[body.coordinate];
-      if (body.joint == JointType::Prismatic) r_PB[b] = r_PB[b] + k.q * (body.R_parent_mount * a);
       const ex qdd = options.accelerations ? ex(k.qdd) : ex(0);
       const Vec3 a_joint = k.qd * a;
-      const Vec3 a_parent = transpose_times(
-          R_PB, parent.a_B + cross(parent.omega_dot_BN, r_PB[b]) + cross(parent.omega_BN, cross(parent.omega_BN, r_PB[b])));
       if (body.joint == JointType::Revolute) {
         m.omega_BN = omega_PN_B + a_joint;
         m.omega_dot_BN = m.omega_dot_BN + qdd * a + cross(omega_PN_B, a_joint);
-        m.a_B = a_parent;
       } else {
-        m.a_B = a_parent + 2 * cross(omega_PN_B, a_joint) + qdd * a;
+        m.a_B = m.a_B + 2 * cross(omega_PN_B, a_joint) + qdd * a;
       }
-    } else {
-      m.a_B = transpose_times(
-          R_PB, parent.a_B + cross(parent.omega_dot_BN, r_PB[b]) + cross(parent.omega_BN, cross(parent.omega_BN, r_PB[b])));
     }
     m.omega_BN = lets.let(m.omega_BN);
     m.omega_dot_BN = lets.let(m.omega_dot_BN);
@@ -104,14 +119,8 @@ Program composite_mass_matrix(const Model& model, const Kinematics& kin, const G
   const size_t bodies = model.bodies.size();
   const int n = model.size();
   Intermediates lets;
-  std::vector<Vec3> r_PB(bodies), axis(bodies);
-  for (size_t b = 0; b < bodies; ++b) {
-    const Body& body = model.bodies[b];
-    for (int i = 0; i < 3; ++i) axis[b][i] = exact_decimal(body.axis[i]);
-    r_PB[b] = body.origin;
-    if (body.coordinate >= 0 && body.joint == JointType::Prismatic)
-      r_PB[b] = r_PB[b] + model.coordinates[body.coordinate].q * (body.R_parent_mount * axis[b]);
-  }
+  const JointGeometry joints = joint_geometry(model);
+  const std::vector<Vec3>&axis = joints.axis, &r_PB = joints.r_PB;
   // The composite of each subtree: mass, first moment and inertia about the body's origin, in its
   // axes. A body's own: J = I + m (|c|^2 E - c c^T).
   std::vector<ex> mass(bodies, ex(0));
