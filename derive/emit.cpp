@@ -481,22 +481,24 @@ EmitResult render(const Derivation& d, const EmitOptions& options) {
 
   data functions{data::type::list};
   const std::vector<EquationOutputs> outputs = equation_outputs(d);
-  std::vector<Program> programs;
-  for (size_t f_index = 0; f_index < outputs.size(); ++f_index)
-    programs.push_back(options.runtime_parameters ? compile_output(outputs[f_index], {}) : d.compiled[f_index]);
   // The exact model keeps its tree structure: C qd, the bias and the inverse dynamics by
   // Newton-Euler, M by composite rigid bodies where that is cheaper than the expanded entries.
+  const bool tree = d.rules.rules.empty();
+  const GiNaC::exmap constants = options.runtime_parameters ? GiNaC::exmap{} : model.parameter_values();
+  std::vector<Program> programs;
+  for (size_t f_index = 0; f_index < outputs.size(); ++f_index) {
+    if (tree && f_index == 2) programs.push_back(newton_euler(model, d.kinematics, {false, false}, constants));
+    else programs.push_back(options.runtime_parameters ? compile_output(outputs[f_index], {}) : d.compiled[f_index]);
+  }
   std::optional<NewtonEulerPrograms> ne;
   std::vector<std::string> docs;
   for (const auto& out : outputs) docs.push_back(out.doc);
-  if (d.rules.rules.empty()) {
-    const GiNaC::exmap constants = options.runtime_parameters ? GiNaC::exmap{} : model.parameter_values();
+  if (tree) {
     Program crb = composite_mass_matrix(model, d.kinematics, constants);
     if (crb.op_count().total() < programs[0].op_count().total()) {
       programs[0] = std::move(crb);
       docs[0] += ", by the composite-rigid-body algorithm";
     }
-    programs[2] = newton_euler(model, d.kinematics, {false, false}, constants);
     docs[2] += ", by the recursive Newton-Euler algorithm without gravity";
     ne = NewtonEulerPrograms{newton_euler(model, d.kinematics, {false, true}, constants),
                              newton_euler(model, d.kinematics, {true, true}, constants)};
@@ -550,7 +552,6 @@ EmitResult render(const Derivation& d, const EmitOptions& options) {
     functions.push_back(f);
     result.functions.push_back({out.name, ops, body.temps, body.trig});
   }
-  // The exact model keeps its tree structure: bias and inverse dynamics by Newton-Euler.
   Fused fused = fused_functions(model, programs, ne ? &*ne : nullptr, syntax, options.runtime_parameters, param_names);
   result.functions.insert(result.functions.end(), fused.emitted.begin(), fused.emitted.end());
 
