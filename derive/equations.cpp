@@ -1,9 +1,22 @@
 #include "equations.hpp"
 
+#include "polynomial.hpp"
+
 namespace ttgen {
 namespace {
 
 ExMatrix zeros(int n) { return ExMatrix(n, ExVector(n, ex(0))); }
+
+// d e / d q_k for every coordinate k, trig-canonical: e is expanded once and differentiated as a
+// polynomial (GiNaC's diff of the unexpanded products cost most of stage 4).
+ExVector gradient(const Model& model, const ex& e) {
+  const ex expanded = e.expand();
+  const Ring ring(model, {&expanded});
+  const Polynomial p = ring.from_ex(expanded);
+  ExVector g;
+  for (const auto& k : model.coordinates) g.push_back(ring.to_ex(ring.d_dq(p, k)));
+  return g;
+}
 
 bool depends_on(const ex& e, const Coordinate& k) {
   return k.type == JointType::Prismatic ? e.has(k.q) : (e.has(k.s) || e.has(k.c));
@@ -40,14 +53,15 @@ ExMatrix mass_matrix(const Model& model, const Kinematics& kin, const std::vecto
       M[k][k] += dot(a, e.inertia * a);
     }
   }
+  std::array<ExVector, 3> d_first_moment_N;  // [r][j]
+  for (int r = 0; r < 3; ++r) d_first_moment_N[r] = gradient(model, first_moment_N[r]);
   for (int i = 0; i < n; ++i) {
     if (!kin.is_inertial(i)) continue;
     for (int j = 0; j < n; ++j) {
       if (kin.is_inertial(j)) {
         if (j >= i) M[i][j] += inertial_mass * dot(kin.inertial_axis_N[i], kin.inertial_axis_N[j]);
       } else {
-        Vec3 dp;
-        for (int r = 0; r < 3; ++r) dp[r] = d_dq(first_moment_N[r], model.coordinates[j]);
+        const Vec3 dp = {d_first_moment_N[0][j], d_first_moment_N[1][j], d_first_moment_N[2][j]};
         const ex m_ij = dot(kin.inertial_axis_N[i], dp);
         if (j > i) M[i][j] += m_ij;
         else M[j][i] += m_ij;
@@ -65,14 +79,35 @@ ExMatrix mass_matrix(const Model& model, const Kinematics& kin, const std::vecto
 
 }  // namespace
 
-ExVector times_qd(const Model& model, const ExMatrix& C) {
+namespace {
+
+std::vector<const ex*> pointers(const ExMatrix& m) {
+  std::vector<const ex*> v;
+  for (const auto& row : m)
+    for (const ex& e : row) v.push_back(&e);
+  return v;
+}
+
+// C qd on polynomials: each C_ij shifted by its speed, summed.
+ExVector times_qd(const Model& model, const Ring& ring, const std::vector<std::vector<Polynomial>>& C) {
   const int n = model.size();
-  ExVector v(n, ex(0));
+  ExVector v(n);
   for (int i = 0; i < n; ++i) {
-    for (int j = 0; j < n; ++j) v[i] += C[i][j] * model.coordinates[j].qd;
-    v[i] = trig_canonical(v[i], model);
+    PolynomialSum sum(ring);
+    for (int j = 0; j < n; ++j) sum.add(C[i][j], GiNaC::numeric(1), ring.variable(model.coordinates[j].qd));
+    v[i] = ring.to_ex(sum.finish());
   }
   return v;
+}
+
+}  // namespace
+
+ExVector times_qd(const Model& model, const ExMatrix& C) {
+  const Ring ring(model, pointers(C));
+  std::vector<std::vector<Polynomial>> Cp(C.size());
+  for (size_t i = 0; i < C.size(); ++i)
+    for (const ex& e : C[i]) Cp[i].push_back(ring.from_ex(e));
+  return times_qd(model, ring, Cp);
 }
 
 Equations euler_lagrange(const Model& model, const Kinematics& kin, const std::vector<BodyEnergy>& energies) {
@@ -81,36 +116,44 @@ Equations euler_lagrange(const Model& model, const Kinematics& kin, const std::v
   Equations eq;
   eq.M = mass_matrix(model, kin, energies);
 
-  // Christoffel symbols from the derivatives of M.
-  eq.dM_dq.assign(n, ExMatrix());
+  // Christoffel symbols from the derivatives of M, on polynomials (polynomial.hpp).
+  const Ring ring(model, pointers(eq.M));
+  std::vector<std::vector<Polynomial>> M(n, std::vector<Polynomial>(n));
+  for (int i = 0; i < n; ++i)
+    for (int j = i; j < n; ++j) M[i][j] = M[j][i] = ring.from_ex(eq.M[i][j]);
+  std::vector<std::vector<std::vector<Polynomial>>> dM_dq(n);  // [k][i][j]; empty where M has no q_k
   for (int k = 0; k < n; ++k) {
     bool any = false;
     for (int i = 0; i < n && !any; ++i)
-      for (int j = i; j < n && !any; ++j) any = depends_on(eq.M[i][j], q[k]);
+      for (int j = i; j < n && !any; ++j) any = ring.depends_on(M[i][j], q[k]);
     if (!any) continue;
-    eq.dM_dq[k] = zeros(n);
+    dM_dq[k].assign(n, std::vector<Polynomial>(n));
     for (int i = 0; i < n; ++i)
-      for (int j = i; j < n; ++j)
-        if (depends_on(eq.M[i][j], q[k])) eq.dM_dq[k][i][j] = eq.dM_dq[k][j][i] = d_dq(eq.M[i][j], q[k]);
+      for (int j = i; j < n; ++j) dM_dq[k][i][j] = dM_dq[k][j][i] = ring.d_dq(M[i][j], q[k]);
   }
-  const auto dM = [&](int k, int i, int j) -> ex { return eq.dM_dq[k].empty() ? ex(0) : eq.dM_dq[k][i][j]; };
+  const GiNaC::numeric half(1, 2);
+  std::vector<std::vector<Polynomial>> C(n, std::vector<Polynomial>(n));
   eq.C = zeros(n);
   eq.C_dropped = zeros(n);
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) {
+      // c_ijk = 1/2 (dM_ij/dq_k + dM_ik/dq_j - dM_jk/dq_i), times qd_k
+      PolynomialSum sum(ring);
       for (int k = 0; k < n; ++k) {
-        const ex c_ijk = (dM(k, i, j) + dM(j, i, k) - dM(i, j, k)) / 2;
-        if (!c_ijk.is_zero()) eq.C[i][j] += c_ijk * q[k].qd;
+        const int qd_k = ring.variable(q[k].qd);
+        if (!dM_dq[k].empty()) sum.add(dM_dq[k][i][j], half, qd_k);
+        if (!dM_dq[j].empty()) sum.add(dM_dq[j][i][k], half, qd_k);
+        if (!dM_dq[i].empty()) sum.add(dM_dq[i][j][k], -half, qd_k);
       }
-      eq.C[i][j] = trig_canonical(eq.C[i][j], model);
+      C[i][j] = sum.finish();
+      eq.C[i][j] = ring.to_ex(C[i][j]);
     }
-  eq.Cqd = times_qd(model, eq.C);
+  eq.Cqd = times_qd(model, ring, C);
 
   // Gravity.
   ex U = 0;
   for (const auto& e : energies) U += potential_energy(e, kin.bodies[e.body], model);
-  eq.g.assign(n, ex(0));
-  for (int k = 0; k < n; ++k) eq.g[k] = trig_canonical(d_dq(U, q[k]), model);
+  eq.g = gradient(model, U);
 
   // Thrust at the hub along the joint axis, drag about it: generalized forces by virtual work.
   eq.f.assign(n, ex(0));
@@ -139,11 +182,10 @@ Equations euler_lagrange(const Model& model, const Kinematics& kin, const std::v
 ExMatrix mass_matrix_derivative(const Model& model, const Equations& eq) {
   const int n = model.size();
   ExMatrix Md = zeros(n);
-  for (int k = 0; k < n; ++k) {
-    if (eq.dM_dq[k].empty()) continue;
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j) Md[i][j] += eq.dM_dq[k][i][j] * model.coordinates[k].qd;
-  }
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (const auto& k : model.coordinates)
+        if (depends_on(eq.M[i][j], k)) Md[i][j] += d_dq(eq.M[i][j], k) * k.qd;
   return Md;
 }
 

@@ -16,7 +16,6 @@ using ExVector = std::vector<ex>;
 struct Equations {
   ExMatrix M, C;
   ExVector Cqd, f, d, g;
-  std::vector<ExMatrix> dM_dq;  // dM/dq_k (empty matrix where M does not depend on q_k)
   ExMatrix C_dropped;           // terms gyro-dominant-coupling removed from C (zero otherwise)
 };
 
@@ -25,7 +24,7 @@ Equations euler_lagrange(const Model& model, const Kinematics& kin, const std::v
 // C qd, entry by entry in canonical form.
 ExVector times_qd(const Model& model, const ExMatrix& C);
 
-// Mdot = sum_k dM/dq_k qd_k.
+// Mdot = sum_k dM/dq_k qd_k (not canonical; for the small models' symbolic skew check).
 ExMatrix mass_matrix_derivative(const Model& model, const Equations& eq);
 
 }  // namespace ttgen

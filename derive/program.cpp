@@ -215,62 +215,91 @@ std::string atom_of(const ex& e) {
   throw std::logic_error("unsupported factor in an equation (expected a polynomial in symbols and |symbols|)");
 }
 
-void collect_atoms(const ex& e, std::set<std::string>& atoms) {
-  if (is_a<add>(e) || is_a<mul>(e)) {
-    for (size_t i = 0; i < e.nops(); ++i) collect_atoms(e.op(i), atoms);
-  } else if (is_a<power>(e)) {
-    collect_atoms(e.op(0), atoms);
-  } else if (!constant_value(e)) {  // factors are small: evaluating them is cheap
-    atoms.insert(atom_of(e));
-  }
-}
-
 }  // namespace
 
 int Program::polynomial_node(const ex& expression, const std::map<std::string, numeric>& constants) {
   const ex e = expression.expand();
-  std::set<std::string> atom_set;
-  collect_atoms(e, atom_set);
-  for (const auto& [name, value] : constants) atom_set.erase(name);  // folded into coefficients
-  const std::vector<std::string> atoms(atom_set.begin(), atom_set.end());
-  std::map<std::string, int> id;
-  for (size_t i = 0; i < atoms.size(); ++i) id[atoms[i]] = static_cast<int>(i);
-
-  // The expanded polynomial, monomial by monomial; constants multiply into the coefficients
-  // exactly, and monomials that become equal are merged.
-  std::map<std::vector<std::pair<int, int>>, numeric> monomials;
+  // One pass over the expanded terms. Each distinct factor base is classified once (a folded
+  // constant, or an atom: a symbol or |symbol|); atoms are numbered in order of appearance here
+  // and renumbered by name below, so the program does not depend on GiNaC's term order.
+  struct Base {
+    std::optional<numeric> value;  // a constant (a symbol in `constants`, or no symbol at all)
+    int atom = -1;
+  };
+  std::map<ex, Base, ex_is_less> bases;
+  std::vector<std::string> atom_names;
+  const auto classify = [&](const ex& base) -> const Base& {
+    const auto found = bases.find(base);
+    if (found != bases.end()) return found->second;
+    Base b;
+    if (!is_a<symbol>(base)) b.value = constant_value(base);
+    if (!b.value) {
+      const std::string atom = atom_of(base);
+      if (const auto c = constants.find(atom); c != constants.end()) {
+        b.value = c->second;
+      } else {
+        b.atom = static_cast<int>(atom_names.size());
+        atom_names.push_back(atom);
+      }
+    }
+    return bases.emplace(base, b).first->second;
+  };
+  std::vector<std::pair<numeric, std::vector<std::pair<int, int>>>> raw_terms;
   const auto read_term = [&](const ex& t) {
     numeric coefficient(1);
-    std::map<int, int> powers;
+    std::vector<std::pair<int, int>> powers;
     const auto factor = [&](const ex& f) {
-      if (const auto value = constant_value(f)) {
-        coefficient *= *value;
+      if (is_a<numeric>(f)) {
+        coefficient *= ex_to<numeric>(f);
         return;
       }
       ex base = f;
       int k = 1;
       if (is_a<power>(f)) {
         const ex expo = f.op(1);
-        // Only exact integer exponents: an inexact one (-1.0) is GiNaC's C-printer trap.
-        if (!is_a<numeric>(expo) || !ex_to<numeric>(expo).is_integer())
+        // Only exact integer exponents: an inexact one (-1.0) is GiNaC's C-printer trap. A constant
+        // such as sqrt(3) is folded whole.
+        if (!is_a<numeric>(expo) || !ex_to<numeric>(expo).is_integer()) {
+          if (const auto value = constant_value(f)) {
+            coefficient *= *value;
+            return;
+          }
           throw std::logic_error("non-integer exponent in an equation");
+        }
         base = f.op(0);
         k = ex_to<numeric>(expo).to_int();
       }
-      const std::string atom = atom_of(base);
-      if (const auto c = constants.find(atom); c != constants.end()) coefficient *= c->second.power(numeric(k));
-      else powers[id.at(atom)] += k;
+      const Base& b = classify(base);
+      if (b.value) coefficient *= b.value->power(numeric(k));
+      else powers.emplace_back(b.atom, k);
     };
     if (is_a<mul>(t))
       for (size_t i = 0; i < t.nops(); ++i) factor(t.op(i));
     else
       factor(t);
-    monomials[{powers.begin(), powers.end()}] += coefficient;
+    raw_terms.emplace_back(coefficient, std::move(powers));
   };
   if (is_a<add>(e))
     for (size_t i = 0; i < e.nops(); ++i) read_term(e.op(i));
   else
     read_term(e);
+
+  // Atoms by name; monomials that become equal (constants folded in) are merged.
+  std::vector<int> by_name(atom_names.size());
+  for (size_t i = 0; i < by_name.size(); ++i) by_name[i] = static_cast<int>(i);
+  std::sort(by_name.begin(), by_name.end(), [&](int a, int b) { return atom_names[a] < atom_names[b]; });
+  std::vector<int> id(atom_names.size());
+  std::vector<std::string> atoms(atom_names.size());
+  for (size_t r = 0; r < by_name.size(); ++r) id[by_name[r]] = static_cast<int>(r), atoms[r] = atom_names[by_name[r]];
+  std::map<std::vector<std::pair<int, int>>, numeric> monomials;
+  for (auto& [coefficient, powers] : raw_terms) {
+    std::map<int, int> merged;
+    for (const auto& [a, k] : powers) merged[id[a]] += k;
+    std::vector<std::pair<int, int>> key;
+    for (const auto& [a, k] : merged)
+      if (k != 0) key.emplace_back(a, k);
+    monomials[key] += coefficient;
+  }
   std::vector<Term> terms;
   for (const auto& [powers, coefficient] : monomials)
     if (!coefficient.is_zero()) terms.push_back({coefficient, powers});

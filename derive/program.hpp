@@ -18,6 +18,7 @@ namespace ttgen {
 
 struct ProgramNode {
   enum class Op { Const, Input, Add, Mul, Pow, Abs } op;
+  explicit ProgramNode(Op o) : op(o) {}
   double value = 0;          // Const: the value; Mul: the numeric coefficient
   std::string name;          // Input: symbol name
   std::vector<int> args;     // operand nodes

@@ -151,7 +151,7 @@ namespace {
 void add_propeller_gyroscopes(const Model& model, const Kinematics& kin, const std::vector<BodyEnergy>& energies,
                               Equations& eq) {
   const int n = model.size();
-  std::vector<std::vector<bool>> touched(n, std::vector<bool>(n, false));
+  ExMatrix gyro(n, ExVector(n, ex(0)));
   for (const auto& e : energies) {
     if (e.rotation != BodyEnergy::Rotation::SpinOnly) continue;
     const Body& body = model.bodies[e.body];
@@ -161,14 +161,12 @@ void add_propeller_gyroscopes(const Model& model, const Kinematics& kin, const s
     const Vec3 h_S = model.coordinates[body.coordinate].qd * (bk.R_PB * (e.inertia * bk.J_omega[body.coordinate]));
     for (int i = 0; i < n; ++i)
       for (int j = 0; j < n; ++j)
-        if (i != j && !is_zero(J_S[i]) && !is_zero(J_S[j])) {
-          eq.C[i][j] += -dot(J_S[i], cross(h_S, J_S[j]));
-          touched[i][j] = true;
-        }
+        if (i != j && !is_zero(J_S[i]) && !is_zero(J_S[j])) gyro[i][j] += -dot(J_S[i], cross(h_S, J_S[j]));
   }
+  // Canonical terms added to a canonical entry stay canonical: only the small part is expanded.
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j)
-      if (touched[i][j]) eq.C[i][j] = trig_canonical(eq.C[i][j], model);
+      if (!gyro[i][j].is_zero()) eq.C[i][j] += trig_canonical(gyro[i][j], model);
 }
 
 // Moves the terms of C_ij with no fast speed to C_dropped, unless j is fast. C is linear in qd,
@@ -184,13 +182,13 @@ void drop_slow_velocity_products(const Model& model, Equations& eq) {
     for (int j = 0; j < n; ++j) {
       if (model.coordinates[j].fast || eq.C[i][j].is_zero()) continue;
       const ex e = eq.C[i][j].expand();
-      ex kept = 0, dropped = 0;
+      GiNaC::exvector kept, dropped;
       for (size_t t = 0; t < (GiNaC::is_a<GiNaC::add>(e) ? e.nops() : 1); ++t) {
         const ex term = GiNaC::is_a<GiNaC::add>(e) ? e.op(t) : e;
-        (has_fast_speed(term) ? kept : dropped) += term;
+        (has_fast_speed(term) ? kept : dropped).push_back(term);
       }
-      eq.C[i][j] = kept;
-      eq.C_dropped[i][j] = dropped;
+      eq.C[i][j] = GiNaC::add(kept);
+      eq.C_dropped[i][j] = GiNaC::add(dropped);
     }
 }
 
