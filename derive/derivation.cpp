@@ -1,5 +1,7 @@
 #include "derivation.hpp"
 
+#include "newton_euler.hpp"
+
 #include <chrono>
 
 namespace ttgen {
@@ -14,10 +16,9 @@ Derivation derive(const Model& model, const RuleSet& rules, bool checks) {
   d.kinematics = compute_kinematics(model);
   d.energies = apply_rules(rules, model, compute_energies(model));
   d.equations = apply_equation_rules(rules, model, d.kinematics, d.energies,
-                                     euler_lagrange(model, d.kinematics, d.energies));
+                                     euler_lagrange(model, d.kinematics, d.energies, !rewrites_coriolis(rules)));
   const auto t_eq = clock::now();
-  const GiNaC::exmap values = model.parameter_values();
-  for (const auto& out : equation_outputs(d)) d.compiled.push_back(compile_output(out, values));
+  d.compiled = compile_outputs(d, model.parameter_values(), d.methods);
   const auto t1 = clock::now();
   if (checks) d.checks = run_checks(model, d.equations, d.compiled[0], d.compiled[1]);
   d.derive_seconds = std::chrono::duration<double>(t_eq - t0).count();
@@ -53,6 +54,30 @@ Program compile_output(const EquationOutputs& out, const GiNaC::exmap& values) {
       entries.emplace_back(i * out.cols + j, e);
     }
   return Program(entries, values);
+}
+
+std::vector<Program> compile_outputs(const Derivation& d, const GiNaC::exmap& values, std::vector<std::string>& methods) {
+  const Model& model = *d.model;
+  const std::vector<EquationOutputs> outputs = equation_outputs(d);
+  const bool tree = d.rules.rules.empty();
+  std::vector<Program> programs;
+  methods.assign(outputs.size(), "");
+  for (size_t k = 0; k < outputs.size(); ++k) {
+    if (tree && outputs[k].name == "coriolis_times_qd") {
+      programs.push_back(newton_euler(model, d.kinematics, {false, false}, values));
+      methods[k] = ", by the recursive Newton-Euler algorithm without gravity";
+    } else {
+      programs.push_back(compile_output(outputs[k], values));
+    }
+  }
+  if (tree) {
+    Program crb = composite_mass_matrix(model, d.kinematics, values);
+    if (crb.op_count().total() < programs[0].op_count().total()) {
+      programs[0] = std::move(crb);
+      methods[0] = ", by the composite-rigid-body algorithm";
+    }
+  }
+  return programs;
 }
 
 std::vector<double> evaluate_output(const EquationOutputs& out, const CompiledProgram& p, const std::vector<double>& state) {

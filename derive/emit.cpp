@@ -481,25 +481,16 @@ EmitResult render(const Derivation& d, const EmitOptions& options) {
 
   data functions{data::type::list};
   const std::vector<EquationOutputs> outputs = equation_outputs(d);
-  // The exact model keeps its tree structure: C qd, the bias and the inverse dynamics by
-  // Newton-Euler, M by composite rigid bodies where that is cheaper than the expanded entries.
+  // The exact model keeps its tree structure (compile_outputs): the bias and the inverse dynamics
+  // come from Newton-Euler as well.
   const bool tree = d.rules.rules.empty();
   const GiNaC::exmap constants = options.runtime_parameters ? GiNaC::exmap{} : model.parameter_values();
-  std::vector<Program> programs;
-  for (size_t f_index = 0; f_index < outputs.size(); ++f_index) {
-    if (tree && f_index == 2) programs.push_back(newton_euler(model, d.kinematics, {false, false}, constants));
-    else programs.push_back(options.runtime_parameters ? compile_output(outputs[f_index], {}) : d.compiled[f_index]);
-  }
+  std::vector<std::string> methods = d.methods;
+  const std::vector<Program> programs = options.runtime_parameters ? compile_outputs(d, {}, methods) : d.compiled;
   std::optional<NewtonEulerPrograms> ne;
   std::vector<std::string> docs;
-  for (const auto& out : outputs) docs.push_back(out.doc);
+  for (size_t k = 0; k < outputs.size(); ++k) docs.push_back(outputs[k].doc + methods[k]);
   if (tree) {
-    Program crb = composite_mass_matrix(model, d.kinematics, constants);
-    if (crb.op_count().total() < programs[0].op_count().total()) {
-      programs[0] = std::move(crb);
-      docs[0] += ", by the composite-rigid-body algorithm";
-    }
-    docs[2] += ", by the recursive Newton-Euler algorithm without gravity";
     ne = NewtonEulerPrograms{newton_euler(model, d.kinematics, {false, true}, constants),
                              newton_euler(model, d.kinematics, {true, true}, constants)};
     require_float_range(ne->bias, model.file, "dynamics");

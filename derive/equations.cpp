@@ -110,7 +110,8 @@ ExVector times_qd(const Model& model, const ExMatrix& C) {
   return times_qd(model, ring, Cp);
 }
 
-Equations euler_lagrange(const Model& model, const Kinematics& kin, const std::vector<BodyEnergy>& energies) {
+Equations euler_lagrange(const Model& model, const Kinematics& kin, const std::vector<BodyEnergy>& energies,
+                         bool with_Cqd) {
   const int n = model.size();
   const auto& q = model.coordinates;
   Equations eq;
@@ -148,7 +149,7 @@ Equations euler_lagrange(const Model& model, const Kinematics& kin, const std::v
       C[i][j] = sum.finish();
       eq.C[i][j] = ring.to_ex(C[i][j]);
     }
-  eq.Cqd = times_qd(model, ring, C);
+  if (with_Cqd) eq.Cqd = times_qd(model, ring, C);
 
   // Gravity.
   ex U = 0;

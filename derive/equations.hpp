@@ -19,7 +19,9 @@ struct Equations {
   ExMatrix C_dropped;           // terms gyro-dominant-coupling removed from C (zero otherwise)
 };
 
-Equations euler_lagrange(const Model& model, const Kinematics& kin, const std::vector<BodyEnergy>& energies);
+// with_Cqd false leaves Cqd empty: for the rules that rewrite C and form C qd after (rules.hpp).
+Equations euler_lagrange(const Model& model, const Kinematics& kin, const std::vector<BodyEnergy>& energies,
+                         bool with_Cqd = true);
 
 // C qd, entry by entry in canonical form.
 ExVector times_qd(const Model& model, const ExMatrix& C);

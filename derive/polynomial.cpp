@@ -10,6 +10,7 @@
 namespace ttgen {
 
 using GiNaC::is_a;
+using GiNaC::is_exactly_a;
 using GiNaC::numeric;
 
 namespace {
@@ -24,14 +25,14 @@ std::string name_of(const ex& v) {
 // Splits a factor into base^exponent with an integer exponent (a power with another exponent,
 // such as sqrt(3), is a base of its own).
 std::pair<ex, int> base_and_exponent(const ex& f) {
-  if (is_a<GiNaC::power>(f) && is_a<numeric>(f.op(1)) && GiNaC::ex_to<numeric>(f.op(1)).is_integer())
+  if (is_exactly_a<GiNaC::power>(f) && is_exactly_a<numeric>(f.op(1)) && GiNaC::ex_to<numeric>(f.op(1)).is_integer())
     return {f.op(0), GiNaC::ex_to<numeric>(f.op(1)).to_int()};
   return {f, 1};
 }
 
 template <typename F>
 void for_each_factor(const ex& term, F&& f) {
-  if (is_a<GiNaC::mul>(term))
+  if (is_exactly_a<GiNaC::mul>(term))
     for (size_t i = 0; i < term.nops(); ++i) f(term.op(i));
   else
     f(term);
@@ -39,7 +40,7 @@ void for_each_factor(const ex& term, F&& f) {
 
 template <typename F>
 void for_each_term(const ex& e, F&& f) {
-  if (is_a<GiNaC::add>(e))
+  if (is_exactly_a<GiNaC::add>(e))
     for (size_t i = 0; i < e.nops(); ++i) f(e.op(i));
   else if (!e.is_zero())
     f(e);
@@ -116,7 +117,7 @@ Ring::Ring(const Model& model, const std::vector<const ex*>& expressions) {
   for (const ex* e : expressions)
     for_each_term(*e, [&](const ex& term) {
       for_each_factor(term, [&](const ex& f) {
-        if (!is_a<numeric>(f)) found.insert(base_and_exponent(f).first);
+        if (!is_exactly_a<numeric>(f)) found.insert(base_and_exponent(f).first);
       });
     });
   std::vector<std::pair<std::string, ex>> named;
@@ -148,7 +149,7 @@ Polynomial Ring::from_ex(const ex& e) const {
     std::fill(exponents.begin(), exponents.end(), 0);
     numeric coefficient(1);
     for_each_factor(term, [&](const ex& f) {
-      if (is_a<numeric>(f)) {
+      if (is_exactly_a<numeric>(f)) {
         coefficient *= GiNaC::ex_to<numeric>(f);
         return;
       }
@@ -175,7 +176,11 @@ ex Ring::to_ex(const Polynomial& p) const {
       if (const int k = p.exponents_[t * w + v]) factors.push_back(k == 1 ? variables_[v] : GiNaC::pow(variables_[v], k));
     terms.push_back(GiNaC::mul(factors));
   }
-  return GiNaC::add(terms);
+  // A sum of monomials is expanded: flagged so, a later expand() returns at once instead of
+  // walking it again (the flag GiNaC's own expand() sets).
+  const ex sum = GiNaC::add(terms);
+  GiNaC::ex_to<GiNaC::basic>(sum).setflag(GiNaC::status_flags::expanded);
+  return sum;
 }
 
 bool Ring::depends_on(const Polynomial& p, const Coordinate& k) const {

@@ -125,9 +125,9 @@ void Program::finish(std::vector<ProgramNode> raw, const std::vector<ProgramOutp
   };
   const auto by_hash = [&](std::vector<std::pair<int, int>>& operands) {  // (node, sign)
     std::sort(operands.begin(), operands.end(), [&](const auto& a, const auto& b) {
-      const auto ka = std::make_tuple(nodes_[a.first].op != ProgramNode::Op::Input, nodes_[a.first].name, hash[a.first], a.second);
-      const auto kb = std::make_tuple(nodes_[b.first].op != ProgramNode::Op::Input, nodes_[b.first].name, hash[b.first], b.second);
-      return ka < kb;
+      const ProgramNode &na = nodes_[a.first], &nb = nodes_[b.first];
+      const bool ia = na.op != ProgramNode::Op::Input, ib = nb.op != ProgramNode::Op::Input;
+      return std::tie(ia, na.name, hash[a.first], a.second) < std::tie(ib, nb.name, hash[b.first], b.second);
     });
   };
   for (size_t i = 0; i < raw.size(); ++i) {
@@ -201,7 +201,7 @@ namespace {
 // The value of a subexpression without symbols (sqrt(3)/2 from a 60 degree mount, cos(37 Pi/180)),
 // folded into the coefficients as a number; empty for anything that depends on a symbol.
 std::optional<numeric> constant_value(const ex& e) {
-  if (is_a<numeric>(e)) return ex_to<numeric>(e);
+  if (is_exactly_a<numeric>(e)) return ex_to<numeric>(e);
   const ex v = e.evalf();
   if (!is_a<numeric>(v)) return std::nullopt;
   if (!ex_to<numeric>(v).is_real()) throw std::logic_error("complex-valued constant in an equation");
@@ -249,17 +249,17 @@ int Program::polynomial_node(const ex& expression, const std::map<std::string, n
     numeric coefficient(1);
     std::vector<std::pair<int, int>> powers;
     const auto factor = [&](const ex& f) {
-      if (is_a<numeric>(f)) {
+      if (is_exactly_a<numeric>(f)) {
         coefficient *= ex_to<numeric>(f);
         return;
       }
       ex base = f;
       int k = 1;
-      if (is_a<power>(f)) {
+      if (is_exactly_a<power>(f)) {
         const ex expo = f.op(1);
         // Only exact integer exponents: an inexact one (-1.0) is GiNaC's C-printer trap. A constant
         // such as sqrt(3) is folded whole.
-        if (!is_a<numeric>(expo) || !ex_to<numeric>(expo).is_integer()) {
+        if (!is_exactly_a<numeric>(expo) || !ex_to<numeric>(expo).is_integer()) {
           if (const auto value = constant_value(f)) {
             coefficient *= *value;
             return;
@@ -273,13 +273,13 @@ int Program::polynomial_node(const ex& expression, const std::map<std::string, n
       if (b.value) coefficient *= b.value->power(numeric(k));
       else powers.emplace_back(b.atom, k);
     };
-    if (is_a<mul>(t))
+    if (is_exactly_a<mul>(t))
       for (size_t i = 0; i < t.nops(); ++i) factor(t.op(i));
     else
       factor(t);
     raw_terms.emplace_back(coefficient, std::move(powers));
   };
-  if (is_a<add>(e))
+  if (is_exactly_a<add>(e))
     for (size_t i = 0; i < e.nops(); ++i) read_term(e.op(i));
   else
     read_term(e);
@@ -321,19 +321,19 @@ int Program::polynomial_node(const ex& expression, const std::map<std::string, n
     }
     atom_nodes.push_back(node);
   }
-  return horner(terms, atom_nodes);
+  return horner(std::move(terms), atom_nodes);
 }
 
 // Multivariate Horner: factor out the atom that occurs in most terms, recurse on the quotient
 // and the remainder. Deterministic (ties go to the first atom by name) and it turns an expanded
 // polynomial into nested products that share their common factors.
 int Program::horner(std::vector<Term> terms, const std::vector<int>& atom_nodes) {
-  std::map<int, int> occurrences;
+  std::vector<int> occurrences(atom_nodes.size(), 0);
   for (const auto& t : terms)
     for (const auto& [a, k] : t.powers) ++occurrences[a];
   int best = -1, best_count = 1;
-  for (const auto& [a, count] : occurrences)
-    if (count > best_count) best = a, best_count = count;
+  for (size_t a = 0; a < occurrences.size(); ++a)
+    if (occurrences[a] > best_count) best = static_cast<int>(a), best_count = occurrences[a];
   if (best < 0) {
     // No atom shared by two terms: a plain sum of monomials.
     std::vector<int> monomials;
@@ -369,19 +369,20 @@ int Program::horner(std::vector<Term> terms, const std::vector<int>& atom_nodes)
   for (auto& t : terms) {
     auto it = std::find_if(t.powers.begin(), t.powers.end(), [&](const auto& p) { return p.first == best; });
     if (it == t.powers.end()) {
-      rest.push_back(t);
+      rest.push_back(std::move(t));
       continue;
     }
     if (--it->second == 0) t.powers.erase(it);
-    quotient.push_back(t);
+    quotient.push_back(std::move(t));
   }
+  terms.clear();
   ProgramNode product{ProgramNode::Op::Mul};
   product.value = 1;
-  product.args = {atom_nodes[best], horner(quotient, atom_nodes)};
+  product.args = {atom_nodes[best], horner(std::move(quotient), atom_nodes)};
   const int factored = add_node(product);
   if (rest.empty()) return factored;
   ProgramNode sum{ProgramNode::Op::Add};
-  sum.args = {factored, horner(rest, atom_nodes)};
+  sum.args = {factored, horner(std::move(rest), atom_nodes)};
   return add_node(sum);
 }
 

@@ -1,6 +1,7 @@
 #include "rules.hpp"
 
 #include <algorithm>
+#include <set>
 #include <sstream>
 
 namespace ttgen {
@@ -173,9 +174,21 @@ void add_propeller_gyroscopes(const Model& model, const Kinematics& kin, const s
 // so each term of the canonical (expanded) entry carries one speed: this is c_ijk's split by k.
 void drop_slow_velocity_products(const Model& model, Equations& eq) {
   const int n = model.size();
+  std::set<ex, GiNaC::ex_is_less> fast_speeds;
+  for (const auto& k : model.coordinates)
+    if (k.fast) fast_speeds.insert(k.qd);
+  // A term of the expanded entry is a product: a fast speed is one of its symbol factors, or
+  // inside one of the other factors (searched only for those, GiNaC's has() is slow).
+  const auto in_factor = [&](const ex& f) {
+    if (GiNaC::is_a<GiNaC::symbol>(f)) return fast_speeds.count(f) > 0;
+    for (const ex& qd : fast_speeds)
+      if (f.has(qd)) return true;
+    return false;
+  };
   const auto has_fast_speed = [&](const ex& term) {
-    for (const auto& k : model.coordinates)
-      if (k.fast && term.has(k.qd)) return true;
+    if (!GiNaC::is_exactly_a<GiNaC::mul>(term)) return in_factor(term);
+    for (size_t f = 0; f < term.nops(); ++f)
+      if (in_factor(term.op(f))) return true;
     return false;
   };
   for (int i = 0; i < n; ++i)
@@ -183,8 +196,8 @@ void drop_slow_velocity_products(const Model& model, Equations& eq) {
       if (model.coordinates[j].fast || eq.C[i][j].is_zero()) continue;
       const ex e = eq.C[i][j].expand();
       GiNaC::exvector kept, dropped;
-      for (size_t t = 0; t < (GiNaC::is_a<GiNaC::add>(e) ? e.nops() : 1); ++t) {
-        const ex term = GiNaC::is_a<GiNaC::add>(e) ? e.op(t) : e;
+      for (size_t t = 0; t < (GiNaC::is_exactly_a<GiNaC::add>(e) ? e.nops() : 1); ++t) {
+        const ex term = GiNaC::is_exactly_a<GiNaC::add>(e) ? e.op(t) : e;
         (has_fast_speed(term) ? kept : dropped).push_back(term);
       }
       eq.C[i][j] = GiNaC::add(kept);
@@ -194,9 +207,13 @@ void drop_slow_velocity_products(const Model& model, Equations& eq) {
 
 }  // namespace
 
+bool rewrites_coriolis(const RuleSet& rules) {
+  return rules.has(Rule::SpinDominantPropeller) || rules.has(Rule::GyroDominantCoupling);
+}
+
 Equations apply_equation_rules(const RuleSet& rules, const Model& model, const Kinematics& kin,
                                const std::vector<BodyEnergy>& energies, Equations eq) {
-  const bool changed = rules.has(Rule::SpinDominantPropeller) || rules.has(Rule::GyroDominantCoupling);
+  const bool changed = rewrites_coriolis(rules);
   if (rules.has(Rule::SpinDominantPropeller)) add_propeller_gyroscopes(model, kin, energies, eq);
   if (rules.has(Rule::GyroDominantCoupling)) drop_slow_velocity_products(model, eq);
   if (changed) eq.Cqd = times_qd(model, eq.C);

@@ -41,6 +41,9 @@ void require_rules_apply(const RuleSet& rules, const Model& model);
 // Applies the rules that rewrite energies (all but gyro-dominant-coupling, which acts on C).
 std::vector<BodyEnergy> apply_rules(const RuleSet& rules, const Model& model, std::vector<BodyEnergy> energies);
 
+// Whether apply_equation_rules rewrites C (and so forms C qd again).
+bool rewrites_coriolis(const RuleSet& rules);
+
 // Applies the rules that rewrite the equations, to what Euler-Lagrange derived from `energies`:
 //  - spin-dominant-propeller: a spin-only propeller's energy has no gyroscopic coupling, so its
 //    torque -J_S^T (omega_S x h), h = gd I_P a, enters C as the skew C_gyro = -J_S^T [h]x J_S

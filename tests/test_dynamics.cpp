@@ -242,20 +242,23 @@ TEST(NewtonEuler, EqualsEulerLagrangeOnEveryExactModel) {
     const CompiledProgram M_crb(composite_mass_matrix(model, r.d.kinematics, values), slots),
         Cqd_ne(newton_euler(model, r.d.kinematics, {false, false}, values), slots),
         bias_ne(newton_euler(model, r.d.kinematics, {false, true}, values), slots);
-    const Evaluator lagrange(r);
+    // The Euler-Lagrange programs of the equations (the derivation itself compiles the tree ones).
+    EXPECT_NE(r.d.methods[2].find("Newton-Euler"), std::string::npos);
+    const auto outputs = equation_outputs(r.d);
+    const CompiledProgram M_lagrange(compile_output(outputs[0], values), slots),
+        Cqd_lagrange(compile_output(outputs[2], values), slots), g_lagrange(compile_output(outputs[5], values), slots);
     double eM = 0, eC = 0, eb = 0;
     for (const State& s : sample_states(model, 20, 5u)) {
       const std::vector<double> in = state_array(model, s);
-      const Numeric ref = lagrange(s);
-      std::vector<double> M(n * n, 0.0), Cqd(n, 0.0), bias(n, 0.0), M_ref(n * n, 0.0), Cqd_ref(n), bias_ref(n);
+      std::vector<double> M(n * n, 0.0), Cqd(n, 0.0), bias(n, 0.0), M_ref(n * n, 0.0), Cqd_ref(n, 0.0), g_ref(n, 0.0);
       M_crb.run(in.data(), M.data());
       Cqd_ne.run(in.data(), Cqd.data());
       bias_ne.run(in.data(), bias.data());
-      for (int i = 0; i < n; ++i) {
-        for (int j = i; j < n; ++j) M_ref[i * n + j] = ref.M(i, j);  // the upper triangle, as output
-        Cqd_ref[i] = ref.Cqd(i);
-        bias_ref[i] = ref.Cqd(i) + ref.g(i);
-      }
+      M_lagrange.run(in.data(), M_ref.data());  // the upper triangle, as output
+      Cqd_lagrange.run(in.data(), Cqd_ref.data());
+      g_lagrange.run(in.data(), g_ref.data());
+      std::vector<double> bias_ref(n);
+      for (int i = 0; i < n; ++i) bias_ref[i] = Cqd_ref[i] + g_ref[i];
       eM = std::max(eM, rel(M, M_ref));
       eC = std::max(eC, rel(Cqd, Cqd_ref));
       eb = std::max(eb, rel(bias, bias_ref));
