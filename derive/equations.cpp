@@ -69,9 +69,17 @@ ExMatrix mass_matrix(const Model& model, const Kinematics& kin, const std::vecto
     }
   }
   // Canonical form: identities such as I (c^2 + s^2) = I become visible, exact zeros become 0,
-  // and the emitted program no longer depends on GiNaC's run-to-run term order.
+  // and the emitted program no longer depends on GiNaC's run-to-run term order. Expanded by
+  // GiNaC once, then c^2 -> 1 - s^2 on polynomials (what trig_canonical does on trees).
+  std::vector<const ex*> upper;
   for (int i = 0; i < n; ++i)
-    for (int j = i; j < n; ++j) M[i][j] = trig_canonical(M[i][j], model);
+    for (int j = i; j < n; ++j) {
+      M[i][j] = M[i][j].expand();
+      upper.push_back(&M[i][j]);
+    }
+  const Ring ring(model, upper);
+  for (int i = 0; i < n; ++i)
+    for (int j = i; j < n; ++j) M[i][j] = ring.to_ex(ring.from_ex(M[i][j]));
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < i; ++j) M[i][j] = M[j][i];
   return M;
