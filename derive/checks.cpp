@@ -76,11 +76,13 @@ CheckReport run_checks(const Model& model, const Equations& eq, const Program& M
   CheckReport r;
   r.samples = samples;
 
-  // N + N^T = 2 Mdot - 2 C - 2 C^T with N = Mdot - 2C, evaluated part by part.
+  // N + N^T = 2 Mdot - 2 C - 2 C^T with N = Mdot - 2C, evaluated part by part. Of the dropped
+  // terms only their symmetric part is needed, whose program is the smaller: for Christoffel
+  // terms C_ij + C_ji = sum_k dM_ij/dq_k qd_k, the triple sums cancel.
   std::vector<std::pair<int, ex>> dropped_entries;
   const GiNaC::exmap values = model.parameter_values();
   for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) dropped_entries.emplace_back(i * n + j, eq.C_dropped[i][j]);
+    for (int j = i; j < n; ++j) dropped_entries.emplace_back(i * n + j, eq.C_dropped[i][j] + eq.C_dropped[j][i]);
   const Program dropped_program(dropped_entries, values);
   const double h = 1e-30;  // complex step: no subtraction, so no cancellation error
   r.M_min_eigenvalue = INFINITY;
@@ -97,7 +99,7 @@ CheckReport run_checks(const Model& model, const Equations& eq, const Program& M
     }
     const Eigen::MatrixXd M = matrix_of(M_run, n, in, true);
     const Eigen::MatrixXd Md = matrix_of(M_step, n, in_step, true).imag() / h;
-    const Eigen::MatrixXd C = matrix_of(C_run, n, in, false), Cd = matrix_of(dropped_run, n, in, false);
+    const Eigen::MatrixXd C = matrix_of(C_run, n, in, false), Cd_sym = matrix_of(dropped_run, n, in, true);
     r.M_min_eigenvalue = std::min(r.M_min_eigenvalue, Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(M).eigenvalues().minCoeff());
     const double scale = std::max(Md.cwiseAbs().maxCoeff(), 1e-300);
     const Eigen::MatrixXd s = 2 * Md - 2 * C - 2 * C.transpose();
@@ -107,7 +109,7 @@ CheckReport run_checks(const Model& model, const Equations& eq, const Program& M
       worst = res;
       r.skew_worst_entry = model.coordinates[wi].name + "," + model.coordinates[wj].name;
     }
-    match = std::max(match, (s - 2 * (Cd + Cd.transpose())).cwiseAbs().maxCoeff() / scale);
+    match = std::max(match, (s - 2 * Cd_sym).cwiseAbs().maxCoeff() / scale);
   }
   r.M_positive_definite = r.M_min_eigenvalue > 0;
   r.skew_residual = worst;
