@@ -85,10 +85,6 @@ ExMatrix mass_matrix(const Model& model, const Kinematics& kin, const std::vecto
   return M;
 }
 
-}  // namespace
-
-namespace {
-
 std::vector<const ex*> pointers(const ExMatrix& m) {
   std::vector<const ex*> v;
   for (const auto& row : m)

@@ -4,6 +4,8 @@
 //   g = dU/dq,  f = -J_hub^T F_thrust,  d = -J_w^T tau_drag   (virtual work)
 // so that M qdd + C qd + f + d + g = tau. The rules that act on the equations (the spin-only
 // propellers' gyroscopes, gyro-dominant-coupling) then rewrite C: rules.hpp.
+// M is assembled on GiNaC expressions; its derivatives, the Christoffel sums and C qd run on the
+// flat polynomials of polynomial.hpp, and every entry comes out expanded and trig-canonical.
 #pragma once
 
 #include "energies.hpp"
@@ -16,7 +18,7 @@ using ExVector = std::vector<ex>;
 struct Equations {
   ExMatrix M, C;
   ExVector Cqd, f, d, g;
-  ExMatrix C_dropped;           // terms gyro-dominant-coupling removed from C (zero otherwise)
+  ExMatrix C_dropped;  // terms gyro-dominant-coupling removed from C (zero otherwise)
 };
 
 // with_Cqd false leaves Cqd empty: for the rules that rewrite C and form C qd after (rules.hpp).
