@@ -72,7 +72,11 @@ void PolynomialSum::add(const Polynomial& p, const numeric& scale, int variable)
   exponents_.insert(exponents_.end(), p.exponents_.begin(), p.exponents_.end());
   for (const numeric& c : p.coefficients_) coefficients_.push_back(scale * c);
   if (variable >= 0)
-    for (size_t t = begin; t < coefficients_.size(); ++t) ++exponents_[t * width_ + variable];
+    for (size_t t = begin; t < coefficients_.size(); ++t) {
+      int8_t& k = exponents_[t * width_ + variable];
+      if (k >= 100) throw std::logic_error("exponent out of range in a polynomial sum");
+      ++k;
+    }
 }
 
 Polynomial PolynomialSum::finish() {
@@ -81,9 +85,11 @@ Polynomial PolynomialSum::finish() {
   std::iota(order.begin(), order.end(), 0);
   const int8_t* e = exponents_.data();
   const size_t w = width_;
-  // Stable: equal monomials are summed in the order they were added, the same in every run.
-  std::stable_sort(order.begin(), order.end(),
-                   [&](size_t a, size_t b) { return std::memcmp(e + a * w, e + b * w, w) < 0; });
+  // Equal monomials in the order they were added, so that they are summed the same in every run.
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    const int c = std::memcmp(e + a * w, e + b * w, w);
+    return c != 0 ? c < 0 : a < b;
+  });
   Polynomial p;
   for (size_t i = 0; i < n;) {
     numeric sum = coefficients_[order[i]];

@@ -63,10 +63,10 @@ class Ring {
   bool depends_on(const Polynomial& p, const Coordinate& k) const;
 
  private:
+  friend class PolynomialSum;
   std::vector<ex> variables_;
   std::map<ex, int, GiNaC::ex_is_less> index_;
-  std::vector<ex> coordinate_symbols_;  // q, s, c of every coordinate: not allowed inside a variable
-  friend class PolynomialSum;
+  std::vector<ex> coordinate_symbols_;        // q, s, c of every coordinate: not allowed inside a variable
   std::vector<std::pair<int, int>> cosines_;  // (variable of c, variable of s) per angle
 };
 
