@@ -68,18 +68,9 @@ ExMatrix mass_matrix(const Model& model, const Kinematics& kin, const std::vecto
       }
     }
   }
-  // Canonical form: identities such as I (c^2 + s^2) = I become visible, exact zeros become 0,
-  // and the emitted program no longer depends on GiNaC's run-to-run term order. Expanded by
-  // GiNaC once, then c^2 -> 1 - s^2 on polynomials (what trig_canonical does on trees).
-  std::vector<const ex*> upper;
+  // Expanded, and mirrored; euler_lagrange puts it into canonical form on polynomials.
   for (int i = 0; i < n; ++i)
-    for (int j = i; j < n; ++j) {
-      M[i][j] = M[i][j].expand();
-      upper.push_back(&M[i][j]);
-    }
-  const Ring ring(model, upper);
-  for (int i = 0; i < n; ++i)
-    for (int j = i; j < n; ++j) M[i][j] = ring.to_ex(ring.from_ex(M[i][j]));
+    for (int j = i; j < n; ++j) M[i][j] = M[i][j].expand();
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < i; ++j) M[i][j] = M[j][i];
   return M;
@@ -121,11 +112,17 @@ Equations euler_lagrange(const Model& model, const Kinematics& kin, const std::v
   Equations eq;
   eq.M = mass_matrix(model, kin, energies);
 
-  // Christoffel symbols from the derivatives of M, on polynomials (polynomial.hpp).
+  // M's canonical form, read once as polynomials (c^2 -> 1 - s^2 as the terms are read):
+  // identities such as I (c^2 + s^2) = I become visible, exact zeros become 0, and the emitted
+  // program no longer depends on GiNaC's run-to-run term order. Then the Christoffel symbols from
+  // its derivatives, on the same polynomials.
   const Ring ring(model, pointers(eq.M));
   std::vector<std::vector<Polynomial>> M(n, std::vector<Polynomial>(n));
   for (int i = 0; i < n; ++i)
-    for (int j = i; j < n; ++j) M[i][j] = M[j][i] = ring.from_ex(eq.M[i][j]);
+    for (int j = i; j < n; ++j) {
+      M[i][j] = M[j][i] = ring.from_ex(eq.M[i][j]);
+      eq.M[i][j] = eq.M[j][i] = ring.to_ex(M[i][j]);
+    }
   std::vector<std::vector<std::vector<Polynomial>>> dM_dq(n);  // [k][i][j]; empty where M has no q_k
   for (int k = 0; k < n; ++k) {
     bool any = false;

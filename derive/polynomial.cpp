@@ -109,11 +109,8 @@ Polynomial PolynomialSum::finish() {
 // --- Ring ----------------------------------------------------------------------------------------
 
 Ring::Ring(const Model& model, const std::vector<const ex*>& expressions) {
-  for (const auto& k : model.coordinates) {
-    coordinate_symbols_.push_back(k.q);
-    coordinate_symbols_.push_back(k.s);
-    coordinate_symbols_.push_back(k.c);
-  }
+  std::vector<ex> coordinate_symbols;  // q, s, c of every coordinate: not allowed inside a variable
+  for (const auto& k : model.coordinates) coordinate_symbols.insert(coordinate_symbols.end(), {k.q, k.s, k.c});
   std::set<ex, GiNaC::ex_is_less> found;
   for (const auto& k : model.coordinates) {
     found.insert(k.qd);
@@ -133,7 +130,7 @@ Ring::Ring(const Model& model, const std::vector<const ex*>& expressions) {
     if (i > 0 && named[i].first == named[i - 1].first)
       throw std::logic_error("two different symbols are both named '" + named[i].first + "'");
     if (!is_a<GiNaC::symbol>(named[i].second))
-      for (const ex& q : coordinate_symbols_)
+      for (const ex& q : coordinate_symbols)
         if (named[i].second.has(q)) throw std::logic_error("not a polynomial in the coordinates: " + named[i].first);
     index_.emplace(named[i].second, static_cast<int>(i));
     variables_.push_back(named[i].second);

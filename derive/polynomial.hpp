@@ -66,7 +66,6 @@ class Ring {
   friend class PolynomialSum;
   std::vector<ex> variables_;
   std::map<ex, int, GiNaC::ex_is_less> index_;
-  std::vector<ex> coordinate_symbols_;        // q, s, c of every coordinate: not allowed inside a variable
   std::vector<std::pair<int, int>> cosines_;  // (variable of c, variable of s) per angle
 };
 
