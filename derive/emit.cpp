@@ -123,10 +123,10 @@ class CppPrinter {
   std::map<int, int> temp_index_;
 };
 
-// The start of a function body: the speeds and sin/cos of the coordinates the program uses (each
-// computed once), then its shared temporaries.
+// The start of a function body: the speeds of the coordinates the program uses, the sin and cos of
+// its angles (both from one sin_cos call each), then its shared temporaries.
 struct FunctionBody {
-  data locals{data::type::list}, temporaries{data::type::list};
+  data locals{data::type::list}, angles{data::type::list}, temporaries{data::type::list};
   int temps = 0, trig = 0;
 };
 
@@ -146,10 +146,15 @@ FunctionBody program_body(const Program& program, CppPrinter& printer, const Mod
     local(c.q.get_name(), "q[" + idx + "]");
     local(c.qd.get_name(), "qd[" + idx + "]");
     local(c.qdd.get_name(), "qdd[" + idx + "]");
-    if (used_set.count(c.s.get_name())) ++b.trig;
-    if (used_set.count(c.c.get_name())) ++b.trig;
-    local(c.s.get_name(), syntax.call("sin", "q[" + idx + "]"));
-    local(c.c.get_name(), syntax.call("cos", "q[" + idx + "]"));
+    const bool sin_used = used_set.count(c.s.get_name()), cos_used = used_set.count(c.c.get_name());
+    b.trig += sin_used + cos_used;
+    if (sin_used || cos_used) {
+      data a;
+      a.set("angle", "q[" + idx + "]");
+      a.set("s", c.s.get_name());
+      a.set("c", c.c.get_name());
+      b.angles.push_back(a);
+    }
   }
   for (size_t node = 0; node < program.nodes().size(); ++node) {
     if (!program.is_temporary(static_cast<int>(node))) continue;
@@ -287,6 +292,7 @@ Fused fused_functions(const Model& model, const std::vector<Program>& programs, 
     fn.set("inputs", names(inputs));
     fn.set("outputs", names(outputs));
     fn.set("locals", body.locals);
+    fn.set("angles", body.angles);
     fn.set("temporaries", body.temporaries);
     fn.set("statements", st.list_);
     result.functions.push_back(fn);
@@ -538,6 +544,7 @@ EmitResult render(const Derivation& d, const EmitOptions& options) {
     f.set("op_summary", summary_text(ops, body.trig, body.temps, std::to_string(program.outputs().size()) + " nonzero entries"));
     f.set("out_size", std::to_string(out.rows * out.cols));
     f.set("locals", body.locals);
+    f.set("angles", body.angles);
     f.set("temporaries", body.temporaries);
     f.set("assignments", assignments);
     functions.push_back(f);

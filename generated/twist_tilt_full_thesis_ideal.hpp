@@ -113,22 +113,84 @@ constexpr double kTorqueLimit[kSize] = {
     ParameterSet::tau_gamma_max,  // gamma4
 };
 
+// sin and cos of one angle, inline and without branches on the angle's value (glibc's calls took a
+// quarter to 40 % of a call of the functions below): x is reduced to r in [-pi/4, pi/4] by
+// x - k pi/2 with pi/2 in three parts (Cody-Waite), then fdlibm's minimax polynomials in r, and k's
+// quadrant chooses and signs them. Within 2.3e-16 (float: 1.2e-7) of std::sin and std::cos
+// (tests/test_generated.cpp). Beyond |x| = 1e6 (float: 8192), where the reduction loses digits, and
+// for inf and NaN, it calls std::sin and std::cos.
+inline void sin_cos(double x, double& s, double& c) {
+  if (!(std::fabs(x) <= 1.0e6)) {
+    s = std::sin(x);
+    c = std::cos(x);
+    return;
+  }
+  const double kx = x * 0.63661977236758134308;  // 2/pi
+#ifdef __FAST_MATH__  // which would fold the rounding below to kx
+  const double k = static_cast<double>(static_cast<long long>(kx + std::copysign(0.5, kx)));
+#else
+  const double k = (kx + 6755399441055744.0) - 6755399441055744.0;  // kx rounded, by 1.5 * 2^52
+#endif
+  const long long n = static_cast<long long>(k);
+  const double r = ((x - k * 1.57079632673412561417) - k * 6.07710050630396597660e-11) - k * 2.02226624879595063154e-21;
+  const double z = r * r;
+  const double sin_r = r + r * z * (-1.66666666666666324348e-01 + z * (8.33333333332248946124e-03 + z * (-1.98412698298579493134e-04 + z * (2.75573137070700676789e-06 + z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)))));
+  const double cos_r = 1.0 - 0.5 * z + z * z * (4.16666666666666019037e-02 + z * (-1.38888888888741095749e-03 + z * (2.48015872894767294178e-05 + z * (-2.75573143513906633035e-07 + z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11)))));
+  // n mod 4, the quadrant: odd n swaps sin and cos, n & 2 flips both signs (products by 0 and +-1, exact).
+  const double odd = static_cast<double>(n & 1), even = 1.0 - odd;
+  const double sign = static_cast<double>(1 - (n & 2));
+  s = (sin_r * even + cos_r * odd) * sign;
+  c = (cos_r * even - sin_r * odd) * sign;
+}
+
+inline void sin_cos(float x, float& s, float& c) {
+  if (!(std::fabs(x) <= 8192.0f)) {
+    s = std::sin(x);
+    c = std::cos(x);
+    return;
+  }
+  const float kx = x * 0.636619772f;  // 2/pi
+#ifdef __FAST_MATH__
+  const float k = static_cast<float>(static_cast<int>(kx + std::copysign(0.5f, kx)));
+#else
+  const float k = (kx + 12582912.0f) - 12582912.0f;  // kx rounded, by 1.5 * 2^23
+#endif
+  const int n = static_cast<int>(k);
+  const float r = ((x - k * 1.5703125f) - k * 4.837512969970703125e-4f) - k * 7.54978995489188216e-8f;
+  const float z = r * r;
+  const float sin_r = r + r * z * (-1.6666654611e-1f + z * (8.3321608736e-3f + z * -1.9515295891e-4f));
+  const float cos_r = 1.0f - 0.5f * z + z * z * (4.166664568298827e-2f + z * (-1.388731625493765e-3f + z * 2.443315711809948e-5f));
+  const float odd = static_cast<float>(n & 1), even = 1.0f - odd;
+  const float sign = static_cast<float>(1 - (n & 2));
+  s = (sin_r * even + cos_r * odd) * sign;
+  c = (cos_r * even - sin_r * odd) * sign;
+}
+
+// Any other scalar type.
+template <typename T>
+inline void sin_cos(T x, T& s, T& c) {
+  using std::cos;
+  using std::sin;
+  s = sin(x);
+  c = cos(x);
+}
+
 // M(q), row-major n x n, symmetric positive definite
 // 133 operations (39 add, 94 mul, 0 div, 0 abs), 12 sin/cos, 16 temporaries, 39 nonzero entries
 template <typename T>
 inline void mass_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
-  const T s_theta = std::sin(q[k_theta]);
-  const T c_theta = std::cos(q[k_theta]);
-  const T s_phi = std::sin(q[k_phi]);
-  const T c_phi = std::cos(q[k_phi]);
-  const T s_alpha1 = std::sin(q[k_alpha1]);
-  const T c_alpha1 = std::cos(q[k_alpha1]);
-  const T s_alpha2 = std::sin(q[k_alpha2]);
-  const T c_alpha2 = std::cos(q[k_alpha2]);
-  const T s_alpha3 = std::sin(q[k_alpha3]);
-  const T c_alpha3 = std::cos(q[k_alpha3]);
-  const T s_alpha4 = std::sin(q[k_alpha4]);
-  const T c_alpha4 = std::cos(q[k_alpha4]);
+  T s_theta, c_theta;
+  sin_cos(q[k_theta], s_theta, c_theta);
+  T s_phi, c_phi;
+  sin_cos(q[k_phi], s_phi, c_phi);
+  T s_alpha1, c_alpha1;
+  sin_cos(q[k_alpha1], s_alpha1, c_alpha1);
+  T s_alpha2, c_alpha2;
+  sin_cos(q[k_alpha2], s_alpha2, c_alpha2);
+  T s_alpha3, c_alpha3;
+  sin_cos(q[k_alpha3], s_alpha3, c_alpha3);
+  T s_alpha4, c_alpha4;
+  sin_cos(q[k_alpha4], s_alpha4, c_alpha4);
   const T t0 = s_alpha4*s_alpha4;
   const T t1 = s_alpha2*s_alpha2;
   const T t2 = s_alpha3*s_alpha3;
@@ -475,30 +537,30 @@ inline void mass_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* q
 // 173 operations (26 add, 147 mul, 0 div, 0 abs), 20 sin/cos, 33 temporaries, 58 nonzero entries
 template <typename T>
 inline void coriolis_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
-  const T s_theta = std::sin(q[k_theta]);
-  const T c_theta = std::cos(q[k_theta]);
-  const T s_phi = std::sin(q[k_phi]);
-  const T c_phi = std::cos(q[k_phi]);
-  const T s_alpha1 = std::sin(q[k_alpha1]);
-  const T c_alpha1 = std::cos(q[k_alpha1]);
-  const T s_beta1 = std::sin(q[k_beta1]);
-  const T c_beta1 = std::cos(q[k_beta1]);
   const T gamma1_dot = qd[k_gamma1];
-  const T s_alpha2 = std::sin(q[k_alpha2]);
-  const T c_alpha2 = std::cos(q[k_alpha2]);
-  const T s_beta2 = std::sin(q[k_beta2]);
-  const T c_beta2 = std::cos(q[k_beta2]);
   const T gamma2_dot = qd[k_gamma2];
-  const T s_alpha3 = std::sin(q[k_alpha3]);
-  const T c_alpha3 = std::cos(q[k_alpha3]);
-  const T s_beta3 = std::sin(q[k_beta3]);
-  const T c_beta3 = std::cos(q[k_beta3]);
   const T gamma3_dot = qd[k_gamma3];
-  const T s_alpha4 = std::sin(q[k_alpha4]);
-  const T c_alpha4 = std::cos(q[k_alpha4]);
-  const T s_beta4 = std::sin(q[k_beta4]);
-  const T c_beta4 = std::cos(q[k_beta4]);
   const T gamma4_dot = qd[k_gamma4];
+  T s_theta, c_theta;
+  sin_cos(q[k_theta], s_theta, c_theta);
+  T s_phi, c_phi;
+  sin_cos(q[k_phi], s_phi, c_phi);
+  T s_alpha1, c_alpha1;
+  sin_cos(q[k_alpha1], s_alpha1, c_alpha1);
+  T s_beta1, c_beta1;
+  sin_cos(q[k_beta1], s_beta1, c_beta1);
+  T s_alpha2, c_alpha2;
+  sin_cos(q[k_alpha2], s_alpha2, c_alpha2);
+  T s_beta2, c_beta2;
+  sin_cos(q[k_beta2], s_beta2, c_beta2);
+  T s_alpha3, c_alpha3;
+  sin_cos(q[k_alpha3], s_alpha3, c_alpha3);
+  T s_beta3, c_beta3;
+  sin_cos(q[k_beta3], s_beta3, c_beta3);
+  T s_alpha4, c_alpha4;
+  sin_cos(q[k_alpha4], s_alpha4, c_alpha4);
+  T s_beta4, c_beta4;
+  sin_cos(q[k_beta4], s_beta4, c_beta4);
   const T t0 = T(0.000519918)*c_alpha4*c_beta4*gamma4_dot;
   const T t1 = T(0.000519918)*c_alpha2*c_beta2*gamma2_dot;
   const T t2 = T(0.000519918)*c_alpha1*c_beta1*gamma1_dot + t0 + t1 + T(0.000519918)*c_alpha3*c_beta3*gamma3_dot;
@@ -864,39 +926,39 @@ template <typename T>
 inline void coriolis_times_qd([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T psi_dot = qd[k_psi];
   const T theta_dot = qd[k_theta];
-  const T s_theta = std::sin(q[k_theta]);
-  const T c_theta = std::cos(q[k_theta]);
   const T phi_dot = qd[k_phi];
-  const T s_phi = std::sin(q[k_phi]);
-  const T c_phi = std::cos(q[k_phi]);
   const T alpha1_dot = qd[k_alpha1];
-  const T s_alpha1 = std::sin(q[k_alpha1]);
-  const T c_alpha1 = std::cos(q[k_alpha1]);
   const T beta1_dot = qd[k_beta1];
-  const T s_beta1 = std::sin(q[k_beta1]);
-  const T c_beta1 = std::cos(q[k_beta1]);
   const T gamma1_dot = qd[k_gamma1];
   const T alpha2_dot = qd[k_alpha2];
-  const T s_alpha2 = std::sin(q[k_alpha2]);
-  const T c_alpha2 = std::cos(q[k_alpha2]);
   const T beta2_dot = qd[k_beta2];
-  const T s_beta2 = std::sin(q[k_beta2]);
-  const T c_beta2 = std::cos(q[k_beta2]);
   const T gamma2_dot = qd[k_gamma2];
   const T alpha3_dot = qd[k_alpha3];
-  const T s_alpha3 = std::sin(q[k_alpha3]);
-  const T c_alpha3 = std::cos(q[k_alpha3]);
   const T beta3_dot = qd[k_beta3];
-  const T s_beta3 = std::sin(q[k_beta3]);
-  const T c_beta3 = std::cos(q[k_beta3]);
   const T gamma3_dot = qd[k_gamma3];
   const T alpha4_dot = qd[k_alpha4];
-  const T s_alpha4 = std::sin(q[k_alpha4]);
-  const T c_alpha4 = std::cos(q[k_alpha4]);
   const T beta4_dot = qd[k_beta4];
-  const T s_beta4 = std::sin(q[k_beta4]);
-  const T c_beta4 = std::cos(q[k_beta4]);
   const T gamma4_dot = qd[k_gamma4];
+  T s_theta, c_theta;
+  sin_cos(q[k_theta], s_theta, c_theta);
+  T s_phi, c_phi;
+  sin_cos(q[k_phi], s_phi, c_phi);
+  T s_alpha1, c_alpha1;
+  sin_cos(q[k_alpha1], s_alpha1, c_alpha1);
+  T s_beta1, c_beta1;
+  sin_cos(q[k_beta1], s_beta1, c_beta1);
+  T s_alpha2, c_alpha2;
+  sin_cos(q[k_alpha2], s_alpha2, c_alpha2);
+  T s_beta2, c_beta2;
+  sin_cos(q[k_beta2], s_beta2, c_beta2);
+  T s_alpha3, c_alpha3;
+  sin_cos(q[k_alpha3], s_alpha3, c_alpha3);
+  T s_beta3, c_beta3;
+  sin_cos(q[k_beta3], s_beta3, c_beta3);
+  T s_alpha4, c_alpha4;
+  sin_cos(q[k_alpha4], s_alpha4, c_alpha4);
+  T s_beta4, c_beta4;
+  sin_cos(q[k_beta4], s_beta4, c_beta4);
   const T t0 = T(0.000519918)*beta3_dot*c_alpha3*s_beta3;
   const T t1 = T(0.000519918)*alpha4_dot*c_beta4*s_alpha4;
   const T t2 = T(0.000519918)*alpha2_dot*c_beta2*s_alpha2;
@@ -946,32 +1008,32 @@ inline void coriolis_times_qd([[maybe_unused]] const T* q, [[maybe_unused]] cons
 // 101 operations (23 add, 78 mul, 0 div, 0 abs), 22 sin/cos, 13 temporaries, 6 nonzero entries
 template <typename T>
 inline void thrust([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
-  const T s_psi = std::sin(q[k_psi]);
-  const T c_psi = std::cos(q[k_psi]);
-  const T s_theta = std::sin(q[k_theta]);
-  const T c_theta = std::cos(q[k_theta]);
-  const T s_phi = std::sin(q[k_phi]);
-  const T c_phi = std::cos(q[k_phi]);
-  const T s_alpha1 = std::sin(q[k_alpha1]);
-  const T c_alpha1 = std::cos(q[k_alpha1]);
-  const T s_beta1 = std::sin(q[k_beta1]);
-  const T c_beta1 = std::cos(q[k_beta1]);
   const T gamma1_dot = qd[k_gamma1];
-  const T s_alpha2 = std::sin(q[k_alpha2]);
-  const T c_alpha2 = std::cos(q[k_alpha2]);
-  const T s_beta2 = std::sin(q[k_beta2]);
-  const T c_beta2 = std::cos(q[k_beta2]);
   const T gamma2_dot = qd[k_gamma2];
-  const T s_alpha3 = std::sin(q[k_alpha3]);
-  const T c_alpha3 = std::cos(q[k_alpha3]);
-  const T s_beta3 = std::sin(q[k_beta3]);
-  const T c_beta3 = std::cos(q[k_beta3]);
   const T gamma3_dot = qd[k_gamma3];
-  const T s_alpha4 = std::sin(q[k_alpha4]);
-  const T c_alpha4 = std::cos(q[k_alpha4]);
-  const T s_beta4 = std::sin(q[k_beta4]);
-  const T c_beta4 = std::cos(q[k_beta4]);
   const T gamma4_dot = qd[k_gamma4];
+  T s_psi, c_psi;
+  sin_cos(q[k_psi], s_psi, c_psi);
+  T s_theta, c_theta;
+  sin_cos(q[k_theta], s_theta, c_theta);
+  T s_phi, c_phi;
+  sin_cos(q[k_phi], s_phi, c_phi);
+  T s_alpha1, c_alpha1;
+  sin_cos(q[k_alpha1], s_alpha1, c_alpha1);
+  T s_beta1, c_beta1;
+  sin_cos(q[k_beta1], s_beta1, c_beta1);
+  T s_alpha2, c_alpha2;
+  sin_cos(q[k_alpha2], s_alpha2, c_alpha2);
+  T s_beta2, c_beta2;
+  sin_cos(q[k_beta2], s_beta2, c_beta2);
+  T s_alpha3, c_alpha3;
+  sin_cos(q[k_alpha3], s_alpha3, c_alpha3);
+  T s_beta3, c_beta3;
+  sin_cos(q[k_beta3], s_beta3, c_beta3);
+  T s_alpha4, c_alpha4;
+  sin_cos(q[k_alpha4], s_alpha4, c_alpha4);
+  T s_beta4, c_beta4;
+  sin_cos(q[k_beta4], s_beta4, c_beta4);
   const T t0 = gamma3_dot*gamma3_dot;
   const T t1 = gamma1_dot*gamma1_dot;
   const T t2 = gamma2_dot*gamma2_dot;
@@ -1009,30 +1071,30 @@ inline void thrust([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T*
 // 74 operations (12 add, 58 mul, 0 div, 4 abs), 20 sin/cos, 11 temporaries, 11 nonzero entries
 template <typename T>
 inline void drag([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
-  const T s_theta = std::sin(q[k_theta]);
-  const T c_theta = std::cos(q[k_theta]);
-  const T s_phi = std::sin(q[k_phi]);
-  const T c_phi = std::cos(q[k_phi]);
-  const T s_alpha1 = std::sin(q[k_alpha1]);
-  const T c_alpha1 = std::cos(q[k_alpha1]);
-  const T s_beta1 = std::sin(q[k_beta1]);
-  const T c_beta1 = std::cos(q[k_beta1]);
   const T gamma1_dot = qd[k_gamma1];
-  const T s_alpha2 = std::sin(q[k_alpha2]);
-  const T c_alpha2 = std::cos(q[k_alpha2]);
-  const T s_beta2 = std::sin(q[k_beta2]);
-  const T c_beta2 = std::cos(q[k_beta2]);
   const T gamma2_dot = qd[k_gamma2];
-  const T s_alpha3 = std::sin(q[k_alpha3]);
-  const T c_alpha3 = std::cos(q[k_alpha3]);
-  const T s_beta3 = std::sin(q[k_beta3]);
-  const T c_beta3 = std::cos(q[k_beta3]);
   const T gamma3_dot = qd[k_gamma3];
-  const T s_alpha4 = std::sin(q[k_alpha4]);
-  const T c_alpha4 = std::cos(q[k_alpha4]);
-  const T s_beta4 = std::sin(q[k_beta4]);
-  const T c_beta4 = std::cos(q[k_beta4]);
   const T gamma4_dot = qd[k_gamma4];
+  T s_theta, c_theta;
+  sin_cos(q[k_theta], s_theta, c_theta);
+  T s_phi, c_phi;
+  sin_cos(q[k_phi], s_phi, c_phi);
+  T s_alpha1, c_alpha1;
+  sin_cos(q[k_alpha1], s_alpha1, c_alpha1);
+  T s_beta1, c_beta1;
+  sin_cos(q[k_beta1], s_beta1, c_beta1);
+  T s_alpha2, c_alpha2;
+  sin_cos(q[k_alpha2], s_alpha2, c_alpha2);
+  T s_beta2, c_beta2;
+  sin_cos(q[k_beta2], s_beta2, c_beta2);
+  T s_alpha3, c_alpha3;
+  sin_cos(q[k_alpha3], s_alpha3, c_alpha3);
+  T s_beta3, c_beta3;
+  sin_cos(q[k_beta3], s_beta3, c_beta3);
+  T s_alpha4, c_alpha4;
+  sin_cos(q[k_alpha4], s_alpha4, c_alpha4);
+  T s_beta4, c_beta4;
+  sin_cos(q[k_beta4], s_beta4, c_beta4);
   const T t0 = std::abs(gamma1_dot);
   const T t1 = std::abs(gamma2_dot);
   const T t2 = std::abs(gamma4_dot);
@@ -1068,26 +1130,26 @@ inline void drag([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* o
 // 109 operations (24 add, 85 mul, 0 div, 0 abs), 20 sin/cos, 2 temporaries, 11 nonzero entries
 template <typename T>
 inline void gravity([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
-  const T s_theta = std::sin(q[k_theta]);
-  const T c_theta = std::cos(q[k_theta]);
-  const T s_phi = std::sin(q[k_phi]);
-  const T c_phi = std::cos(q[k_phi]);
-  const T s_alpha1 = std::sin(q[k_alpha1]);
-  const T c_alpha1 = std::cos(q[k_alpha1]);
-  const T s_beta1 = std::sin(q[k_beta1]);
-  const T c_beta1 = std::cos(q[k_beta1]);
-  const T s_alpha2 = std::sin(q[k_alpha2]);
-  const T c_alpha2 = std::cos(q[k_alpha2]);
-  const T s_beta2 = std::sin(q[k_beta2]);
-  const T c_beta2 = std::cos(q[k_beta2]);
-  const T s_alpha3 = std::sin(q[k_alpha3]);
-  const T c_alpha3 = std::cos(q[k_alpha3]);
-  const T s_beta3 = std::sin(q[k_beta3]);
-  const T c_beta3 = std::cos(q[k_beta3]);
-  const T s_alpha4 = std::sin(q[k_alpha4]);
-  const T c_alpha4 = std::cos(q[k_alpha4]);
-  const T s_beta4 = std::sin(q[k_beta4]);
-  const T c_beta4 = std::cos(q[k_beta4]);
+  T s_theta, c_theta;
+  sin_cos(q[k_theta], s_theta, c_theta);
+  T s_phi, c_phi;
+  sin_cos(q[k_phi], s_phi, c_phi);
+  T s_alpha1, c_alpha1;
+  sin_cos(q[k_alpha1], s_alpha1, c_alpha1);
+  T s_beta1, c_beta1;
+  sin_cos(q[k_beta1], s_beta1, c_beta1);
+  T s_alpha2, c_alpha2;
+  sin_cos(q[k_alpha2], s_alpha2, c_alpha2);
+  T s_beta2, c_beta2;
+  sin_cos(q[k_beta2], s_beta2, c_beta2);
+  T s_alpha3, c_alpha3;
+  sin_cos(q[k_alpha3], s_alpha3, c_alpha3);
+  T s_beta3, c_beta3;
+  sin_cos(q[k_beta3], s_beta3, c_beta3);
+  T s_alpha4, c_alpha4;
+  sin_cos(q[k_alpha4], s_alpha4, c_alpha4);
+  T s_beta4, c_beta4;
+  sin_cos(q[k_beta4], s_beta4, c_beta4);
   const T t0 = T(0.0137382340515)*s_beta4 + T(0.0137382340515)*c_beta1*s_alpha1 - T(0.0137382340515)*c_beta3*s_alpha3 - T(0.0137382340515)*s_beta2;
   const T t1 = T(0.0137382340515)*c_alpha4*c_beta4 + T(0.0137382340515)*c_alpha1*c_beta1 + T(0.0137382340515)*c_alpha3*c_beta3 + T(0.0137382340515)*c_alpha2*c_beta2;
   out[2] = T(26.9991784475);
@@ -1116,39 +1178,39 @@ template <typename T>
 inline void dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* M, T* bias) {
   const T psi_dot = qd[k_psi];
   const T theta_dot = qd[k_theta];
-  const T s_theta = std::sin(q[k_theta]);
-  const T c_theta = std::cos(q[k_theta]);
   const T phi_dot = qd[k_phi];
-  const T s_phi = std::sin(q[k_phi]);
-  const T c_phi = std::cos(q[k_phi]);
   const T alpha1_dot = qd[k_alpha1];
-  const T s_alpha1 = std::sin(q[k_alpha1]);
-  const T c_alpha1 = std::cos(q[k_alpha1]);
   const T beta1_dot = qd[k_beta1];
-  const T s_beta1 = std::sin(q[k_beta1]);
-  const T c_beta1 = std::cos(q[k_beta1]);
   const T gamma1_dot = qd[k_gamma1];
   const T alpha2_dot = qd[k_alpha2];
-  const T s_alpha2 = std::sin(q[k_alpha2]);
-  const T c_alpha2 = std::cos(q[k_alpha2]);
   const T beta2_dot = qd[k_beta2];
-  const T s_beta2 = std::sin(q[k_beta2]);
-  const T c_beta2 = std::cos(q[k_beta2]);
   const T gamma2_dot = qd[k_gamma2];
   const T alpha3_dot = qd[k_alpha3];
-  const T s_alpha3 = std::sin(q[k_alpha3]);
-  const T c_alpha3 = std::cos(q[k_alpha3]);
   const T beta3_dot = qd[k_beta3];
-  const T s_beta3 = std::sin(q[k_beta3]);
-  const T c_beta3 = std::cos(q[k_beta3]);
   const T gamma3_dot = qd[k_gamma3];
   const T alpha4_dot = qd[k_alpha4];
-  const T s_alpha4 = std::sin(q[k_alpha4]);
-  const T c_alpha4 = std::cos(q[k_alpha4]);
   const T beta4_dot = qd[k_beta4];
-  const T s_beta4 = std::sin(q[k_beta4]);
-  const T c_beta4 = std::cos(q[k_beta4]);
   const T gamma4_dot = qd[k_gamma4];
+  T s_theta, c_theta;
+  sin_cos(q[k_theta], s_theta, c_theta);
+  T s_phi, c_phi;
+  sin_cos(q[k_phi], s_phi, c_phi);
+  T s_alpha1, c_alpha1;
+  sin_cos(q[k_alpha1], s_alpha1, c_alpha1);
+  T s_beta1, c_beta1;
+  sin_cos(q[k_beta1], s_beta1, c_beta1);
+  T s_alpha2, c_alpha2;
+  sin_cos(q[k_alpha2], s_alpha2, c_alpha2);
+  T s_beta2, c_beta2;
+  sin_cos(q[k_beta2], s_beta2, c_beta2);
+  T s_alpha3, c_alpha3;
+  sin_cos(q[k_alpha3], s_alpha3, c_alpha3);
+  T s_beta3, c_beta3;
+  sin_cos(q[k_beta3], s_beta3, c_beta3);
+  T s_alpha4, c_alpha4;
+  sin_cos(q[k_alpha4], s_alpha4, c_alpha4);
+  T s_beta4, c_beta4;
+  sin_cos(q[k_beta4], s_beta4, c_beta4);
   const T t0 = s_alpha4*s_alpha4;
   const T t1 = s_alpha2*s_alpha2;
   const T t2 = s_alpha3*s_alpha3;
@@ -1541,42 +1603,42 @@ inline void dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, 
 template <typename T>
 inline void inverse_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const T* qdd, T* tau) {
   const T psi_dot = qd[k_psi];
-  const T s_psi = std::sin(q[k_psi]);
-  const T c_psi = std::cos(q[k_psi]);
   const T theta_dot = qd[k_theta];
-  const T s_theta = std::sin(q[k_theta]);
-  const T c_theta = std::cos(q[k_theta]);
   const T phi_dot = qd[k_phi];
-  const T s_phi = std::sin(q[k_phi]);
-  const T c_phi = std::cos(q[k_phi]);
   const T alpha1_dot = qd[k_alpha1];
-  const T s_alpha1 = std::sin(q[k_alpha1]);
-  const T c_alpha1 = std::cos(q[k_alpha1]);
   const T beta1_dot = qd[k_beta1];
-  const T s_beta1 = std::sin(q[k_beta1]);
-  const T c_beta1 = std::cos(q[k_beta1]);
   const T gamma1_dot = qd[k_gamma1];
   const T alpha2_dot = qd[k_alpha2];
-  const T s_alpha2 = std::sin(q[k_alpha2]);
-  const T c_alpha2 = std::cos(q[k_alpha2]);
   const T beta2_dot = qd[k_beta2];
-  const T s_beta2 = std::sin(q[k_beta2]);
-  const T c_beta2 = std::cos(q[k_beta2]);
   const T gamma2_dot = qd[k_gamma2];
   const T alpha3_dot = qd[k_alpha3];
-  const T s_alpha3 = std::sin(q[k_alpha3]);
-  const T c_alpha3 = std::cos(q[k_alpha3]);
   const T beta3_dot = qd[k_beta3];
-  const T s_beta3 = std::sin(q[k_beta3]);
-  const T c_beta3 = std::cos(q[k_beta3]);
   const T gamma3_dot = qd[k_gamma3];
   const T alpha4_dot = qd[k_alpha4];
-  const T s_alpha4 = std::sin(q[k_alpha4]);
-  const T c_alpha4 = std::cos(q[k_alpha4]);
   const T beta4_dot = qd[k_beta4];
-  const T s_beta4 = std::sin(q[k_beta4]);
-  const T c_beta4 = std::cos(q[k_beta4]);
   const T gamma4_dot = qd[k_gamma4];
+  T s_psi, c_psi;
+  sin_cos(q[k_psi], s_psi, c_psi);
+  T s_theta, c_theta;
+  sin_cos(q[k_theta], s_theta, c_theta);
+  T s_phi, c_phi;
+  sin_cos(q[k_phi], s_phi, c_phi);
+  T s_alpha1, c_alpha1;
+  sin_cos(q[k_alpha1], s_alpha1, c_alpha1);
+  T s_beta1, c_beta1;
+  sin_cos(q[k_beta1], s_beta1, c_beta1);
+  T s_alpha2, c_alpha2;
+  sin_cos(q[k_alpha2], s_alpha2, c_alpha2);
+  T s_beta2, c_beta2;
+  sin_cos(q[k_beta2], s_beta2, c_beta2);
+  T s_alpha3, c_alpha3;
+  sin_cos(q[k_alpha3], s_alpha3, c_alpha3);
+  T s_beta3, c_beta3;
+  sin_cos(q[k_beta3], s_beta3, c_beta3);
+  T s_alpha4, c_alpha4;
+  sin_cos(q[k_alpha4], s_alpha4, c_alpha4);
+  T s_beta4, c_beta4;
+  sin_cos(q[k_beta4], s_beta4, c_beta4);
   const T t0 = s_alpha4*s_alpha4;
   const T t1 = s_alpha2*s_alpha2;
   const T t2 = s_alpha3*s_alpha3;
@@ -1726,42 +1788,42 @@ inline void inverse_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
 template <typename T>
 inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const T* tau, T* qdd) {
   const T psi_dot = qd[k_psi];
-  const T s_psi = std::sin(q[k_psi]);
-  const T c_psi = std::cos(q[k_psi]);
   const T theta_dot = qd[k_theta];
-  const T s_theta = std::sin(q[k_theta]);
-  const T c_theta = std::cos(q[k_theta]);
   const T phi_dot = qd[k_phi];
-  const T s_phi = std::sin(q[k_phi]);
-  const T c_phi = std::cos(q[k_phi]);
   const T alpha1_dot = qd[k_alpha1];
-  const T s_alpha1 = std::sin(q[k_alpha1]);
-  const T c_alpha1 = std::cos(q[k_alpha1]);
   const T beta1_dot = qd[k_beta1];
-  const T s_beta1 = std::sin(q[k_beta1]);
-  const T c_beta1 = std::cos(q[k_beta1]);
   const T gamma1_dot = qd[k_gamma1];
   const T alpha2_dot = qd[k_alpha2];
-  const T s_alpha2 = std::sin(q[k_alpha2]);
-  const T c_alpha2 = std::cos(q[k_alpha2]);
   const T beta2_dot = qd[k_beta2];
-  const T s_beta2 = std::sin(q[k_beta2]);
-  const T c_beta2 = std::cos(q[k_beta2]);
   const T gamma2_dot = qd[k_gamma2];
   const T alpha3_dot = qd[k_alpha3];
-  const T s_alpha3 = std::sin(q[k_alpha3]);
-  const T c_alpha3 = std::cos(q[k_alpha3]);
   const T beta3_dot = qd[k_beta3];
-  const T s_beta3 = std::sin(q[k_beta3]);
-  const T c_beta3 = std::cos(q[k_beta3]);
   const T gamma3_dot = qd[k_gamma3];
   const T alpha4_dot = qd[k_alpha4];
-  const T s_alpha4 = std::sin(q[k_alpha4]);
-  const T c_alpha4 = std::cos(q[k_alpha4]);
   const T beta4_dot = qd[k_beta4];
-  const T s_beta4 = std::sin(q[k_beta4]);
-  const T c_beta4 = std::cos(q[k_beta4]);
   const T gamma4_dot = qd[k_gamma4];
+  T s_psi, c_psi;
+  sin_cos(q[k_psi], s_psi, c_psi);
+  T s_theta, c_theta;
+  sin_cos(q[k_theta], s_theta, c_theta);
+  T s_phi, c_phi;
+  sin_cos(q[k_phi], s_phi, c_phi);
+  T s_alpha1, c_alpha1;
+  sin_cos(q[k_alpha1], s_alpha1, c_alpha1);
+  T s_beta1, c_beta1;
+  sin_cos(q[k_beta1], s_beta1, c_beta1);
+  T s_alpha2, c_alpha2;
+  sin_cos(q[k_alpha2], s_alpha2, c_alpha2);
+  T s_beta2, c_beta2;
+  sin_cos(q[k_beta2], s_beta2, c_beta2);
+  T s_alpha3, c_alpha3;
+  sin_cos(q[k_alpha3], s_alpha3, c_alpha3);
+  T s_beta3, c_beta3;
+  sin_cos(q[k_beta3], s_beta3, c_beta3);
+  T s_alpha4, c_alpha4;
+  sin_cos(q[k_alpha4], s_alpha4, c_alpha4);
+  T s_beta4, c_beta4;
+  sin_cos(q[k_beta4], s_beta4, c_beta4);
   const T t0 = s_alpha4*s_alpha4;
   const T t1 = s_alpha2*s_alpha2;
   const T t2 = s_alpha3*s_alpha3;

@@ -82,7 +82,7 @@ double worst(const std::string& file, const std::string& variant, const std::str
 
 TEST(COutput, FullExactCadEqualsTheCppHeader) {
   static_assert(twist_tilt_full_exact_cad_size == 18);
-  static_assert(twist_tilt_full_exact_cad_k_gamma4 == gen::twist_tilt_full_exact_cad::k_gamma4);
+  static_assert(int{twist_tilt_full_exact_cad_k_gamma4} == int{gen::twist_tilt_full_exact_cad::k_gamma4});
   const double w = worst("twist_tilt", "full", "cad", BAKED_PAIRS(twist_tilt_full_exact_cad, twist_tilt_full_exact_cad),
                          18 * 18, 18);
   EXPECT_LT(w, kTolerance);

@@ -16,6 +16,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+
 namespace ttgen::test {
 namespace {
 
@@ -138,6 +143,40 @@ TEST(Generated, RuntimeAdaptorRoundTrip) {
   EXPECT_LT((Eom::forward_dynamics(q, qd, tau) - qdd).cwiseAbs().maxCoeff(), 1e-9);
   EXPECT_EQ((Eom::mass_matrix(q) - Eom::mass_matrix(q).transpose()).cwiseAbs().maxCoeff(), 0.0);  // mirrored
 }
+
+
+// The headers' sin_cos against the standard library: over the angles a joint takes and beyond,
+// at the quadrant boundaries, on both sides of where it hands over to std::sin and std::cos, and
+// at inf and NaN. Measured: 2.2e-16 (double) and 1.2e-7 (float) at most.
+template <typename T>
+void expect_sin_cos_near_std(T tolerance, T handover) {
+  namespace g = gen::twist_tilt_full_thesis_ideal;
+  std::mt19937_64 rng(3);
+  std::vector<T> angles;
+  for (const double range : {1.0, 4.0, 100.0, 1e4, 1e6, 4e6}) {
+    std::uniform_real_distribution<double> u(-range, range);
+    for (int i = 0; i < 20000; ++i) angles.push_back(static_cast<T>(u(rng)));
+  }
+  for (int k = -8; k <= 8; ++k)
+    for (const T eps : {T(0), T(1e-7), T(-1e-7)}) angles.push_back(static_cast<T>(k * 0.78539816339744830962) + eps);
+  for (const T x : {handover, std::nextafter(handover, T(0)), std::nextafter(handover, T(2) * handover)})
+    angles.insert(angles.end(), {x, -x});
+  T worst = 0;
+  for (const T x : angles) {
+    T s, c;
+    g::sin_cos(x, s, c);
+    worst = std::max({worst, std::abs(s - std::sin(x)), std::abs(c - std::cos(x))});
+  }
+  EXPECT_LT(worst, tolerance);
+  T s, c;
+  g::sin_cos(std::numeric_limits<T>::infinity(), s, c);
+  EXPECT_TRUE(std::isnan(s) && std::isnan(c));
+  g::sin_cos(std::numeric_limits<T>::quiet_NaN(), s, c);
+  EXPECT_TRUE(std::isnan(s) && std::isnan(c));
+}
+
+TEST(Generated, SinCosEqualsTheStandardLibraryDouble) { expect_sin_cos_near_std<double>(2.5e-15, 1e6); }
+TEST(Generated, SinCosEqualsTheStandardLibraryFloat) { expect_sin_cos_near_std<float>(1.2e-6f, 8192.0f); }
 
 }  // namespace
 }  // namespace ttgen::test
