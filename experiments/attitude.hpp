@@ -177,7 +177,8 @@ using Metrics = MetricsN<kN>;
 using Result = ResultN<kN>;
 
 // The controller for this copter: the attitude gains from the thesis's weights
-// (design_attitude_gains), for the free copter the LQI's from 5.3's (design_position_gains).
+// (design_attitude_gains; the free copter's twists critically damped under `full`, below), for the
+// free copter the LQI's from 5.3's (design_position_gains).
 template <class Gen = ControlModel>
 typename Controller<Gen>::Config controller_config(const Copter& c, rt::AttitudeReference reference,
                                                    double controller_hz = 1000.0, rt::ArmIk ik = rt::ArmIk::Atan) {
@@ -188,7 +189,15 @@ typename Controller<Gen>::Config controller_config(const Copter& c, rt::Attitude
   cfg.c_t = c.c_t;
   cfg.mass = c.mass;
   cfg.weight = c.mass * c.g0;
-  const rt::AttitudeGains g = rt::design_attitude_gains(kArms);
+  rt::AttitudeWeights w;
+  // The free copter under `full`: the twists critically damped, ch. 3's twist-rate weight 0.1
+  // raised to 2 (k_d = sqrt(2 k_p + Q / R) = 2 sqrt(k_p) = 6.32 instead of 4.58, zeta 1 instead of
+  // 0.72). The base pitches and rolls against the arms twisting about the same axis (1.57 kg m^2
+  // each against I_B = 0.14 kg m^2), a 0.8 Hz mode that the twist loops' damping carries; with Monte
+  // Carlo seed 14's parameters it grew until the arms left the envelope (docs/CONTROL.md). `thesis` and
+  // `printed` keep the thesis's weights, as do the spherical copter and the firmware's `thesis` table.
+  if (L::kRot > 0 && reference == rt::AttitudeReference::Full) w.arm.Q[3] = 2.0;
+  const rt::AttitudeGains g = rt::design_attitude_gains(kArms, w);
   for (int k = 0; k < kN; ++k) {
     cfg.kp[L::kRot + k] = g.Kp(k, k);
     cfg.kd[L::kRot + k] = g.Kd(k, k);
@@ -216,6 +225,25 @@ typename Controller<Gen>::Config controller_config(const Copter& c, rt::Attitude
   cfg.dls.max_step = 0.02;  // 20 rad/s at 1 kHz: never binds in the experiments' smooth motions
   cfg.dt = 1.0 / controller_hz;
   return cfg;
+}
+
+// The Monte Carlo runs first hover this long, unlogged (Options::settle_s), so that each copter
+// starts the experiment trimmed to its own weight and thrust coefficient (docs/CONTROL.md: without
+// it the worst error is the mistrimmed start's fall, not the maneuver's).
+constexpr double kMonteCarloSettleS = 10.0;
+
+// Monte Carlo run `seed`'s plant (--monte-carlo, --seed): every parameter of the run-time header
+// scaled by its own factor from U[1 - perturb, 1 + perturb], drawn in parameter_names() order from
+// std::mt19937(seed). Returns the factors.
+inline std::vector<double> perturb_plant(ScaledFullPlant& plant, unsigned seed, double perturb) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> factor(1.0 - perturb, 1.0 + perturb);
+  std::vector<double> factors;
+  for (double& v : plant.model.values) {
+    factors.push_back(factor(rng));
+    v *= factors.back();
+  }
+  return factors;
 }
 
 // Hover: every propeller at spin sqrt(m g0 / (N c_p)), arms at zero, base level at the origin.

@@ -223,11 +223,6 @@ void require_committed(const std::string& file, const std::string& variant, cons
                      "); change models/twist_tilt.yaml itself, then scripts/regenerate and scripts/build");
 }
 
-// The Monte Carlo runs first hover this long, unlogged, so that each copter starts the experiment
-// trimmed to its own weight and thrust coefficient (docs/CONTROL.md: without it the worst error is
-// the mistrimmed start's fall, not the maneuver's).
-constexpr double kMonteCarloSettleS = 10.0;
-
 // One Monte Carlo run's outcome (--monte-carlo).
 struct MonteCarloRun {
   unsigned seed = 0;
@@ -248,14 +243,8 @@ std::vector<MonteCarloRun> monte_carlo(const Experiment& e, const Copter& c, con
   const auto worker = [&] {
     for (int i = next++; i < runs; i = next++) {
       const unsigned s = seed + static_cast<unsigned>(i);
-      std::mt19937 rng(s);
-      std::uniform_real_distribution<double> factor(1.0 - perturb, 1.0 + perturb);
       ScaledFullPlant plant;
-      std::vector<double> factors;
-      for (double& v : plant.model.values) {
-        factors.push_back(factor(rng));
-        v *= factors.back();
-      }
+      const std::vector<double> factors = perturb_plant(plant, s, perturb);
       Controller<Gen> controller;
       controller.configure(cfg);
       Options oi = o;

@@ -35,8 +35,8 @@ const std::string kSource = TTGEN_SOURCE_DIR;
 constexpr double kPositionLimit = 0.02, kZLimit = 0.005, kSquareAttitudeLimitDeg = 0.3;
 constexpr double kOnPointAttitudeLimitDeg = 1.0;
 constexpr double kThesisZLimit = 0.01, kThesisAttitudeLimitDeg = 0.6;
-// On the spot the arms also follow their set-points within 1 deg (measured 0.55 deg), which is what
-// the negative control breaks first (5.5 deg).
+// On the spot the arms also follow their set-points within 1 deg (measured 0.53 deg), which is what
+// the negative control breaks first (2.3 deg).
 constexpr double kOnPointArmLimitDeg = 1.0;
 constexpr double kMujocoLimit = 1e-14;  // rad or m; measured 1.3e-15
 
@@ -192,7 +192,7 @@ TEST(ScaledPlant, NominalIsTheBakedModelAndScalingReachesIt) {
 
 // ---- Closed loop ------------------------------------------------------------------------------
 
-// Measured: 0.39 cm, z 0.003 cm, 0.286 deg.
+// Measured: 0.395 cm, z 0.003 cm, 0.274 deg.
 TEST(FlightClosedLoop, FullReferenceFliesTheLevelSquare) {
   const double T = scenario_s("level-square");
   const at::ResultN<kN> r = run<FullModel>("level-square", rt::AttitudeReference::Full, false, T);
@@ -208,7 +208,7 @@ TEST(FlightClosedLoop, ThesisReferenceFliesTheLevelSquare) {
   expect_tracks(r, T, {1e9, kThesisZLimit, kThesisAttitudeLimitDeg});
 }
 
-// Measured: 0.14 cm, 0.465 deg, arms 0.55 deg.
+// Measured: 0.23 cm, 0.473 deg, arms 0.53 deg.
 TEST(FlightClosedLoop, FullReferenceHoldsPositionThroughYawAndPitch) {
   const double T = scenario_s("yaw-pitch");
   const at::ResultN<kN> r = run<FullModel>("yaw-pitch", rt::AttitudeReference::Full, false, T);
@@ -217,8 +217,8 @@ TEST(FlightClosedLoop, FullReferenceHoldsPositionThroughYawAndPitch) {
 }
 
 // Negative control: Xi's feedback derivatives on the set-points' path (the loop through the arms'
-// lag of docs/CONTROL.md) must break what the test above asserts (measured: arms 5.5 deg by 27.5 s,
-// unbounded at 28.9 s of the whole experiment).
+// lag of docs/CONTROL.md) must break what the test above asserts (measured: arms 2.3 deg by 27.5 s,
+// unbounded at 35.7 s of the whole experiment).
 TEST(FlightClosedLoop, NegativeControlPositionFeedbackRatesFails) {
   if (ttgen::test::short_closed_loops()) GTEST_SKIP() << "the divergence comes in the pitch move, after the shortened-further scenario";
   const double T = scenario_s("yaw-pitch");
@@ -226,6 +226,48 @@ TEST(FlightClosedLoop, NegativeControlPositionFeedbackRatesFails) {
                                            [](auto& cfg) { cfg.position_feedback_rates = true; });
   print("yaw-pitch, full, with Xi's feedback rates (negative control)", r);
   EXPECT_FALSE(tracks(r, T, {kPositionLimit, 1e9, kOnPointAttitudeLimitDeg, kOnPointArmLimitDeg}));
+}
+
+// ---- Monte Carlo -------------------------------------------------------------------------------
+
+// One Monte Carlo run as `ttgen simulate --monte-carlo 1 --perturb 0.2 --seed S` makes it: the
+// exact/cad plant with seed S's scaled parameters, the 10 s hover, then the shortened level square
+// with `full` on the thesis-ch3/cad model.
+at::ResultN<kN> monte_carlo_run(unsigned seed, double seconds,
+                                const std::function<void(at::Controller<FullModel>::Config&)>& tweak = {}) {
+  at::Experiment e = at::make_experiment("level-square", true, true);
+  e.duration = seconds;
+  const at::Copter c = copter();
+  at::Controller<FullModel> ctrl;
+  auto cfg = at::controller_config<FullModel>(c, rt::AttitudeReference::Full);
+  if (tweak) tweak(cfg);
+  EXPECT_TRUE(ctrl.configure(cfg));
+  at::ScaledFullPlant plant;
+  at::perturb_plant(plant, seed, 0.2);
+  at::Options o;
+  o.reference = rt::AttitudeReference::Full;
+  o.noise_seed = seed;
+  o.settle_s = at::kMonteCarloSettleS;
+  return at::simulate(plant, ctrl, e, c, o);
+}
+
+// Seed 14 of the Monte Carlo (+-20 %) combines a heavier twist (I_A_xx 1.19), a stronger propeller
+// (c_p 1.17) and a shorter shaft (l_S 0.86): the base's 0.8 Hz pitch and roll against the arms'
+// twists, which the critically damped twist of `full` carries (measured: bounded, 1.06 cm, 0.374 deg, arms 1.42 deg
+// in the first two edges). With ch. 3's twist damping (zeta 0.72) it grows until the arms leave the
+// envelope at 9.8 s of the square (the negative control).
+TEST(FlightMonteCarlo, Seed14IsBoundedWithTheCriticallyDampedTwist) {
+  if (ttgen::test::short_closed_loops()) GTEST_SKIP() << "the divergence comes at 9.8 s, after the shortened-further scenario";
+  const double T = scenario_s("level-square");
+  const at::ResultN<kN> r = monte_carlo_run(14, T);
+  print("level-square, full, Monte Carlo seed 14", r);
+  expect_tracks(r, T, {0.05});
+  const at::ResultN<kN> thesis_damping = monte_carlo_run(14, T, [](auto& cfg) {
+    const rt::AttitudeGains g = rt::design_attitude_gains(at::kArms);  // ch. 3's arm weights
+    for (int i = 0; i < at::kArms; ++i) cfg.kd[6 + 3 * i] = g.Kd(3 + 3 * i, 3 + 3 * i);
+  });
+  print("level-square, full, Monte Carlo seed 14, ch. 3's twist damping (negative control)", thesis_damping);
+  EXPECT_FALSE(tracks(thesis_damping, T, {0.05}));
 }
 
 // MuJoCo stepping the MJCF of the same model closes the same loop: over the hover and the start of
