@@ -421,6 +421,11 @@ replace 'coordinate: psi}' 'coordinate: g}'
 derive_bad "${BASE_ARGS[@]}"
 expect_error "$MODEL" "bodies[3].joint.coordinate" "expected a C++ identifier" "'g'" "reserved by the generated code"
 
+new_case coordinate_named_like_the_headers_sin_cos
+replace 'coordinate: psi}' 'coordinate: sin_cos}'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "bodies[3].joint.coordinate" "expected a C++ identifier" "'sin_cos'" "reserved by the generated code"
+
 new_case coordinate_named_like_an_acceleration
 replace 'coordinate: theta,' 'coordinate: psi_ddot,'
 derive_bad "${BASE_ARGS[@]}"
