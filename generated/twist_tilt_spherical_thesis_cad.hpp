@@ -113,47 +113,51 @@ constexpr double kTorqueLimit[kSize] = {
 // quadrant chooses and signs them. Within 2.3e-16 (float: 1.2e-7) of std::sin and std::cos
 // (tests/test_generated.cpp). Beyond |x| = 1e6 (float: 8192), where the reduction loses digits, for
 // inf and NaN, and under -ffast-math, it calls std::sin and std::cos.
+#ifdef __FAST_MATH__  // which would reassociate the reduction: it needs IEEE order
+constexpr bool kFastMath = true;
+#else
+constexpr bool kFastMath = false;
+#endif
+
+// (The standard library's case first, returning: with the polynomial first and the calls after
+// it, inverse_dynamics exact/cad took 1.0 us instead of 0.35 us, measured.)
 inline void sin_cos(double x, double& s, double& c) {
-#ifndef __FAST_MATH__  // which would reassociate the reduction: it needs IEEE order
-  if (std::fabs(x) <= 1.0e6) {
-    const double kx = x * 0.63661977236758134308;                     // 2/pi
-    const double k = (kx + 6755399441055744.0) - 6755399441055744.0;  // kx rounded, by 1.5 * 2^52
-    const long long n = static_cast<long long>(k);
-    const double r = ((x - k * 1.57079632673412561417) - k * 6.07710050630396597660e-11) - k * 2.02226624879595063154e-21;
-    const double z = r * r;
-    const double sin_r = r + r * z * (-1.66666666666666324348e-01 + z * (8.33333333332248946124e-03 + z * (-1.98412698298579493134e-04 + z * (2.75573137070700676789e-06 + z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)))));
-    const double cos_r = 1.0 - 0.5 * z + z * z * (4.16666666666666019037e-02 + z * (-1.38888888888741095749e-03 + z * (2.48015872894767294178e-05 + z * (-2.75573143513906633035e-07 + z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11)))));
-    // n mod 4, the quadrant: odd n swaps sin and cos, n & 2 flips both signs (products by 0 and +-1, exact).
-    const double odd = static_cast<double>(n & 1), even = 1.0 - odd;
-    const double sign = static_cast<double>(1 - (n & 2));
-    s = (sin_r * even + cos_r * odd) * sign;
-    c = (cos_r * even - sin_r * odd) * sign;
+  if (kFastMath || !(std::fabs(x) <= 1.0e6)) {
+    s = std::sin(x);
+    c = std::cos(x);
     return;
   }
-#endif
-  s = std::sin(x);
-  c = std::cos(x);
+  const double kx = x * 0.63661977236758134308;                     // 2/pi
+  const double k = (kx + 6755399441055744.0) - 6755399441055744.0;  // kx rounded, by 1.5 * 2^52
+  const long long n = static_cast<long long>(k);
+  const double r = ((x - k * 1.57079632673412561417) - k * 6.07710050630396597660e-11) - k * 2.02226624879595063154e-21;
+  const double z = r * r;
+  const double sin_r = r + r * z * (-1.66666666666666324348e-01 + z * (8.33333333332248946124e-03 + z * (-1.98412698298579493134e-04 + z * (2.75573137070700676789e-06 + z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)))));
+  const double cos_r = 1.0 - 0.5 * z + z * z * (4.16666666666666019037e-02 + z * (-1.38888888888741095749e-03 + z * (2.48015872894767294178e-05 + z * (-2.75573143513906633035e-07 + z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11)))));
+  // n mod 4, the quadrant: odd n swaps sin and cos, n & 2 flips both signs (products by 0 and +-1, exact).
+  const double odd = static_cast<double>(n & 1), even = 1.0 - odd;
+  const double sign = static_cast<double>(1 - (n & 2));
+  s = (sin_r * even + cos_r * odd) * sign;
+  c = (cos_r * even - sin_r * odd) * sign;
 }
 
 inline void sin_cos(float x, float& s, float& c) {
-#ifndef __FAST_MATH__
-  if (std::fabs(x) <= 8192.0f) {
-    const float kx = x * 0.636619772f;                     // 2/pi
-    const float k = (kx + 12582912.0f) - 12582912.0f;      // kx rounded, by 1.5 * 2^23
-    const int n = static_cast<int>(k);
-    const float r = ((x - k * 1.5703125f) - k * 4.837512969970703125e-4f) - k * 7.54978995489188216e-8f;
-    const float z = r * r;
-    const float sin_r = r + r * z * (-1.6666654611e-1f + z * (8.3321608736e-3f + z * -1.9515295891e-4f));
-    const float cos_r = 1.0f - 0.5f * z + z * z * (4.166664568298827e-2f + z * (-1.388731625493765e-3f + z * 2.443315711809948e-5f));
-    const float odd = static_cast<float>(n & 1), even = 1.0f - odd;
-    const float sign = static_cast<float>(1 - (n & 2));
-    s = (sin_r * even + cos_r * odd) * sign;
-    c = (cos_r * even - sin_r * odd) * sign;
+  if (kFastMath || !(std::fabs(x) <= 8192.0f)) {
+    s = std::sin(x);
+    c = std::cos(x);
     return;
   }
-#endif
-  s = std::sin(x);
-  c = std::cos(x);
+  const float kx = x * 0.636619772f;                     // 2/pi
+  const float k = (kx + 12582912.0f) - 12582912.0f;      // kx rounded, by 1.5 * 2^23
+  const int n = static_cast<int>(k);
+  const float r = ((x - k * 1.5703125f) - k * 4.837512969970703125e-4f) - k * 7.54978995489188216e-8f;
+  const float z = r * r;
+  const float sin_r = r + r * z * (-1.6666654611e-1f + z * (8.3321608736e-3f + z * -1.9515295891e-4f));
+  const float cos_r = 1.0f - 0.5f * z + z * z * (4.166664568298827e-2f + z * (-1.388731625493765e-3f + z * 2.443315711809948e-5f));
+  const float odd = static_cast<float>(n & 1), even = 1.0f - odd;
+  const float sign = static_cast<float>(1 - (n & 2));
+  s = (sin_r * even + cos_r * odd) * sign;
+  c = (cos_r * even - sin_r * odd) * sign;
 }
 
 // Any other scalar type.
