@@ -216,13 +216,12 @@ typename Controller<Gen>::Config controller_config(const Copter& c, rt::Attitude
   // The free copter's x, y, z: 0.1 s (level-square: 0.286 deg of attitude error; 0 gives 0.265 with
   // twice the set-point roughness, 0.01-0.05 s spike the twists' accelerations, 0.2-1 s 0.33-0.49).
   cfg.position_feedforward_lag = 0.1;
-  // Damped least squares: damped where a singular value w |c_beta| or w falls below a fifth of
-  // the hover thrust (a tilt beyond 78 deg, a thrust below 20 % of hover), at most a tenth of it.
+  // The robust allocation (--allocation robust): a change of w by the hover w weighs like a radian;
+  // an arm's angle columns never weaker than at a tenth of it (robust_allocation.hpp).
   cfg.ik_method = ik;
   const double w_hover = c.mass * c.g0 / (static_cast<double>(c.arms.size()) * c.c_p);
-  cfg.dls.sigma_eps = 0.2 * w_hover;
-  cfg.dls.lambda = 0.1 * w_hover;
-  cfg.dls.max_step = 0.02;  // 20 rad/s at 1 kHz: never binds in the experiments' smooth motions
+  cfg.robust.w_scale = w_hover;
+  cfg.robust.w_floor = 0.1 * w_hover;
   cfg.dt = 1.0 / controller_hz;
   return cfg;
 }

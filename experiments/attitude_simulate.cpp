@@ -478,7 +478,7 @@ int run_cli(const CliFlags& f) {
                      "thesis_ideal.hpp or " + prefix + "thesis_cad.hpp: 'ideal' or 'cad'");
   require("--controller-rules", f.controller_rules, {"thesis", "thesis-ch3", "exact"});
   require("--allocation", f.allocation, {"thesis", "robust"});
-  const rt::ArmIk ik = f.allocation == "robust" ? rt::ArmIk::DampedLeastSquares : rt::ArmIk::Atan;
+  const rt::ArmIk ik = f.allocation == "robust" ? rt::ArmIk::Robust : rt::ArmIk::Atan;
   if (f.controller_rules != "thesis" && f.controller_params != "cad")
     throw InputError("--controller-rules: '" + f.controller_rules + "' is the committed header " + prefix +
                      (f.controller_rules == "exact" ? "exact" : "thesis_ch3") + "_cad.hpp: it needs --controller-params cad");

@@ -441,8 +441,9 @@ Command add_simulate_command(CLI::App& app) {
                   "model); thesis-ch3 and exact need --controller-params cad")
       ->capture_default_str();
   cmd->add_option("--allocation", f->allocation,
-                  "--variant spherical|full: thesis (A+ and atan2 inverse kinematics) | robust (A+ and damped least "
-                  "squares from the previous set-points: smooth through a vanishing thrust and a 90 deg tilt)")
+                  "--variant spherical|full: thesis (A+, then each arm's atan2 inverse kinematics) | robust (the wrench "
+                  "and the arms' set-points together, by damped least squares from the previous set-points: smooth "
+                  "through a 90 deg tilt and a vanishing thrust)")
       ->capture_default_str();
   cmd->add_option("--experiment", f->experiment, "square | step-propeller | step-tilt | step-twist (one arm); yaw-pitch | yaw-roll | roll-90 (--variant spherical|full); level-square (--variant full)")
       ->required();

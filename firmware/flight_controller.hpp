@@ -64,9 +64,8 @@ inline FlightController::Config flight_controller_config() {
   cfg.dt = 0.001f;
   cfg.feedforward_lag = 0.2f;
   cfg.position_feedforward_lag = 0.1f;
-  cfg.dls.sigma_eps = 1.477e4f;  // 0.2 w_hover, w_hover = 7.385e4 rad^2/s^2
-  cfg.dls.lambda = 7385.0f;
-  cfg.dls.max_step = 0.02f;
+  cfg.robust.w_scale = 7.385e4f;  // w_hover (rad^2/s^2), for --allocation robust
+  cfg.robust.w_floor = 7385.0f;
   return cfg;
 }
 

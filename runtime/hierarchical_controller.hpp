@@ -26,7 +26,8 @@
 //     equal and opposite to the weight, footnote 2 of 4.9, vertical in N and tilting in B);
 //  5. the least-norm thrust vectors t = A^+ u (allocation.hpp), and per arm the inverse kinematics
 //     (arm_inverse_kinematics.hpp): alpha_d, beta_d and a signed gd_d = spin sqrt(|t_i|), on the
-//     branch nearest the previous set-points;
+//     branch nearest the previous set-points; or, with the robust allocation, both at once by
+//     damped least squares from the previous set-points (robust_allocation.hpp);
 //  6. the set-points' rates and accelerations, without differencing anything measured: steps 1-5
 //     are a function S(x) of the base's state x = (q_B, qd_B) and of tau_B; along the nominal
 //     closed loop (qdd_B = v_B, M and N held) the state and tau_B have known derivatives
@@ -57,6 +58,7 @@
 
 #include "allocation.hpp"
 #include "arm_inverse_kinematics.hpp"
+#include "robust_allocation.hpp"
 
 #include <cmath>
 
@@ -69,8 +71,9 @@ enum class AttitudeReference {
   Full,     // every rate and acceleration fed forward through the hierarchy
 };
 
-// How thrust vectors become arm set-points (--allocation thesis|robust).
-enum class ArmIk { Atan, DampedLeastSquares };
+// How the wrench becomes arm set-points (--allocation thesis|robust): A^+ then each arm's atan2
+// inverse kinematics (the thesis), or both at once by damped least squares (robust_allocation.hpp).
+enum class ArmIk { Atan, Robust };
 
 template <class Gen, int NArms, typename T = double>
 class HierarchicalController {
@@ -118,11 +121,11 @@ class HierarchicalController {
     T feedforward_lag = T(0);
     T position_feedforward_lag = T(0);  // the same for x, y, z
     IkTolerances<T> ik{};
-    // The arms' inverse kinematics: the thesis's atan2 inversion, or damped least squares from the
-    // previous set-points (arm_inverse_kinematics.hpp), which stays smooth through a vanishing
-    // thrust and a tilt of 90 deg.
+    // The allocation: A^+ and each arm's atan2 inversion (the thesis), or the wrench and the arms
+    // solved together by damped least squares from the previous set-points (robust_allocation.hpp),
+    // which stays smooth through a tilt of 90 deg and a vanishing thrust.
     ArmIk ik_method = ArmIk::Atan;
-    DlsParameters<T> dls{};
+    RobustAllocationParameters<T> robust{};
   };
   // The base's desired coordinates ((x, y, z in N,) psi, theta, phi) and their derivatives; jerk
   // and snap are used by the `full` reference only.
@@ -225,11 +228,20 @@ class HierarchicalController {
       for (int j = 0; j < 3; ++j) near.value[i][j] = sp0[i][j];
     setpoints_at(path, -h, near, spm, u_scratch, t_scratch);
     setpoints_at(path, h, near, spp, u_scratch, t_scratch);
+    // The robust allocation moves on from sp0 even at s = 0 (it converges over calls, each call
+    // starting from the last): the second difference is taken about that step, so that it carries
+    // the path's curvature and not the convergence (about sp0, each step's convergence c showed as
+    // an acceleration 2 c / h^2 and `roll-90` left the envelope at 8.4 s instead of 12.3 s).
+    T spc[NArms][3];
+    if (cfg_.ik_method == ArmIk::Robust) setpoints_at(path, T(0), near, spc, u_scratch, t_scratch);
+    else
+      for (int i = 0; i < NArms; ++i)
+        for (int j = 0; j < 3; ++j) spc[i][j] = sp0[i][j];
     for (int i = 0; i < NArms; ++i)
       for (int j = 0; j < 3; ++j) {
         now.value[i][j] = sp0[i][j];
         now.rate[i][j] = (spp[i][j] - spm[i][j]) / (T(2) * h);
-        now.accel[i][j] = (spp[i][j] - T(2) * sp0[i][j] + spm[i][j]) / (h * h);
+        now.accel[i][j] = (spp[i][j] - T(2) * spc[i][j] + spm[i][j]) / (h * h);
       }
     set_ = now;
 
@@ -419,13 +431,20 @@ class HierarchicalController {
     const T b2 = st * a0 + ct * xi[2];
     u[1] = cf * a1 + sf * b2;
     u[2] = -sf * a1 + cf * b2;
+    if (cfg_.ik_method == ArmIk::Robust) {
+      ArmSetpoint<T> from[NArms], to[NArms];
+      for (int i = 0; i < NArms; ++i) from[i] = {near.value[i][0], near.value[i][1], near.value[i][2]};
+      robust_allocation(alloc_, cfg_.arms, cfg_.c_p, u, from, cfg_.robust, to, t);
+      for (int i = 0; i < NArms; ++i) {
+        sp[i][0] = to[i].alpha;
+        sp[i][1] = to[i].beta;
+        sp[i][2] = to[i].gamma_dot;
+      }
+      return;
+    }
     alloc_.thrust_vectors(u, t);
     for (int i = 0; i < NArms; ++i) {
-      const ArmSetpoint<T> from{near.value[i][0], near.value[i][1], near.value[i][2]};
-      const ArmSetpoint<T> a =
-          cfg_.ik_method == ArmIk::DampedLeastSquares
-              ? arm_inverse_kinematics_dls(cfg_.arms[i], t + 3 * i, from, cfg_.dls)
-              : arm_inverse_kinematics(cfg_.arms[i], t + 3 * i, from.alpha, from.beta, cfg_.ik);
+      const ArmSetpoint<T> a = arm_inverse_kinematics(cfg_.arms[i], t + 3 * i, near.value[i][0], near.value[i][1], cfg_.ik);
       sp[i][0] = a.alpha;
       sp[i][1] = a.beta;
       sp[i][2] = a.gamma_dot;

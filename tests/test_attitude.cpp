@@ -192,99 +192,152 @@ TEST(ArmIk, TiltNearNinetyDegrees) {
   }
 }
 
-// Damped least squares (--allocation robust): the same set-points as atan2 away from the
-// singularities (Newton steps from a nearby start), a bounded set-point rate through them.
-rt::DlsParameters<double> dls_for(const at::Copter& c) {
-  const double w_hover = c.mass * c.g0 / (static_cast<double>(c.arms.size()) * c.c_p);
-  return {0.2 * w_hover, 0.1 * w_hover, 3, 0.02};
-}
-
-TEST(ArmIkDls, EqualsAtanAwayFromSingularities) {
-  const at::Copter c = copter();
-  const rt::DlsParameters<double> p = dls_for(c);
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<double> a(-3.0, 3.0), b(-1.2, 1.2), w(200.0, 400.0), d(-0.01, 0.01);
-  double worst = 0;
-  for (const auto& g : c.arms)
-    for (int trial = 0; trial < 200; ++trial) {
-      const double alpha = a(rng), beta = b(rng), gd = g.spin * w(rng);
-      double p3[3], t[3];
-      rt::arm_thrust_direction(g, alpha, beta, p3);
-      for (int r = 0; r < 3; ++r) t[r] = gd * gd * p3[r];
-      // From one 1 kHz period away (0.01 rad, 1 % speed): what a call sees in the loop.
-      const rt::ArmSetpoint<double> from{alpha + d(rng), beta + d(rng), gd * (1.0 + d(rng))};
-      const rt::ArmSetpoint<double> s = rt::arm_inverse_kinematics_dls(g, t, from, p);
-      worst = std::max({worst, std::abs(s.alpha - alpha), std::abs(s.beta - beta), std::abs(s.gamma_dot - gd) / std::abs(gd)});
+// The robust allocation (--allocation robust, robust_allocation.hpp): the wrench and the arms'
+// set-points solved together by damped least squares, call after call from the previous set-points.
+struct RobustFixture {
+  at::Copter c = copter();
+  rt::ArmGeometry<double> arms[4];
+  rt::Allocation<double, 4> a;
+  rt::RobustAllocationParameters<double> p;
+  double w_hover = 0;
+  RobustFixture() {
+    for (int i = 0; i < 4; ++i) arms[i] = c.arms[static_cast<size_t>(i)];
+    a = allocation<4>(c);
+    w_hover = c.mass * c.g0 / (4.0 * c.c_p);
+    p.w_scale = w_hover;
+    p.w_floor = 0.1 * w_hover;
+  }
+  // The thesis's set-points for u: A^+ u, then atan2 per arm from `near`.
+  void thesis(const double* u, rt::ArmSetpoint<double> (&sp)[4]) const {
+    double t[12];
+    a.thrust_vectors(u, t);
+    for (int i = 0; i < 4; ++i) sp[i] = rt::arm_inverse_kinematics(arms[i], t + 3 * i, sp[i].alpha, sp[i].beta);
+  }
+  // |A t - u| / |u|.
+  double wrench_error(const double* t, const double* u) const {
+    double w[6], e = 0, n = 0;
+    a.wrench(t, w);
+    for (int r = 0; r < 6; ++r) {
+      e += (w[r] - u[r]) * (w[r] - u[r]);
+      n += u[r] * u[r];
     }
-  std::printf("DLS vs exact angles, worst %.2e\n", worst);
+    return std::sqrt(e / n);
+  }
+};
+
+// Away from the singularities its fixed point is the thesis's allocation: from one 1 kHz period
+// away (0.01 rad, 1 % speed), the calls of 0.2 s converge to A^+ u and atan2's angles.
+TEST(RobustAllocation, ConvergesToTheThesissAllocationAwayFromSingularities) {
+  const RobustFixture f;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> force(-3.0, 3.0), torque(-0.3, 0.3), d(-0.01, 0.01);
+  double worst = 0, worst_wrench = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    const double weight = f.c.mass * f.c.g0;
+    const double u[6] = {force(rng), force(rng), weight + force(rng), torque(rng), torque(rng), torque(rng)};
+    rt::ArmSetpoint<double> target[4] = {}, sp[4], next[4];
+    f.thesis(u, target);
+    for (int i = 0; i < 4; ++i)
+      sp[i] = {target[i].alpha + d(rng), target[i].beta + d(rng), target[i].gamma_dot * (1.0 + d(rng))};
+    double t[12];
+    for (int k = 0; k < 200; ++k) {
+      rt::robust_allocation(f.a, f.arms, f.c.c_p, u, sp, f.p, next, t);
+      for (int i = 0; i < 4; ++i) sp[i] = next[i];
+    }
+    for (int i = 0; i < 4; ++i)
+      worst = std::max({worst, std::abs(sp[i].alpha - target[i].alpha), std::abs(sp[i].beta - target[i].beta),
+                        std::abs(sp[i].gamma_dot - target[i].gamma_dot) / std::abs(target[i].gamma_dot)});
+    worst_wrench = std::max(worst_wrench, f.wrench_error(t, u));
+  }
+  std::printf("robust vs thesis set-points after 200 calls, worst %.2e; wrench error %.2e\n", worst, worst_wrench);
   EXPECT_LT(worst, 1e-9);
+  EXPECT_LT(worst_wrench, 1e-9);
 }
 
-// p3 circling the twist axis 0.5 deg away (beta = 89.5 deg): atan2 makes alpha run round with the
-// circle, 0.05 rad a call; damped least squares barely moves alpha and keeps the thrust within
-// the 0.5 deg the circle spans.
-TEST(ArmIkDls, TiltThroughNinetyDegreesMovesTheTwistSlowly) {
-  const at::Copter c = copter();
-  const auto& g = c.arms[1];
-  const rt::DlsParameters<double> p = dls_for(c);
-  const double W = 7e4, beta = 89.5 * kDeg;
-  rt::ArmSetpoint<double> atan_sp{0, beta, g.spin * std::sqrt(W)}, dls_sp = atan_sp;
-  double atan_step = 0, dls_step = 0, dls_error = 0;
+// Rolled by 90 deg the weight is along the base's y axis, so A^+ gives arms 2 and 4 (twist axes
+// along y) thrusts along their twist axes; a small force circling about y then makes atan2 run
+// their twists round with it, 0.05 rad a call. The robust allocation leaves those twists nearly
+// where they are and delivers the wrench with the other arms.
+TEST(RobustAllocation, TiltOfNinetyDegreesDoesNotSwingTheTwist) {
+  const RobustFixture f;
+  const double weight = f.c.mass * f.c.g0, side = 0.01 * weight;
+  const auto wrench = [&](int k, double* u) {
+    const double a = 0.05 * k;
+    u[0] = side * std::cos(a);
+    u[1] = weight;
+    u[2] = side * std::sin(a);
+    u[3] = u[4] = u[5] = 0;
+  };
+  rt::ArmSetpoint<double> atan_sp[4] = {}, robust_sp[4], next[4];
+  double u[6], t[12];
+  wrench(0, u);
+  f.thesis(u, atan_sp);
+  for (int i = 0; i < 4; ++i) robust_sp[i] = atan_sp[i];
+  double atan_step = 0, robust_step = 0, robust_error = 0;
   for (int k = 1; k <= 500; ++k) {
-    double p3[3], t[3];
-    rt::arm_thrust_direction(g, 0.05 * k, beta, p3);
-    for (int r = 0; r < 3; ++r) t[r] = W * p3[r];
-    const auto a = rt::arm_inverse_kinematics(g, t, atan_sp.alpha, atan_sp.beta);
-    const auto d = rt::arm_inverse_kinematics_dls(g, t, dls_sp, p);
-    atan_step = std::max(atan_step, std::abs(a.alpha - atan_sp.alpha));
-    dls_step = std::max(dls_step, std::abs(d.alpha - dls_sp.alpha));
-    atan_sp = a;
-    dls_sp = d;
-    double back[3];
-    rt::arm_thrust_direction(g, d.alpha, d.beta, back);
-    double e = 0;
-    for (int r = 0; r < 3; ++r) e += (d.gamma_dot * d.gamma_dot * back[r] - t[r]) * (d.gamma_dot * d.gamma_dot * back[r] - t[r]);
-    dls_error = std::max(dls_error, std::sqrt(e) / W);
+    wrench(k, u);
+    rt::ArmSetpoint<double> before[4];
+    for (int i = 0; i < 4; ++i) before[i] = atan_sp[i];
+    f.thesis(u, atan_sp);
+    rt::robust_allocation(f.a, f.arms, f.c.c_p, u, robust_sp, f.p, next, t);
+    for (int i : {1, 3}) {
+      atan_step = std::max(atan_step, std::abs(atan_sp[i].alpha - before[i].alpha));
+      robust_step = std::max(robust_step, std::abs(next[i].alpha - robust_sp[i].alpha));
+    }
+    for (int i = 0; i < 4; ++i) robust_sp[i] = next[i];
+    if (k > 20) robust_error = std::max(robust_error, f.wrench_error(t, u));
   }
-  std::printf("alpha step per call: atan2 %.4f rad, DLS %.4f rad; DLS thrust error %.4f\n", atan_step, dls_step, dls_error);
+  std::printf("arms 2 and 4, twist step per call: atan2 %.4f rad, robust %.5f rad; robust wrench error %.2e\n",
+              atan_step, robust_step, robust_error);
   EXPECT_GT(atan_step, 0.049);
-  EXPECT_LT(dls_step, 0.3 * atan_step);
-  EXPECT_LT(dls_error, 2.0 * std::sin(0.5 * kDeg));
+  EXPECT_LT(robust_step, 0.1 * atan_step);
+  EXPECT_LT(robust_error, 1e-3);
 }
 
-// The commanded thrust reverses, passing 0.1 % of hover from zero: atan2 swings the arm to the
-// other side within a few calls; damped least squares lets the speed run down, turns the arm at a
-// bounded rate, and ends on the reversed thrust.
-TEST(ArmIkDls, ThrustThroughZeroTurnsTheArmGradually) {
-  const at::Copter c = copter();
-  const auto& g = c.arms[0];
-  const rt::DlsParameters<double> p = dls_for(c);
-  double n[3], m[3];
-  rt::arm_thrust_direction(g, 0.3, 0.2, n);
-  rt::arm_thrust_direction(g, 0.3, 0.2 + 0.5 * rt::ik_detail::pi<double>(), m);  // perpendicular to n
-  const double W = 7e4;
-  rt::ArmSetpoint<double> atan_sp{0.3, 0.2, g.spin * std::sqrt(W)}, dls_sp = atan_sp;
-  double atan_step = 0, dls_step = 0;
-  const int K = 2000;
-  for (int k = 1; k <= K; ++k) {
-    const double s = 1.0 - 2.0 * k / K;  // 1 -> -1
-    double t[3];
-    for (int r = 0; r < 3; ++r) t[r] = W * (s * n[r] + 0.001 * m[r]);
-    const auto a = rt::arm_inverse_kinematics(g, t, atan_sp.alpha, atan_sp.beta);
-    const auto d = rt::arm_inverse_kinematics_dls(g, t, dls_sp, p);
-    atan_step = std::max({atan_step, std::abs(a.alpha - atan_sp.alpha), std::abs(a.beta - atan_sp.beta)});
-    dls_step = std::max({dls_step, std::abs(d.alpha - dls_sp.alpha), std::abs(d.beta - dls_sp.beta)});
-    atan_sp = a;
-    dls_sp = d;
+// A roll torque that takes the share of the weight of the arm at -y through zero and reverses it:
+// the robust allocation turns the arm over no faster than its trust region (w shrinks and the floor
+// of its angle columns lets it turn) and ends on the reversed thrust with the wrench met. (atan2
+// stays continuous here too, largest step 0.009 rad: A^+ also gives that arm a share of the torque
+// through the drag, along x, so its thrust turns through the horizontal instead of through zero.)
+TEST(RobustAllocation, ThrustThroughZeroTurnsTheArmGradually) {
+  const RobustFixture f;
+  int low = 0;  // the arm at -y
+  for (int i = 0; i < 4; ++i)
+    if (f.arms[i].pivot[1] < f.arms[low].pivot[1]) low = i;
+  const double weight = f.c.mass * f.c.g0, lever = -f.arms[low].pivot[1];
+  ASSERT_GT(lever, 0.1);
+  rt::ArmSetpoint<double> atan_sp[4] = {}, robust_sp[4], next[4];
+  double u[6] = {0, 0, weight, 0, 0, 0}, t[12];
+  f.thesis(u, atan_sp);
+  for (int i = 0; i < 4; ++i) robust_sp[i] = atan_sp[i];
+  double atan_step = 0, robust_step = 0;
+  const int K = 2000, hold = 1000;
+  for (int k = 1; k <= K + hold; ++k) {
+    // From 0 to a roll torque of weight * lever: A^+ gives the arm at -y a quarter of the weight
+    // minus half of it.
+    u[3] = weight * lever * std::min(1.0, static_cast<double>(k) / K);
+    rt::ArmSetpoint<double> before[4];
+    for (int i = 0; i < 4; ++i) before[i] = atan_sp[i];
+    f.thesis(u, atan_sp);
+    rt::robust_allocation(f.a, f.arms, f.c.c_p, u, robust_sp, f.p, next, t);
+    for (int i = 0; i < 4; ++i) {
+      atan_step = std::max({atan_step, std::abs(atan_sp[i].alpha - before[i].alpha), std::abs(atan_sp[i].beta - before[i].beta)});
+      robust_step = std::max({robust_step, std::abs(next[i].alpha - robust_sp[i].alpha), std::abs(next[i].beta - robust_sp[i].beta)});
+      robust_sp[i] = next[i];
+    }
   }
-  double back[3];
-  rt::arm_thrust_direction(g, dls_sp.alpha, dls_sp.beta, back);
-  std::printf("largest angle step: atan2 %.3f rad, DLS %.4f rad; DLS end direction . -n = %.6f, speed %.1f\n", atan_step,
-              dls_step, -rt::linalg::dot3(back, n), dls_sp.gamma_dot);
-  EXPECT_GT(atan_step, 0.5);
-  EXPECT_LE(dls_step, p.max_step + 1e-12);
-  EXPECT_GT(-rt::linalg::dot3(back, n), 0.9999);
-  EXPECT_NEAR(dls_sp.gamma_dot * dls_sp.gamma_dot, W, 1e-3 * W);
+  double t_star[12];
+  f.a.thrust_vectors(u, t_star);
+  double p3[3];
+  const double* t_low = t_star + 3 * low;
+  rt::arm_thrust_direction(f.arms[low], robust_sp[low].alpha, robust_sp[low].beta, p3);
+  const double along = rt::linalg::dot3(p3, t_low) / std::sqrt(rt::linalg::dot3(t_low, t_low));
+  std::printf("largest angle step: atan2 %.3f rad, robust %.4f rad; the arm at -y at the end: p3 . t*/|t*| = %.6f, "
+              "wrench error %.2e\n", atan_step, robust_step, along, f.wrench_error(t, u));
+  EXPECT_LT(t_low[2], 0.0);  // the thesis's thrust of that arm did reverse
+  EXPECT_LE(robust_step, f.p.max_step + 1e-12);
+  EXPECT_GT(along, 0.9999);
+  EXPECT_LT(f.wrench_error(t, u), 1e-6);
 }
 
 // ---- Gains and controller ---------------------------------------------------------------------
