@@ -196,7 +196,15 @@ typename Controller<Gen>::Config controller_config(const Copter& c, rt::Attitude
   // each against I_B = 0.14 kg m^2), a 0.8 Hz mode that the twist loops' damping carries; with Monte
   // Carlo seed 14's parameters it grew until the arms left the envelope (docs/CONTROL.md). `thesis` and
   // `printed` keep the thesis's weights, as do the spherical copter and the firmware's `thesis` table.
-  if (L::kRot > 0 && reference == rt::AttitudeReference::Full) w.arm.Q[3] = 2.0;
+  // And its tilts a quarter of ch. 3's tilt-torque weight R (k_p 200 instead of 100, k_d 28.3
+  // instead of 17.3, zeta 1 instead of 0.87): rolled far, the base's roll torque comes from the tilts
+  // of the arms whose twist axes are along y, so the tilt loops sit inside the attitude loop; with
+  // ch. 3's tilt gains `roll-90` with the robust allocation grew a 1.7 Hz oscillation of those tilts
+  // in its hold at 90 deg and left the envelope at 12.3 s (docs/CONTROL.md).
+  if (L::kRot > 0 && reference == rt::AttitudeReference::Full) {
+    w.arm.Q[3] = 2.0;
+    w.arm.R[1] = 2.5e-4;
+  }
   const rt::AttitudeGains g = rt::design_attitude_gains(kArms, w);
   for (int k = 0; k < kN; ++k) {
     cfg.kp[L::kRot + k] = g.Kp(k, k);

@@ -192,7 +192,7 @@ TEST(ScaledPlant, NominalIsTheBakedModelAndScalingReachesIt) {
 
 // ---- Closed loop ------------------------------------------------------------------------------
 
-// Measured: 0.395 cm, z 0.003 cm, 0.274 deg.
+// Measured: 0.387 cm, z 0.002 cm, 0.265 deg.
 TEST(FlightClosedLoop, FullReferenceFliesTheLevelSquare) {
   const double T = scenario_s("level-square");
   const at::ResultN<kN> r = run<FullModel>("level-square", rt::AttitudeReference::Full, false, T);
@@ -208,7 +208,7 @@ TEST(FlightClosedLoop, ThesisReferenceFliesTheLevelSquare) {
   expect_tracks(r, T, {1e9, kThesisZLimit, kThesisAttitudeLimitDeg});
 }
 
-// Measured: 0.23 cm, 0.473 deg, arms 0.53 deg.
+// Measured: 0.24 cm, 0.473 deg, arms 0.53 deg.
 TEST(FlightClosedLoop, FullReferenceHoldsPositionThroughYawAndPitch) {
   const double T = scenario_s("yaw-pitch");
   const at::ResultN<kN> r = run<FullModel>("yaw-pitch", rt::AttitudeReference::Full, false, T);
@@ -217,8 +217,7 @@ TEST(FlightClosedLoop, FullReferenceHoldsPositionThroughYawAndPitch) {
 }
 
 // Negative control: Xi's feedback derivatives on the set-points' path (the loop through the arms'
-// lag of docs/CONTROL.md) must break what the test above asserts (measured: arms 2.3 deg by 27.5 s,
-// unbounded at 35.7 s of the whole experiment).
+// lag of docs/CONTROL.md) must break what the test above asserts (measured: arms 2.27 deg by 27.5 s).
 TEST(FlightClosedLoop, NegativeControlPositionFeedbackRatesFails) {
   if (ttgen::test::short_closed_loops()) GTEST_SKIP() << "the divergence comes in the pitch move, after the shortened-further scenario";
   const double T = scenario_s("yaw-pitch");
@@ -253,11 +252,11 @@ at::ResultN<kN> monte_carlo_run(unsigned seed, double seconds,
 
 // Seed 14 of the Monte Carlo (+-20 %) combines a heavier twist (I_A_xx 1.19), a stronger propeller
 // (c_p 1.17) and a shorter shaft (l_S 0.86): the base's 0.8 Hz pitch and roll against the arms'
-// twists, which the critically damped twist of `full` carries (measured: bounded, 1.06 cm, 0.374 deg, arms 1.42 deg
+// twists, which the critically damped twist of `full` carries (measured: bounded, 1.02 cm, 0.359 deg, arms 1.49 deg
 // in the first two edges). With ch. 3's twist damping (zeta 0.72) it grows until the arms leave the
-// envelope at 9.8 s of the square (the negative control).
+// envelope at 11.7 s of the square (the negative control).
 TEST(FlightMonteCarlo, Seed14IsBoundedWithTheCriticallyDampedTwist) {
-  if (ttgen::test::short_closed_loops()) GTEST_SKIP() << "the divergence comes at 9.8 s, after the shortened-further scenario";
+  if (ttgen::test::short_closed_loops()) GTEST_SKIP() << "the divergence comes at 11.7 s, after the shortened-further scenario";
   const double T = scenario_s("level-square");
   const at::ResultN<kN> r = monte_carlo_run(14, T);
   print("level-square, full, Monte Carlo seed 14", r);
@@ -268,6 +267,33 @@ TEST(FlightMonteCarlo, Seed14IsBoundedWithTheCriticallyDampedTwist) {
   });
   print("level-square, full, Monte Carlo seed 14, ch. 3's twist damping (negative control)", thesis_damping);
   EXPECT_FALSE(tracks(thesis_damping, T, {0.05}));
+}
+
+// Through 90 deg of roll (roll-90, 26 s): arms 2 and 4 (twist axes along y) tilt to 90 deg, where
+// the twist no longer moves the thrust. The robust allocation stays bounded (measured 0.85 cm,
+// 1.94 deg, arms 4.53 deg); A^+ and atan2 do not (the arms leave the envelope at 8.3 s), nor does
+// the robust allocation with ch. 3's tilt gains (12.3 s: a 1.7 Hz oscillation of those tilts, which
+// carry the roll there), the negative control of the stiffer tilts under `full`.
+TEST(FlightClosedLoop, RobustAllocationFliesThroughNinetyDegreesOfRoll) {
+  if (ttgen::test::short_closed_loops()) GTEST_SKIP() << "the singularity comes at 8-12 s";
+  const double T = at::make_experiment("roll-90", false, true).duration;
+  const auto robust = [](auto& cfg) { cfg.ik_method = rt::ArmIk::Robust; };
+  const at::ResultN<kN> r = run<FullModel>("roll-90", rt::AttitudeReference::Full, false, T, robust);
+  print("roll-90, full, robust allocation", r);
+  expect_tracks(r, T, {0.015, 0.005, 2.5, 6.0});
+  const at::ResultN<kN> thesis = run<FullModel>("roll-90", rt::AttitudeReference::Full, false, T);
+  print("roll-90, full, A+ and atan2", thesis);
+  EXPECT_FALSE(thesis.metrics.bounded());
+  const at::ResultN<kN> soft = run<FullModel>("roll-90", rt::AttitudeReference::Full, false, T, [&](auto& cfg) {
+    robust(cfg);
+    const rt::AttitudeGains g = rt::design_attitude_gains(at::kArms);  // ch. 3's arm weights
+    for (int i = 0; i < at::kArms; ++i) {
+      cfg.kp[7 + 3 * i] = g.Kp(4 + 3 * i, 4 + 3 * i);
+      cfg.kd[7 + 3 * i] = g.Kd(4 + 3 * i, 4 + 3 * i);
+    }
+  });
+  print("roll-90, full, robust allocation, ch. 3's tilt gains (negative control)", soft);
+  EXPECT_FALSE(soft.metrics.bounded());
 }
 
 // MuJoCo stepping the MJCF of the same model closes the same loop: over the hover and the start of
