@@ -251,13 +251,14 @@ BENCHMARK_CAPTURE(BM_mujoco_cycled, ideal_forward, "ideal", MujocoCall::Forward)
 // atan IK, 1 kHz), cycling over 64 states near hover around the reference. The states come in
 // pairs of opposite position errors, so the LQI integral returns to zero every cycle instead of
 // winding up over millions of calls.
-void BM_controller_step(benchmark::State& st) {
+void BM_controller_step(benchmark::State& st, ttgen::runtime::ArmIk ik) {
   namespace at = ttgen::experiments::attitude;
   using C = at::Controller<at::FullControlModel>;
   const ttgen::Model model = ttgen::load_model(TTGEN_SOURCE_DIR "/models/twist_tilt.yaml", "full", "ideal");
   const at::Copter copter = at::copter_from_model(model);
   C controller;
-  if (!controller.configure(at::controller_config<at::FullControlModel>(copter, ttgen::runtime::AttitudeReference::Thesis))) {
+  if (!controller.configure(
+          at::controller_config<at::FullControlModel>(copter, ttgen::runtime::AttitudeReference::Thesis, 1000.0, ik))) {
     st.SkipWithError("allocation matrix without rank 6");
     return;
   }
@@ -289,7 +290,9 @@ void BM_controller_step(benchmark::State& st) {
     benchmark::ClobberMemory();
   }
 }
-BENCHMARK(BM_controller_step)->Name("controller_step/hierarchical/thesis_ideal(64)");
+BENCHMARK_CAPTURE(BM_controller_step, atan, ttgen::runtime::ArmIk::Atan)->Name("controller_step/hierarchical/thesis_ideal(64)");
+BENCHMARK_CAPTURE(BM_controller_step, robust, ttgen::runtime::ArmIk::Robust)
+    ->Name("controller_step/hierarchical/thesis_ideal/robust(64)");
 
 // The derivation: load, derive, compile, check and render (no file written).
 void BM_derive(benchmark::State& st, const char* variant, const char* rules, const char* params) {
