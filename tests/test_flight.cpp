@@ -112,22 +112,27 @@ TEST(PositionGains, StableAndIntegralGainAnalytic) {
 // ---- The controller with the base free --------------------------------------------------------
 
 // At hover the inertial force is the weight, vertical, and the mapper gets it in B; compute() does
-// not allocate.
+// not allocate, with either allocation.
 TEST(FlightController, HoverIsTheWeightAndHeapFree) {
   const at::Copter c = copter();
-  at::Controller<ThesisModel> ctrl;
-  ASSERT_TRUE(ctrl.configure(at::controller_config<ThesisModel>(c, rt::AttitudeReference::Full)));
-  at::VecN<kN> q, qd;
-  at::initial_state<kN>(c, q, qd);
-  at::Controller<ThesisModel>::BaseReference r;
-  at::Controller<ThesisModel>::Output out{};
-  const long before = g_allocations.load();
-  for (int k = 0; k < 10; ++k) ctrl.compute(r, q.data(), qd.data(), out);
-  EXPECT_EQ(g_allocations.load() - before, 0);
-  EXPECT_NEAR(out.tau[0], 0.0, 1e-12);
-  EXPECT_NEAR(out.tau[1], 0.0, 1e-12);
-  EXPECT_NEAR(out.tau[2], c.mass * c.g0, 1e-12);
-  EXPECT_NEAR(out.wrench[2], c.mass * c.g0, 1e-12);
+  for (const rt::ArmIk ik : {rt::ArmIk::Atan, rt::ArmIk::Robust}) {
+    at::Controller<ThesisModel> ctrl;
+    ASSERT_TRUE(ctrl.configure(at::controller_config<ThesisModel>(c, rt::AttitudeReference::Full, 1000.0, ik)));
+    at::VecN<kN> q, qd;
+    at::initial_state<kN>(c, q, qd);
+    at::Controller<ThesisModel>::BaseReference r;
+    at::Controller<ThesisModel>::Output out{};
+    const long before = g_allocations.load();
+    for (int k = 0; k < 10; ++k) ctrl.compute(r, q.data(), qd.data(), out);
+    EXPECT_EQ(g_allocations.load() - before, 0);
+    EXPECT_NEAR(out.tau[0], 0.0, 1e-12);
+    EXPECT_NEAR(out.tau[1], 0.0, 1e-12);
+    EXPECT_NEAR(out.tau[2], c.mass * c.g0, 1e-12);
+    EXPECT_NEAR(out.wrench[2], c.mass * c.g0, 1e-12);
+    double lift = 0;  // the thrusts the set-points make carry the weight
+    for (int i = 0; i < at::kArms; ++i) lift += c.c_p * out.thrust[3 * i + 2];
+    EXPECT_NEAR(lift, c.mass * c.g0, 1e-9);
+  }
 }
 
 // The mapper's force is R_NB^T Xi with the model's own R_NB: at a tilted, yawed attitude and away
