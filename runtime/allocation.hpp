@@ -84,6 +84,7 @@ class Allocation {
 
   // Builds A and A^+; false (and the mapper unusable) if A does not have full row rank 6.
   bool configure(const ArmGeometry<T> (&arms)[NArms], T c_p, T c_t) {
+    c_p_ = c_p;
     for (int i = 0; i < NArms; ++i) {
       const ArmGeometry<T>& g = arms[i];
       for (int r = 0; r < 3; ++r)
@@ -120,6 +121,7 @@ class Allocation {
   }
 
   bool ok() const { return ok_; }
+  T c_p() const { return c_p_; }
   T A(int r, int c) const { return A_[r][c]; }
   T pinv(int r, int c) const { return pinv_[r][c]; }
 
@@ -143,6 +145,7 @@ class Allocation {
  private:
   T A_[6][kCols] = {};
   T pinv_[kCols][6] = {};
+  T c_p_ = T(0);
   bool ok_ = false;
 };
 

@@ -63,13 +63,19 @@ inline void in_mount_frame(const ArmGeometry<T>& g, const T* x_B, T* x) {
   x[2] = linalg::dot3(e3, x_B);
 }
 
+// A vector of the arm's mount frame in B (the inverse of in_mount_frame).
+template <typename T>
+inline void from_mount_frame(const ArmGeometry<T>& g, const T* x, T* x_B) {
+  T e3[3];
+  linalg::cross(g.twist_axis, g.tilt_axis, e3);
+  for (int r = 0; r < 3; ++r) x_B[r] = x[0] * g.twist_axis[r] + x[1] * g.tilt_axis[r] + x[2] * e3[r];
+}
+
 // The arm's propeller axis p3 in B for given angles (the forward kinematics the IK inverts).
 template <typename T>
 inline void arm_thrust_direction(const ArmGeometry<T>& g, T alpha, T beta, T* p3_B) {
-  T e3[3];
-  linalg::cross(g.twist_axis, g.tilt_axis, e3);
   const T n[3] = {std::sin(beta), -std::sin(alpha) * std::cos(beta), std::cos(alpha) * std::cos(beta)};
-  for (int r = 0; r < 3; ++r) p3_B[r] = n[0] * g.twist_axis[r] + n[1] * g.tilt_axis[r] + n[2] * e3[r];
+  from_mount_frame(g, n, p3_B);
 }
 
 // t_B: the desired thrust vector gd^2 p3 in B; alpha_now, beta_now: the angles the branch is

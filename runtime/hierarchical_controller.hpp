@@ -434,7 +434,7 @@ class HierarchicalController {
     if (cfg_.ik_method == ArmIk::Robust) {
       ArmSetpoint<T> from[NArms], to[NArms];
       for (int i = 0; i < NArms; ++i) from[i] = {near.value[i][0], near.value[i][1], near.value[i][2]};
-      robust_allocation(alloc_, cfg_.arms, cfg_.c_p, u, from, cfg_.robust, to, t);
+      robust_allocation(alloc_, cfg_.arms, u, from, cfg_.robust, to, t);
       for (int i = 0; i < NArms; ++i) {
         sp[i][0] = to[i].alpha;
         sp[i][1] = to[i].beta;

@@ -51,10 +51,11 @@ struct RobustAllocationParameters {
 // from / to: the arms' set-points (alpha, beta, gd) before and after; u: the wrench [F_B; tau_B].
 // Writes t, the thrust vectors (gd_i^2 p3_i in B) the new set-points make.
 template <typename T, int NArms>
-inline void robust_allocation(const Allocation<T, NArms>& alloc, const ArmGeometry<T> (&arms)[NArms], T c_p,
-                              const T* u, const ArmSetpoint<T> (&from)[NArms], const RobustAllocationParameters<T>& p,
+inline void robust_allocation(const Allocation<T, NArms>& alloc, const ArmGeometry<T> (&arms)[NArms], const T* u,
+                              const ArmSetpoint<T> (&from)[NArms], const RobustAllocationParameters<T>& p,
                               ArmSetpoint<T> (&to)[NArms], T* t) {
   constexpr int n = 3 * NArms;
+  const T c_p = alloc.c_p();
   T t_star[n];
   alloc.thrust_vectors(u, t_star);
   T x[NArms][3];
@@ -72,20 +73,12 @@ inline void robust_allocation(const Allocation<T, NArms>& alloc, const ArmGeomet
       const T sa = std::sin(x[i][0]), ca = std::cos(x[i][0]), sb = std::sin(x[i][1]), cb = std::cos(x[i][1]);
       const T p3[3] = {sb, -sa * cb, ca * cb}, a[3] = {T(0), -ca, -sa}, b[3] = {cb, sa * sb, -ca * sb};
       const T w_eff = (x[i][2] > p.w_floor ? x[i][2] : p.w_floor) / ws;
-      T cols[3][3];
-      for (int r = 0; r < 3; ++r) {
-        cols[0][r] = w_eff * cb * a[r];
-        cols[1][r] = w_eff * b[r];
-        cols[2][r] = p3[r];
-      }
-      const ArmGeometry<T>& g = arms[i];
-      T e3[3];
-      linalg::cross(g.twist_axis, g.tilt_axis, e3);
-      for (int c = 0; c < 3; ++c)
-        for (int r = 0; r < 3; ++r)
-          J[3 * i + c][r] = cols[c][0] * g.twist_axis[r] + cols[c][1] * g.tilt_axis[r] + cols[c][2] * e3[r];
-      for (int r = 0; r < 3; ++r)
-        t[3 * i + r] = x[i][2] * (p3[0] * g.twist_axis[r] + p3[1] * g.tilt_axis[r] + p3[2] * e3[r]);
+      const T col_alpha[3] = {w_eff * cb * a[0], w_eff * cb * a[1], w_eff * cb * a[2]};
+      const T col_beta[3] = {w_eff * b[0], w_eff * b[1], w_eff * b[2]};
+      from_mount_frame(arms[i], col_alpha, J[3 * i]);
+      from_mount_frame(arms[i], col_beta, J[3 * i + 1]);
+      from_mount_frame(arms[i], p3, J[3 * i + 2]);  // p3 in B
+      for (int r = 0; r < 3; ++r) t[3 * i + r] = x[i][2] * J[3 * i + 2][r];
     }
     T At[6];
     alloc.wrench(t, At);

@@ -241,7 +241,7 @@ TEST(RobustAllocation, ConvergesToTheThesissAllocationAwayFromSingularities) {
       sp[i] = {target[i].alpha + d(rng), target[i].beta + d(rng), target[i].gamma_dot * (1.0 + d(rng))};
     double t[12];
     for (int k = 0; k < 200; ++k) {
-      rt::robust_allocation(f.a, f.arms, f.c.c_p, u, sp, f.p, next, t);
+      rt::robust_allocation(f.a, f.arms, u, sp, f.p, next, t);
       for (int i = 0; i < 4; ++i) sp[i] = next[i];
     }
     for (int i = 0; i < 4; ++i)
@@ -250,8 +250,8 @@ TEST(RobustAllocation, ConvergesToTheThesissAllocationAwayFromSingularities) {
     worst_wrench = std::max(worst_wrench, f.wrench_error(t, u));
   }
   std::printf("robust vs thesis set-points after 200 calls, worst %.2e; wrench error %.2e\n", worst, worst_wrench);
-  EXPECT_LT(worst, 1e-9);
-  EXPECT_LT(worst_wrench, 1e-9);
+  EXPECT_LT(worst, 6e-15);  // measured 6.1e-16
+  EXPECT_LT(worst_wrench, 1.5e-15);  // measured 1.5e-16
 }
 
 // Rolled by 90 deg the weight is along the base's y axis, so A^+ gives arms 2 and 4 (twist axes
@@ -279,7 +279,7 @@ TEST(RobustAllocation, TiltOfNinetyDegreesDoesNotSwingTheTwist) {
     rt::ArmSetpoint<double> before[4];
     for (int i = 0; i < 4; ++i) before[i] = atan_sp[i];
     f.thesis(u, atan_sp);
-    rt::robust_allocation(f.a, f.arms, f.c.c_p, u, robust_sp, f.p, next, t);
+    rt::robust_allocation(f.a, f.arms, u, robust_sp, f.p, next, t);
     for (int i : {1, 3}) {
       atan_step = std::max(atan_step, std::abs(atan_sp[i].alpha - before[i].alpha));
       robust_step = std::max(robust_step, std::abs(next[i].alpha - robust_sp[i].alpha));
@@ -290,8 +290,8 @@ TEST(RobustAllocation, TiltOfNinetyDegreesDoesNotSwingTheTwist) {
   std::printf("arms 2 and 4, twist step per call: atan2 %.4f rad, robust %.5f rad; robust wrench error %.2e\n",
               atan_step, robust_step, robust_error);
   EXPECT_GT(atan_step, 0.049);
-  EXPECT_LT(robust_step, 0.1 * atan_step);
-  EXPECT_LT(robust_error, 1e-3);
+  EXPECT_LT(robust_step, 0.01 * atan_step);  // measured 6e-4 of it
+  EXPECT_LT(robust_error, 3e-7);  // measured 2.6e-8
 }
 
 // A roll torque that takes the share of the weight of the arm at -y through zero and reverses it:
@@ -319,7 +319,7 @@ TEST(RobustAllocation, ThrustThroughZeroTurnsTheArmGradually) {
     rt::ArmSetpoint<double> before[4];
     for (int i = 0; i < 4; ++i) before[i] = atan_sp[i];
     f.thesis(u, atan_sp);
-    rt::robust_allocation(f.a, f.arms, f.c.c_p, u, robust_sp, f.p, next, t);
+    rt::robust_allocation(f.a, f.arms, u, robust_sp, f.p, next, t);
     for (int i = 0; i < 4; ++i) {
       atan_step = std::max({atan_step, std::abs(atan_sp[i].alpha - before[i].alpha), std::abs(atan_sp[i].beta - before[i].beta)});
       robust_step = std::max({robust_step, std::abs(next[i].alpha - robust_sp[i].alpha), std::abs(next[i].beta - robust_sp[i].beta)});
@@ -332,12 +332,12 @@ TEST(RobustAllocation, ThrustThroughZeroTurnsTheArmGradually) {
   const double* t_low = t_star + 3 * low;
   rt::arm_thrust_direction(f.arms[low], robust_sp[low].alpha, robust_sp[low].beta, p3);
   const double along = rt::linalg::dot3(p3, t_low) / std::sqrt(rt::linalg::dot3(t_low, t_low));
-  std::printf("largest angle step: atan2 %.3f rad, robust %.4f rad; the arm at -y at the end: p3 . t*/|t*| = %.6f, "
-              "wrench error %.2e\n", atan_step, robust_step, along, f.wrench_error(t, u));
+  std::printf("largest angle step: atan2 %.3f rad, robust %.4f rad; the arm at -y at the end: 1 - p3 . t*/|t*| = %.2e, "
+              "wrench error %.2e\n", atan_step, robust_step, 1.0 - along, f.wrench_error(t, u));
   EXPECT_LT(t_low[2], 0.0);  // the thesis's thrust of that arm did reverse
   EXPECT_LE(robust_step, f.p.max_step + 1e-12);
-  EXPECT_GT(along, 0.9999);
-  EXPECT_LT(f.wrench_error(t, u), 1e-6);
+  EXPECT_GT(along, 1.0 - 1e-14);  // measured 1 - 0
+  EXPECT_LT(f.wrench_error(t, u), 1e-15);  // measured 7e-17
 }
 
 // ---- Gains and controller ---------------------------------------------------------------------

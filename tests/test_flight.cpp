@@ -131,7 +131,9 @@ TEST(FlightController, HoverIsTheWeightAndHeapFree) {
     EXPECT_NEAR(out.wrench[2], c.mass * c.g0, 1e-12);
     double lift = 0;  // the thrusts the set-points make carry the weight
     for (int i = 0; i < at::kArms; ++i) lift += c.c_p * out.thrust[3 * i + 2];
-    EXPECT_NEAR(lift, c.mass * c.g0, 1e-9);
+    std::printf("hover, %s allocation: lift - weight %.2e N\n", ik == rt::ArmIk::Robust ? "robust" : "thesis",
+                lift - c.mass * c.g0);
+    EXPECT_NEAR(lift, c.mass * c.g0, 4e-14);  // measured 3.6e-15 N
   }
 }
 
