@@ -124,10 +124,21 @@ class CppPrinter {
 };
 
 // The start of a function body: the speeds of the coordinates the program uses, the sin and cos of
-// its angles (both from one sin_cos call each), then its shared temporaries.
+// its angles (all of them from one sin_cos call over an array, which the compiler vectorizes),
+// then its shared temporaries.
 struct FunctionBody {
   data locals{data::type::list}, angles{data::type::list}, temporaries{data::type::list};
+  std::string angle_values;  // the initializer of the angles array: "{q[k_psi], q[k_theta]}"
+  int angle_count = 0;
   int temps = 0, trig = 0;
+  void set_on(data& fn) const {
+    fn.set("locals", locals);
+    fn.set("has_angles", angle_count > 0);
+    fn.set("angle_count", std::to_string(angle_count));
+    fn.set("angle_values", angle_values);
+    fn.set("angles", angles);
+    fn.set("temporaries", temporaries);
+  }
 };
 
 FunctionBody program_body(const Program& program, CppPrinter& printer, const Model& model, const Syntax& syntax) {
@@ -150,12 +161,16 @@ FunctionBody program_body(const Program& program, CppPrinter& printer, const Mod
     b.trig += sin_used + cos_used;
     if (sin_used || cos_used) {
       data a;
-      a.set("angle", "q[" + idx + "]");
+      a.set("index", std::to_string(b.angle_count++));
+      a.set("sin", sin_used);
+      a.set("cos", cos_used);
       a.set("s", c.s.get_name());
       a.set("c", c.c.get_name());
       b.angles.push_back(a);
+      b.angle_values += (b.angle_values.empty() ? "" : ", ") + std::string("q[") + idx + "]";
     }
   }
+  b.angle_values = "{" + b.angle_values + "}";
   for (size_t node = 0; node < program.nodes().size(); ++node) {
     if (!program.is_temporary(static_cast<int>(node))) continue;
     data t;
@@ -291,9 +306,7 @@ Fused fused_functions(const Model& model, const std::vector<Program>& programs, 
     fn.set("op_summary", summary_text(ops, body.trig, body.temps, tail));
     fn.set("inputs", names(inputs));
     fn.set("outputs", names(outputs));
-    fn.set("locals", body.locals);
-    fn.set("angles", body.angles);
-    fn.set("temporaries", body.temporaries);
+    body.set_on(fn);
     fn.set("statements", st.list_);
     result.functions.push_back(fn);
     result.emitted.push_back({name, ops, body.temps, body.trig});
@@ -543,9 +556,7 @@ EmitResult render(const Derivation& d, const EmitOptions& options) {
     f.set("doc", docs[f_index]);
     f.set("op_summary", summary_text(ops, body.trig, body.temps, std::to_string(program.outputs().size()) + " nonzero entries"));
     f.set("out_size", std::to_string(out.rows * out.cols));
-    f.set("locals", body.locals);
-    f.set("angles", body.angles);
-    f.set("temporaries", body.temporaries);
+    body.set_on(f);
     f.set("assignments", assignments);
     functions.push_back(f);
     result.functions.push_back({out.name, ops, body.temps, body.trig});

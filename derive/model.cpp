@@ -133,7 +133,8 @@ const std::set<std::string> kCppKeywords = {
 const std::set<std::string> kGeneratedNames = {"T", "q", "qd", "p", "out", "M", "C", "Cqd", "f", "d", "g", "Params",
                                                 "ParameterSet", "Parameters", "Equations", "Coordinate", "kSize",
                                                 "kNoLimit", "kTorqueLimit", "kRuntimeParams", "qdd", "tau", "bias",
-                                                "ttgen_real", "restrict", "sin_cos", "kFastMath"};
+                                                "ttgen_real", "restrict", "sin_cos", "sin_cos_polynomial", "kFastMath",
+                                                "angles", "sin_angles", "cos_angles"};
 
 // Names the emitted code itself uses for locals: temporaries t<k>, sin/cos s_<q>/c_<q>, speeds
 // <q>_dot, accelerations <q>_ddot, and in the fused functions the entries m_<i>_<j>, a_<i>_<j>, l_<i>_<j> of M and its

@@ -50,10 +50,10 @@ constexpr double kTorqueLimit[kSize] = {
     ParameterSet::tau_max,  // q2
 };
 
-// sin and cos of one angle, inline and without branches on the angle's value (glibc's calls took a
-// quarter to 40 % of a call of the functions below): x is reduced to r in [-pi/4, pi/4] by
-// x - k pi/2 with pi/2 in three parts (Cody-Waite), then fdlibm's minimax polynomials in r, and k's
-// quadrant chooses and signs them. Within 2.3e-16 (float: 1.2e-7) of std::sin and std::cos
+// sin and cos, inline and without branches on the angle's value (glibc's calls took a quarter to
+// 40 % of a call of the functions below): x is reduced to r in [-pi/4, pi/4] by x - k pi/2 with
+// pi/2 in three parts (Cody-Waite), then fdlibm's minimax polynomials in r, and k's quadrant
+// chooses and signs them. Within 2.3e-16 (float: 1.2e-7) of std::sin and std::cos
 // (tests/test_generated.cpp). Beyond |x| = 1e6 (float: 8192), where the reduction loses digits, for
 // inf and NaN, and under -ffast-math, it calls std::sin and std::cos.
 #ifdef __FAST_MATH__  // which would reassociate the reduction: it needs IEEE order
@@ -62,26 +62,48 @@ constexpr bool kFastMath = true;
 constexpr bool kFastMath = false;
 #endif
 
-// (The standard library's case first, returning: with the polynomial first and the calls after
-// it, inverse_dynamics exact/cad took 1.0 us instead of 0.35 us, measured.)
+// The polynomial path, for |x| <= 1e6. The quadrant k mod 4 is taken in floating point (m = k -
+// 4 round(k/4) in -2..2, every step exact), not from an integer, so that a loop of these vectorizes.
+inline void sin_cos_polynomial(double x, double& s, double& c) {
+  const double kx = x * 0.63661977236758134308;                     // 2/pi
+  const double k = (kx + 6755399441055744.0) - 6755399441055744.0;  // kx rounded, by 1.5 * 2^52
+  const double r = ((x - k * 1.57079632673412561417) - k * 6.07710050630396597660e-11) - k * 2.02226624879595063154e-21;
+  const double z = r * r;
+  const double sin_r = r + r * z * (-1.66666666666666324348e-01 + z * (8.33333333332248946124e-03 + z * (-1.98412698298579493134e-04 + z * (2.75573137070700676789e-06 + z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)))));
+  const double cos_r = 1.0 - 0.5 * z + z * z * (4.16666666666666019037e-02 + z * (-1.38888888888741095749e-03 + z * (2.48015872894767294178e-05 + z * (-2.75573143513906633035e-07 + z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11)))));
+  // Odd quadrants (m = +-1) swap sin and cos; quadrants 2 and 3 (m = +-2, -1) flip both signs.
+  const double m = k - 4.0 * ((k * 0.25 + 6755399441055744.0) - 6755399441055744.0);
+  const double a = std::fabs(m);
+  const double odd = a * (2.0 - a), even = 1.0 - odd;
+  const double sign = 1.0 - (a * (a - 1.0) + odd * (1.0 - m));
+  s = (sin_r * even + cos_r * odd) * sign;
+  c = (cos_r * even - sin_r * odd) * sign;
+}
+
+inline void sin_cos_polynomial(float x, float& s, float& c) {
+  const float kx = x * 0.636619772f;                 // 2/pi
+  const float k = (kx + 12582912.0f) - 12582912.0f;  // kx rounded, by 1.5 * 2^23
+  const float r = ((x - k * 1.5703125f) - k * 4.837512969970703125e-4f) - k * 7.54978995489188216e-8f;
+  const float z = r * r;
+  const float sin_r = r + r * z * (-1.6666654611e-1f + z * (8.3321608736e-3f + z * -1.9515295891e-4f));
+  const float cos_r = 1.0f - 0.5f * z + z * z * (4.166664568298827e-2f + z * (-1.388731625493765e-3f + z * 2.443315711809948e-5f));
+  const float m = k - 4.0f * ((k * 0.25f + 12582912.0f) - 12582912.0f);
+  const float a = std::fabs(m);
+  const float odd = a * (2.0f - a), even = 1.0f - odd;
+  const float sign = 1.0f - (a * (a - 1.0f) + odd * (1.0f - m));
+  s = (sin_r * even + cos_r * odd) * sign;
+  c = (cos_r * even - sin_r * odd) * sign;
+}
+
+// One angle. (The standard library's case first, returning: with the polynomial first and the
+// calls after it, inverse_dynamics exact/cad took 1.0 us instead of 0.35 us, measured.)
 inline void sin_cos(double x, double& s, double& c) {
   if (kFastMath || !(std::fabs(x) <= 1.0e6)) {
     s = std::sin(x);
     c = std::cos(x);
     return;
   }
-  const double kx = x * 0.63661977236758134308;                     // 2/pi
-  const double k = (kx + 6755399441055744.0) - 6755399441055744.0;  // kx rounded, by 1.5 * 2^52
-  const long long n = static_cast<long long>(k);
-  const double r = ((x - k * 1.57079632673412561417) - k * 6.07710050630396597660e-11) - k * 2.02226624879595063154e-21;
-  const double z = r * r;
-  const double sin_r = r + r * z * (-1.66666666666666324348e-01 + z * (8.33333333332248946124e-03 + z * (-1.98412698298579493134e-04 + z * (2.75573137070700676789e-06 + z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)))));
-  const double cos_r = 1.0 - 0.5 * z + z * z * (4.16666666666666019037e-02 + z * (-1.38888888888741095749e-03 + z * (2.48015872894767294178e-05 + z * (-2.75573143513906633035e-07 + z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11)))));
-  // n mod 4, the quadrant: odd n swaps sin and cos, n & 2 flips both signs (products by 0 and +-1, exact).
-  const double odd = static_cast<double>(n & 1), even = 1.0 - odd;
-  const double sign = static_cast<double>(1 - (n & 2));
-  s = (sin_r * even + cos_r * odd) * sign;
-  c = (cos_r * even - sin_r * odd) * sign;
+  sin_cos_polynomial(x, s, c);
 }
 
 inline void sin_cos(float x, float& s, float& c) {
@@ -90,17 +112,7 @@ inline void sin_cos(float x, float& s, float& c) {
     c = std::cos(x);
     return;
   }
-  const float kx = x * 0.636619772f;                     // 2/pi
-  const float k = (kx + 12582912.0f) - 12582912.0f;      // kx rounded, by 1.5 * 2^23
-  const int n = static_cast<int>(k);
-  const float r = ((x - k * 1.5703125f) - k * 4.837512969970703125e-4f) - k * 7.54978995489188216e-8f;
-  const float z = r * r;
-  const float sin_r = r + r * z * (-1.6666654611e-1f + z * (8.3321608736e-3f + z * -1.9515295891e-4f));
-  const float cos_r = 1.0f - 0.5f * z + z * z * (4.166664568298827e-2f + z * (-1.388731625493765e-3f + z * 2.443315711809948e-5f));
-  const float odd = static_cast<float>(n & 1), even = 1.0f - odd;
-  const float sign = static_cast<float>(1 - (n & 2));
-  s = (sin_r * even + cos_r * odd) * sign;
-  c = (cos_r * even - sin_r * odd) * sign;
+  sin_cos_polynomial(x, s, c);
 }
 
 // Any other scalar type.
@@ -112,12 +124,45 @@ inline void sin_cos(T x, T& s, T& c) {
   c = cos(x);
 }
 
+// All of a function's angles at once, the same values as one at a time: a range check over all,
+// then one loop of the polynomial, which the compiler vectorizes (2 doubles or 4 floats per SSE2
+// instruction: the 15 angles of the 18-DOF copter took 77 ns instead of 118, measured).
+template <int N>
+inline void sin_cos(const double (&x)[N], double (&s)[N], double (&c)[N]) {
+  bool polynomial = !kFastMath;
+  for (int i = 0; i < N; ++i) polynomial &= std::fabs(x[i]) <= 1.0e6;
+  if (!polynomial) {
+    for (int i = 0; i < N; ++i) sin_cos(x[i], s[i], c[i]);
+    return;
+  }
+  for (int i = 0; i < N; ++i) sin_cos_polynomial(x[i], s[i], c[i]);
+}
+
+template <int N>
+inline void sin_cos(const float (&x)[N], float (&s)[N], float (&c)[N]) {
+  bool polynomial = !kFastMath;
+  for (int i = 0; i < N; ++i) polynomial &= std::fabs(x[i]) <= 8192.0f;
+  if (!polynomial) {
+    for (int i = 0; i < N; ++i) sin_cos(x[i], s[i], c[i]);
+    return;
+  }
+  for (int i = 0; i < N; ++i) sin_cos_polynomial(x[i], s[i], c[i]);
+}
+
+template <typename T, int N>
+inline void sin_cos(const T (&x)[N], T (&s)[N], T (&c)[N]) {
+  for (int i = 0; i < N; ++i) sin_cos(x[i], s[i], c[i]);
+}
+
 // M(q), row-major n x n, symmetric positive definite
 // 7 operations (3 add, 4 mul, 0 div, 0 abs), 2 sin/cos, 0 temporaries, 3 nonzero entries
 template <typename T>
 inline void mass_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
-  T s_q2, c_q2;
-  sin_cos(q[k_q2], s_q2, c_q2);
+  const T angles[1] = {q[k_q2]};
+  T sin_angles[1], cos_angles[1];
+  sin_cos(angles, sin_angles, cos_angles);
+  const T s_q2 = sin_angles[0];
+  const T c_q2 = cos_angles[0];
   out[0] = -(T(0.01521612)*s_q2*s_q2 - T(0.16)*c_q2 - T(0.3428398));
   out[1] = T(0.0341336) + T(0.064)*c_q2;
   out[3] = T(0.042667);
@@ -130,8 +175,11 @@ template <typename T>
 inline void coriolis_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T q1_dot = qd[k_q1];
   const T q2_dot = qd[k_q2];
-  T s_q2, c_q2;
-  sin_cos(q[k_q2], s_q2, c_q2);
+  const T angles[1] = {q[k_q2]};
+  T sin_angles[1], cos_angles[1];
+  sin_cos(angles, sin_angles, cos_angles);
+  const T s_q2 = sin_angles[0];
+  const T c_q2 = cos_angles[0];
   const T t0 = T(0.01521612)*c_q2 + T(0.08);
   const T t1 = s_q2*t0;
   out[0] = -q2_dot*t1;
@@ -146,8 +194,11 @@ template <typename T>
 inline void coriolis_times_qd([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T q1_dot = qd[k_q1];
   const T q2_dot = qd[k_q2];
-  T s_q2, c_q2;
-  sin_cos(q[k_q2], s_q2, c_q2);
+  const T angles[1] = {q[k_q2]};
+  T sin_angles[1], cos_angles[1];
+  sin_cos(angles, sin_angles, cos_angles);
+  const T s_q2 = sin_angles[0];
+  const T c_q2 = cos_angles[0];
   const T t0 = T(0.36)*c_q2 + T(0.64);
   const T t1 = q1_dot*t0;
   const T t2 = T(0.8)*q2_dot + t1;
@@ -186,10 +237,13 @@ inline void drag([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* o
 // 12 operations (4 add, 8 mul, 0 div, 0 abs), 4 sin/cos, 0 temporaries, 2 nonzero entries
 template <typename T>
 inline void gravity([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
-  T s_q1, c_q1;
-  sin_cos(q[k_q1], s_q1, c_q1);
-  T s_q2, c_q2;
-  sin_cos(q[k_q2], s_q2, c_q2);
+  const T angles[2] = {q[k_q1], q[k_q2]};
+  T sin_angles[2], cos_angles[2];
+  sin_cos(angles, sin_angles, cos_angles);
+  const T s_q1 = sin_angles[0];
+  const T c_q1 = cos_angles[0];
+  const T s_q2 = sin_angles[1];
+  const T c_q2 = cos_angles[1];
   out[0] = c_q1*(T(1.25568)*s_q2 - T(0.141264)) + s_q1*(T(6.867) + T(1.5696)*c_q2);
   out[1] = T(1.5696)*c_q1*s_q2 + T(1.25568)*c_q2*s_q1;
 }
@@ -200,10 +254,13 @@ template <typename T>
 inline void dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* M, T* bias) {
   const T q1_dot = qd[k_q1];
   const T q2_dot = qd[k_q2];
-  T s_q1, c_q1;
-  sin_cos(q[k_q1], s_q1, c_q1);
-  T s_q2, c_q2;
-  sin_cos(q[k_q2], s_q2, c_q2);
+  const T angles[2] = {q[k_q1], q[k_q2]};
+  T sin_angles[2], cos_angles[2];
+  sin_cos(angles, sin_angles, cos_angles);
+  const T s_q1 = sin_angles[0];
+  const T c_q1 = cos_angles[0];
+  const T s_q2 = sin_angles[1];
+  const T c_q2 = cos_angles[1];
   const T t0 = T(0.36)*c_q2 + T(0.64);
   const T t1 = T(0.6)*q1_dot*s_q2;
   const T t2 = T(0.6)*q2_dot*t1;
@@ -238,10 +295,13 @@ inline void inverse_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
   const T q1_ddot = qdd[k_q1];
   const T q2_dot = qd[k_q2];
   const T q2_ddot = qdd[k_q2];
-  T s_q1, c_q1;
-  sin_cos(q[k_q1], s_q1, c_q1);
-  T s_q2, c_q2;
-  sin_cos(q[k_q2], s_q2, c_q2);
+  const T angles[2] = {q[k_q1], q[k_q2]};
+  T sin_angles[2], cos_angles[2];
+  sin_cos(angles, sin_angles, cos_angles);
+  const T s_q1 = sin_angles[0];
+  const T c_q1 = cos_angles[0];
+  const T s_q2 = sin_angles[1];
+  const T c_q2 = cos_angles[1];
   const T t0 = T(0.48) - T(0.48)*c_q2;
   const T t1 = T(0.6)*q1_dot*s_q2;
   const T t2 = q1_ddot*t0 + T(0.8)*q2_dot*t1 + T(0.6)*q2_ddot;
@@ -270,10 +330,13 @@ template <typename T>
 inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const T* tau, T* qdd) {
   const T q1_dot = qd[k_q1];
   const T q2_dot = qd[k_q2];
-  T s_q1, c_q1;
-  sin_cos(q[k_q1], s_q1, c_q1);
-  T s_q2, c_q2;
-  sin_cos(q[k_q2], s_q2, c_q2);
+  const T angles[2] = {q[k_q1], q[k_q2]};
+  T sin_angles[2], cos_angles[2];
+  sin_cos(angles, sin_angles, cos_angles);
+  const T s_q1 = sin_angles[0];
+  const T c_q1 = cos_angles[0];
+  const T s_q2 = sin_angles[1];
+  const T c_q2 = cos_angles[1];
   const T t0 = T(0.36)*c_q2 + T(0.64);
   const T t1 = T(0.6)*q1_dot*s_q2;
   const T t2 = T(0.6)*q2_dot*t1;

@@ -113,10 +113,10 @@ constexpr double kTorqueLimit[kSize] = {
     ParameterSet::tau_gamma_max,  // gamma4
 };
 
-// sin and cos of one angle, inline and without branches on the angle's value (glibc's calls took a
-// quarter to 40 % of a call of the functions below): x is reduced to r in [-pi/4, pi/4] by
-// x - k pi/2 with pi/2 in three parts (Cody-Waite), then fdlibm's minimax polynomials in r, and k's
-// quadrant chooses and signs them. Within 2.3e-16 (float: 1.2e-7) of std::sin and std::cos
+// sin and cos, inline and without branches on the angle's value (glibc's calls took a quarter to
+// 40 % of a call of the functions below): x is reduced to r in [-pi/4, pi/4] by x - k pi/2 with
+// pi/2 in three parts (Cody-Waite), then fdlibm's minimax polynomials in r, and k's quadrant
+// chooses and signs them. Within 2.3e-16 (float: 1.2e-7) of std::sin and std::cos
 // (tests/test_generated.cpp). Beyond |x| = 1e6 (float: 8192), where the reduction loses digits, for
 // inf and NaN, and under -ffast-math, it calls std::sin and std::cos.
 #ifdef __FAST_MATH__  // which would reassociate the reduction: it needs IEEE order
@@ -125,26 +125,48 @@ constexpr bool kFastMath = true;
 constexpr bool kFastMath = false;
 #endif
 
-// (The standard library's case first, returning: with the polynomial first and the calls after
-// it, inverse_dynamics exact/cad took 1.0 us instead of 0.35 us, measured.)
+// The polynomial path, for |x| <= 1e6. The quadrant k mod 4 is taken in floating point (m = k -
+// 4 round(k/4) in -2..2, every step exact), not from an integer, so that a loop of these vectorizes.
+inline void sin_cos_polynomial(double x, double& s, double& c) {
+  const double kx = x * 0.63661977236758134308;                     // 2/pi
+  const double k = (kx + 6755399441055744.0) - 6755399441055744.0;  // kx rounded, by 1.5 * 2^52
+  const double r = ((x - k * 1.57079632673412561417) - k * 6.07710050630396597660e-11) - k * 2.02226624879595063154e-21;
+  const double z = r * r;
+  const double sin_r = r + r * z * (-1.66666666666666324348e-01 + z * (8.33333333332248946124e-03 + z * (-1.98412698298579493134e-04 + z * (2.75573137070700676789e-06 + z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)))));
+  const double cos_r = 1.0 - 0.5 * z + z * z * (4.16666666666666019037e-02 + z * (-1.38888888888741095749e-03 + z * (2.48015872894767294178e-05 + z * (-2.75573143513906633035e-07 + z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11)))));
+  // Odd quadrants (m = +-1) swap sin and cos; quadrants 2 and 3 (m = +-2, -1) flip both signs.
+  const double m = k - 4.0 * ((k * 0.25 + 6755399441055744.0) - 6755399441055744.0);
+  const double a = std::fabs(m);
+  const double odd = a * (2.0 - a), even = 1.0 - odd;
+  const double sign = 1.0 - (a * (a - 1.0) + odd * (1.0 - m));
+  s = (sin_r * even + cos_r * odd) * sign;
+  c = (cos_r * even - sin_r * odd) * sign;
+}
+
+inline void sin_cos_polynomial(float x, float& s, float& c) {
+  const float kx = x * 0.636619772f;                 // 2/pi
+  const float k = (kx + 12582912.0f) - 12582912.0f;  // kx rounded, by 1.5 * 2^23
+  const float r = ((x - k * 1.5703125f) - k * 4.837512969970703125e-4f) - k * 7.54978995489188216e-8f;
+  const float z = r * r;
+  const float sin_r = r + r * z * (-1.6666654611e-1f + z * (8.3321608736e-3f + z * -1.9515295891e-4f));
+  const float cos_r = 1.0f - 0.5f * z + z * z * (4.166664568298827e-2f + z * (-1.388731625493765e-3f + z * 2.443315711809948e-5f));
+  const float m = k - 4.0f * ((k * 0.25f + 12582912.0f) - 12582912.0f);
+  const float a = std::fabs(m);
+  const float odd = a * (2.0f - a), even = 1.0f - odd;
+  const float sign = 1.0f - (a * (a - 1.0f) + odd * (1.0f - m));
+  s = (sin_r * even + cos_r * odd) * sign;
+  c = (cos_r * even - sin_r * odd) * sign;
+}
+
+// One angle. (The standard library's case first, returning: with the polynomial first and the
+// calls after it, inverse_dynamics exact/cad took 1.0 us instead of 0.35 us, measured.)
 inline void sin_cos(double x, double& s, double& c) {
   if (kFastMath || !(std::fabs(x) <= 1.0e6)) {
     s = std::sin(x);
     c = std::cos(x);
     return;
   }
-  const double kx = x * 0.63661977236758134308;                     // 2/pi
-  const double k = (kx + 6755399441055744.0) - 6755399441055744.0;  // kx rounded, by 1.5 * 2^52
-  const long long n = static_cast<long long>(k);
-  const double r = ((x - k * 1.57079632673412561417) - k * 6.07710050630396597660e-11) - k * 2.02226624879595063154e-21;
-  const double z = r * r;
-  const double sin_r = r + r * z * (-1.66666666666666324348e-01 + z * (8.33333333332248946124e-03 + z * (-1.98412698298579493134e-04 + z * (2.75573137070700676789e-06 + z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)))));
-  const double cos_r = 1.0 - 0.5 * z + z * z * (4.16666666666666019037e-02 + z * (-1.38888888888741095749e-03 + z * (2.48015872894767294178e-05 + z * (-2.75573143513906633035e-07 + z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11)))));
-  // n mod 4, the quadrant: odd n swaps sin and cos, n & 2 flips both signs (products by 0 and +-1, exact).
-  const double odd = static_cast<double>(n & 1), even = 1.0 - odd;
-  const double sign = static_cast<double>(1 - (n & 2));
-  s = (sin_r * even + cos_r * odd) * sign;
-  c = (cos_r * even - sin_r * odd) * sign;
+  sin_cos_polynomial(x, s, c);
 }
 
 inline void sin_cos(float x, float& s, float& c) {
@@ -153,17 +175,7 @@ inline void sin_cos(float x, float& s, float& c) {
     c = std::cos(x);
     return;
   }
-  const float kx = x * 0.636619772f;                     // 2/pi
-  const float k = (kx + 12582912.0f) - 12582912.0f;      // kx rounded, by 1.5 * 2^23
-  const int n = static_cast<int>(k);
-  const float r = ((x - k * 1.5703125f) - k * 4.837512969970703125e-4f) - k * 7.54978995489188216e-8f;
-  const float z = r * r;
-  const float sin_r = r + r * z * (-1.6666654611e-1f + z * (8.3321608736e-3f + z * -1.9515295891e-4f));
-  const float cos_r = 1.0f - 0.5f * z + z * z * (4.166664568298827e-2f + z * (-1.388731625493765e-3f + z * 2.443315711809948e-5f));
-  const float odd = static_cast<float>(n & 1), even = 1.0f - odd;
-  const float sign = static_cast<float>(1 - (n & 2));
-  s = (sin_r * even + cos_r * odd) * sign;
-  c = (cos_r * even - sin_r * odd) * sign;
+  sin_cos_polynomial(x, s, c);
 }
 
 // Any other scalar type.
@@ -175,32 +187,65 @@ inline void sin_cos(T x, T& s, T& c) {
   c = cos(x);
 }
 
+// All of a function's angles at once, the same values as one at a time: a range check over all,
+// then one loop of the polynomial, which the compiler vectorizes (2 doubles or 4 floats per SSE2
+// instruction: the 15 angles of the 18-DOF copter took 77 ns instead of 118, measured).
+template <int N>
+inline void sin_cos(const double (&x)[N], double (&s)[N], double (&c)[N]) {
+  bool polynomial = !kFastMath;
+  for (int i = 0; i < N; ++i) polynomial &= std::fabs(x[i]) <= 1.0e6;
+  if (!polynomial) {
+    for (int i = 0; i < N; ++i) sin_cos(x[i], s[i], c[i]);
+    return;
+  }
+  for (int i = 0; i < N; ++i) sin_cos_polynomial(x[i], s[i], c[i]);
+}
+
+template <int N>
+inline void sin_cos(const float (&x)[N], float (&s)[N], float (&c)[N]) {
+  bool polynomial = !kFastMath;
+  for (int i = 0; i < N; ++i) polynomial &= std::fabs(x[i]) <= 8192.0f;
+  if (!polynomial) {
+    for (int i = 0; i < N; ++i) sin_cos(x[i], s[i], c[i]);
+    return;
+  }
+  for (int i = 0; i < N; ++i) sin_cos_polynomial(x[i], s[i], c[i]);
+}
+
+template <typename T, int N>
+inline void sin_cos(const T (&x)[N], T (&s)[N], T (&c)[N]) {
+  for (int i = 0; i < N; ++i) sin_cos(x[i], s[i], c[i]);
+}
+
 // M(q), row-major n x n, symmetric positive definite
 // 903 operations (368 add, 535 mul, 0 div, 0 abs), 22 sin/cos, 180 temporaries, 81 nonzero entries
 template <typename T>
 inline void mass_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
-  T s_psi, c_psi;
-  sin_cos(q[k_psi], s_psi, c_psi);
-  T s_theta, c_theta;
-  sin_cos(q[k_theta], s_theta, c_theta);
-  T s_phi, c_phi;
-  sin_cos(q[k_phi], s_phi, c_phi);
-  T s_alpha1, c_alpha1;
-  sin_cos(q[k_alpha1], s_alpha1, c_alpha1);
-  T s_beta1, c_beta1;
-  sin_cos(q[k_beta1], s_beta1, c_beta1);
-  T s_alpha2, c_alpha2;
-  sin_cos(q[k_alpha2], s_alpha2, c_alpha2);
-  T s_beta2, c_beta2;
-  sin_cos(q[k_beta2], s_beta2, c_beta2);
-  T s_alpha3, c_alpha3;
-  sin_cos(q[k_alpha3], s_alpha3, c_alpha3);
-  T s_beta3, c_beta3;
-  sin_cos(q[k_beta3], s_beta3, c_beta3);
-  T s_alpha4, c_alpha4;
-  sin_cos(q[k_alpha4], s_alpha4, c_alpha4);
-  T s_beta4, c_beta4;
-  sin_cos(q[k_beta4], s_beta4, c_beta4);
+  const T angles[11] = {q[k_psi], q[k_theta], q[k_phi], q[k_alpha1], q[k_beta1], q[k_alpha2], q[k_beta2], q[k_alpha3], q[k_beta3], q[k_alpha4], q[k_beta4]};
+  T sin_angles[11], cos_angles[11];
+  sin_cos(angles, sin_angles, cos_angles);
+  const T s_psi = sin_angles[0];
+  const T c_psi = cos_angles[0];
+  const T s_theta = sin_angles[1];
+  const T c_theta = cos_angles[1];
+  const T s_phi = sin_angles[2];
+  const T c_phi = cos_angles[2];
+  const T s_alpha1 = sin_angles[3];
+  const T c_alpha1 = cos_angles[3];
+  const T s_beta1 = sin_angles[4];
+  const T c_beta1 = cos_angles[4];
+  const T s_alpha2 = sin_angles[5];
+  const T c_alpha2 = cos_angles[5];
+  const T s_beta2 = sin_angles[6];
+  const T c_beta2 = cos_angles[6];
+  const T s_alpha3 = sin_angles[7];
+  const T c_alpha3 = cos_angles[7];
+  const T s_beta3 = sin_angles[8];
+  const T c_beta3 = cos_angles[8];
+  const T s_alpha4 = sin_angles[9];
+  const T c_alpha4 = cos_angles[9];
+  const T s_beta4 = sin_angles[10];
+  const T c_beta4 = cos_angles[10];
   const T t0 = T(0.0002799969)*c_beta4 - T(3.3921e-06);
   const T t1 = s_alpha4*t0;
   const T t2 = T(0.0190656153)*c_alpha2;
@@ -715,34 +760,37 @@ inline void coriolis_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const 
   const T gamma2_dot = qd[k_gamma2];
   const T gamma3_dot = qd[k_gamma3];
   const T gamma4_dot = qd[k_gamma4];
-  T s_theta, c_theta;
-  sin_cos(q[k_theta], s_theta, c_theta);
-  T s_phi, c_phi;
-  sin_cos(q[k_phi], s_phi, c_phi);
-  T s_alpha1, c_alpha1;
-  sin_cos(q[k_alpha1], s_alpha1, c_alpha1);
-  T s_beta1, c_beta1;
-  sin_cos(q[k_beta1], s_beta1, c_beta1);
-  T s_gamma1, c_gamma1;
-  sin_cos(q[k_gamma1], s_gamma1, c_gamma1);
-  T s_alpha2, c_alpha2;
-  sin_cos(q[k_alpha2], s_alpha2, c_alpha2);
-  T s_beta2, c_beta2;
-  sin_cos(q[k_beta2], s_beta2, c_beta2);
-  T s_gamma2, c_gamma2;
-  sin_cos(q[k_gamma2], s_gamma2, c_gamma2);
-  T s_alpha3, c_alpha3;
-  sin_cos(q[k_alpha3], s_alpha3, c_alpha3);
-  T s_beta3, c_beta3;
-  sin_cos(q[k_beta3], s_beta3, c_beta3);
-  T s_gamma3, c_gamma3;
-  sin_cos(q[k_gamma3], s_gamma3, c_gamma3);
-  T s_alpha4, c_alpha4;
-  sin_cos(q[k_alpha4], s_alpha4, c_alpha4);
-  T s_beta4, c_beta4;
-  sin_cos(q[k_beta4], s_beta4, c_beta4);
-  T s_gamma4, c_gamma4;
-  sin_cos(q[k_gamma4], s_gamma4, c_gamma4);
+  const T angles[14] = {q[k_theta], q[k_phi], q[k_alpha1], q[k_beta1], q[k_gamma1], q[k_alpha2], q[k_beta2], q[k_gamma2], q[k_alpha3], q[k_beta3], q[k_gamma3], q[k_alpha4], q[k_beta4], q[k_gamma4]};
+  T sin_angles[14], cos_angles[14];
+  sin_cos(angles, sin_angles, cos_angles);
+  const T s_theta = sin_angles[0];
+  const T c_theta = cos_angles[0];
+  const T s_phi = sin_angles[1];
+  const T c_phi = cos_angles[1];
+  const T s_alpha1 = sin_angles[2];
+  const T c_alpha1 = cos_angles[2];
+  const T s_beta1 = sin_angles[3];
+  const T c_beta1 = cos_angles[3];
+  const T s_gamma1 = sin_angles[4];
+  const T c_gamma1 = cos_angles[4];
+  const T s_alpha2 = sin_angles[5];
+  const T c_alpha2 = cos_angles[5];
+  const T s_beta2 = sin_angles[6];
+  const T c_beta2 = cos_angles[6];
+  const T s_gamma2 = sin_angles[7];
+  const T c_gamma2 = cos_angles[7];
+  const T s_alpha3 = sin_angles[8];
+  const T c_alpha3 = cos_angles[8];
+  const T s_beta3 = sin_angles[9];
+  const T c_beta3 = cos_angles[9];
+  const T s_gamma3 = sin_angles[10];
+  const T c_gamma3 = cos_angles[10];
+  const T s_alpha4 = sin_angles[11];
+  const T c_alpha4 = cos_angles[11];
+  const T s_beta4 = sin_angles[12];
+  const T c_beta4 = cos_angles[12];
+  const T s_gamma4 = sin_angles[13];
+  const T c_gamma4 = cos_angles[13];
   const T t0 = T(0.000519918)*c_beta1 + T(6.57e-07)*c_gamma1*s_beta1;
   const T t1 = T(0.000519918)*c_beta3 + T(6.57e-07)*c_gamma3*s_beta3;
   const T t2 = T(6.57e-07)*c_beta2*c_gamma2 - T(0.000519918)*s_beta2;
@@ -1133,34 +1181,37 @@ inline void coriolis_times_qd([[maybe_unused]] const T* q, [[maybe_unused]] cons
   const T alpha4_dot = qd[k_alpha4];
   const T beta4_dot = qd[k_beta4];
   const T gamma4_dot = qd[k_gamma4];
-  T s_theta, c_theta;
-  sin_cos(q[k_theta], s_theta, c_theta);
-  T s_phi, c_phi;
-  sin_cos(q[k_phi], s_phi, c_phi);
-  T s_alpha1, c_alpha1;
-  sin_cos(q[k_alpha1], s_alpha1, c_alpha1);
-  T s_beta1, c_beta1;
-  sin_cos(q[k_beta1], s_beta1, c_beta1);
-  T s_gamma1, c_gamma1;
-  sin_cos(q[k_gamma1], s_gamma1, c_gamma1);
-  T s_alpha2, c_alpha2;
-  sin_cos(q[k_alpha2], s_alpha2, c_alpha2);
-  T s_beta2, c_beta2;
-  sin_cos(q[k_beta2], s_beta2, c_beta2);
-  T s_gamma2, c_gamma2;
-  sin_cos(q[k_gamma2], s_gamma2, c_gamma2);
-  T s_alpha3, c_alpha3;
-  sin_cos(q[k_alpha3], s_alpha3, c_alpha3);
-  T s_beta3, c_beta3;
-  sin_cos(q[k_beta3], s_beta3, c_beta3);
-  T s_gamma3, c_gamma3;
-  sin_cos(q[k_gamma3], s_gamma3, c_gamma3);
-  T s_alpha4, c_alpha4;
-  sin_cos(q[k_alpha4], s_alpha4, c_alpha4);
-  T s_beta4, c_beta4;
-  sin_cos(q[k_beta4], s_beta4, c_beta4);
-  T s_gamma4, c_gamma4;
-  sin_cos(q[k_gamma4], s_gamma4, c_gamma4);
+  const T angles[14] = {q[k_theta], q[k_phi], q[k_alpha1], q[k_beta1], q[k_gamma1], q[k_alpha2], q[k_beta2], q[k_gamma2], q[k_alpha3], q[k_beta3], q[k_gamma3], q[k_alpha4], q[k_beta4], q[k_gamma4]};
+  T sin_angles[14], cos_angles[14];
+  sin_cos(angles, sin_angles, cos_angles);
+  const T s_theta = sin_angles[0];
+  const T c_theta = cos_angles[0];
+  const T s_phi = sin_angles[1];
+  const T c_phi = cos_angles[1];
+  const T s_alpha1 = sin_angles[2];
+  const T c_alpha1 = cos_angles[2];
+  const T s_beta1 = sin_angles[3];
+  const T c_beta1 = cos_angles[3];
+  const T s_gamma1 = sin_angles[4];
+  const T c_gamma1 = cos_angles[4];
+  const T s_alpha2 = sin_angles[5];
+  const T c_alpha2 = cos_angles[5];
+  const T s_beta2 = sin_angles[6];
+  const T c_beta2 = cos_angles[6];
+  const T s_gamma2 = sin_angles[7];
+  const T c_gamma2 = cos_angles[7];
+  const T s_alpha3 = sin_angles[8];
+  const T c_alpha3 = cos_angles[8];
+  const T s_beta3 = sin_angles[9];
+  const T c_beta3 = cos_angles[9];
+  const T s_gamma3 = sin_angles[10];
+  const T c_gamma3 = cos_angles[10];
+  const T s_alpha4 = sin_angles[11];
+  const T c_alpha4 = cos_angles[11];
+  const T s_beta4 = sin_angles[12];
+  const T c_beta4 = cos_angles[12];
+  const T s_gamma4 = sin_angles[13];
+  const T c_gamma4 = cos_angles[13];
   const T t0 = T(0.000519918)*c_beta1 + T(6.57e-07)*c_gamma1*s_beta1;
   const T t1 = T(6.57e-07)*c_alpha1*s_gamma1 + s_alpha1*t0;
   const T t2 = T(0.000519918)*c_beta3 + T(6.57e-07)*c_gamma3*s_beta3;
@@ -1233,28 +1284,31 @@ inline void thrust([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T*
   const T gamma2_dot = qd[k_gamma2];
   const T gamma3_dot = qd[k_gamma3];
   const T gamma4_dot = qd[k_gamma4];
-  T s_psi, c_psi;
-  sin_cos(q[k_psi], s_psi, c_psi);
-  T s_theta, c_theta;
-  sin_cos(q[k_theta], s_theta, c_theta);
-  T s_phi, c_phi;
-  sin_cos(q[k_phi], s_phi, c_phi);
-  T s_alpha1, c_alpha1;
-  sin_cos(q[k_alpha1], s_alpha1, c_alpha1);
-  T s_beta1, c_beta1;
-  sin_cos(q[k_beta1], s_beta1, c_beta1);
-  T s_alpha2, c_alpha2;
-  sin_cos(q[k_alpha2], s_alpha2, c_alpha2);
-  T s_beta2, c_beta2;
-  sin_cos(q[k_beta2], s_beta2, c_beta2);
-  T s_alpha3, c_alpha3;
-  sin_cos(q[k_alpha3], s_alpha3, c_alpha3);
-  T s_beta3, c_beta3;
-  sin_cos(q[k_beta3], s_beta3, c_beta3);
-  T s_alpha4, c_alpha4;
-  sin_cos(q[k_alpha4], s_alpha4, c_alpha4);
-  T s_beta4, c_beta4;
-  sin_cos(q[k_beta4], s_beta4, c_beta4);
+  const T angles[11] = {q[k_psi], q[k_theta], q[k_phi], q[k_alpha1], q[k_beta1], q[k_alpha2], q[k_beta2], q[k_alpha3], q[k_beta3], q[k_alpha4], q[k_beta4]};
+  T sin_angles[11], cos_angles[11];
+  sin_cos(angles, sin_angles, cos_angles);
+  const T s_psi = sin_angles[0];
+  const T c_psi = cos_angles[0];
+  const T s_theta = sin_angles[1];
+  const T c_theta = cos_angles[1];
+  const T s_phi = sin_angles[2];
+  const T c_phi = cos_angles[2];
+  const T s_alpha1 = sin_angles[3];
+  const T c_alpha1 = cos_angles[3];
+  const T s_beta1 = sin_angles[4];
+  const T c_beta1 = cos_angles[4];
+  const T s_alpha2 = sin_angles[5];
+  const T c_alpha2 = cos_angles[5];
+  const T s_beta2 = sin_angles[6];
+  const T c_beta2 = cos_angles[6];
+  const T s_alpha3 = sin_angles[7];
+  const T c_alpha3 = cos_angles[7];
+  const T s_beta3 = sin_angles[8];
+  const T c_beta3 = cos_angles[8];
+  const T s_alpha4 = sin_angles[9];
+  const T c_alpha4 = cos_angles[9];
+  const T s_beta4 = sin_angles[10];
+  const T c_beta4 = cos_angles[10];
   const T t0 = gamma3_dot*gamma3_dot;
   const T t1 = gamma1_dot*gamma1_dot;
   const T t2 = gamma2_dot*gamma2_dot;
@@ -1296,26 +1350,29 @@ inline void drag([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* o
   const T gamma2_dot = qd[k_gamma2];
   const T gamma3_dot = qd[k_gamma3];
   const T gamma4_dot = qd[k_gamma4];
-  T s_theta, c_theta;
-  sin_cos(q[k_theta], s_theta, c_theta);
-  T s_phi, c_phi;
-  sin_cos(q[k_phi], s_phi, c_phi);
-  T s_alpha1, c_alpha1;
-  sin_cos(q[k_alpha1], s_alpha1, c_alpha1);
-  T s_beta1, c_beta1;
-  sin_cos(q[k_beta1], s_beta1, c_beta1);
-  T s_alpha2, c_alpha2;
-  sin_cos(q[k_alpha2], s_alpha2, c_alpha2);
-  T s_beta2, c_beta2;
-  sin_cos(q[k_beta2], s_beta2, c_beta2);
-  T s_alpha3, c_alpha3;
-  sin_cos(q[k_alpha3], s_alpha3, c_alpha3);
-  T s_beta3, c_beta3;
-  sin_cos(q[k_beta3], s_beta3, c_beta3);
-  T s_alpha4, c_alpha4;
-  sin_cos(q[k_alpha4], s_alpha4, c_alpha4);
-  T s_beta4, c_beta4;
-  sin_cos(q[k_beta4], s_beta4, c_beta4);
+  const T angles[10] = {q[k_theta], q[k_phi], q[k_alpha1], q[k_beta1], q[k_alpha2], q[k_beta2], q[k_alpha3], q[k_beta3], q[k_alpha4], q[k_beta4]};
+  T sin_angles[10], cos_angles[10];
+  sin_cos(angles, sin_angles, cos_angles);
+  const T s_theta = sin_angles[0];
+  const T c_theta = cos_angles[0];
+  const T s_phi = sin_angles[1];
+  const T c_phi = cos_angles[1];
+  const T s_alpha1 = sin_angles[2];
+  const T c_alpha1 = cos_angles[2];
+  const T s_beta1 = sin_angles[3];
+  const T c_beta1 = cos_angles[3];
+  const T s_alpha2 = sin_angles[4];
+  const T c_alpha2 = cos_angles[4];
+  const T s_beta2 = sin_angles[5];
+  const T c_beta2 = cos_angles[5];
+  const T s_alpha3 = sin_angles[6];
+  const T c_alpha3 = cos_angles[6];
+  const T s_beta3 = sin_angles[7];
+  const T c_beta3 = cos_angles[7];
+  const T s_alpha4 = sin_angles[8];
+  const T c_alpha4 = cos_angles[8];
+  const T s_beta4 = sin_angles[9];
+  const T c_beta4 = cos_angles[9];
   const T t0 = std::abs(gamma1_dot);
   const T t1 = std::abs(gamma2_dot);
   const T t2 = std::abs(gamma4_dot);
@@ -1351,34 +1408,37 @@ inline void drag([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* o
 // 249 operations (80 add, 169 mul, 0 div, 0 abs), 28 sin/cos, 30 temporaries, 15 nonzero entries
 template <typename T>
 inline void gravity([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
-  T s_theta, c_theta;
-  sin_cos(q[k_theta], s_theta, c_theta);
-  T s_phi, c_phi;
-  sin_cos(q[k_phi], s_phi, c_phi);
-  T s_alpha1, c_alpha1;
-  sin_cos(q[k_alpha1], s_alpha1, c_alpha1);
-  T s_beta1, c_beta1;
-  sin_cos(q[k_beta1], s_beta1, c_beta1);
-  T s_gamma1, c_gamma1;
-  sin_cos(q[k_gamma1], s_gamma1, c_gamma1);
-  T s_alpha2, c_alpha2;
-  sin_cos(q[k_alpha2], s_alpha2, c_alpha2);
-  T s_beta2, c_beta2;
-  sin_cos(q[k_beta2], s_beta2, c_beta2);
-  T s_gamma2, c_gamma2;
-  sin_cos(q[k_gamma2], s_gamma2, c_gamma2);
-  T s_alpha3, c_alpha3;
-  sin_cos(q[k_alpha3], s_alpha3, c_alpha3);
-  T s_beta3, c_beta3;
-  sin_cos(q[k_beta3], s_beta3, c_beta3);
-  T s_gamma3, c_gamma3;
-  sin_cos(q[k_gamma3], s_gamma3, c_gamma3);
-  T s_alpha4, c_alpha4;
-  sin_cos(q[k_alpha4], s_alpha4, c_alpha4);
-  T s_beta4, c_beta4;
-  sin_cos(q[k_beta4], s_beta4, c_beta4);
-  T s_gamma4, c_gamma4;
-  sin_cos(q[k_gamma4], s_gamma4, c_gamma4);
+  const T angles[14] = {q[k_theta], q[k_phi], q[k_alpha1], q[k_beta1], q[k_gamma1], q[k_alpha2], q[k_beta2], q[k_gamma2], q[k_alpha3], q[k_beta3], q[k_gamma3], q[k_alpha4], q[k_beta4], q[k_gamma4]};
+  T sin_angles[14], cos_angles[14];
+  sin_cos(angles, sin_angles, cos_angles);
+  const T s_theta = sin_angles[0];
+  const T c_theta = cos_angles[0];
+  const T s_phi = sin_angles[1];
+  const T c_phi = cos_angles[1];
+  const T s_alpha1 = sin_angles[2];
+  const T c_alpha1 = cos_angles[2];
+  const T s_beta1 = sin_angles[3];
+  const T c_beta1 = cos_angles[3];
+  const T s_gamma1 = sin_angles[4];
+  const T c_gamma1 = cos_angles[4];
+  const T s_alpha2 = sin_angles[5];
+  const T c_alpha2 = cos_angles[5];
+  const T s_beta2 = sin_angles[6];
+  const T c_beta2 = cos_angles[6];
+  const T s_gamma2 = sin_angles[7];
+  const T c_gamma2 = cos_angles[7];
+  const T s_alpha3 = sin_angles[8];
+  const T c_alpha3 = cos_angles[8];
+  const T s_beta3 = sin_angles[9];
+  const T c_beta3 = cos_angles[9];
+  const T s_gamma3 = sin_angles[10];
+  const T c_gamma3 = cos_angles[10];
+  const T s_alpha4 = sin_angles[11];
+  const T c_alpha4 = cos_angles[11];
+  const T s_beta4 = sin_angles[12];
+  const T c_beta4 = cos_angles[12];
+  const T s_gamma4 = sin_angles[13];
+  const T c_gamma4 = cos_angles[13];
   const T t0 = T(4.8052585e-06)*s_gamma2 + T(0.186969816281745);
   const T t1 = T(4.8052585e-06)*s_gamma4 + T(0.186969816281745);
   const T t2 = T(0.016484065650885)*s_beta1;
@@ -1448,36 +1508,39 @@ inline void dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, 
   const T alpha4_dot = qd[k_alpha4];
   const T beta4_dot = qd[k_beta4];
   const T gamma4_dot = qd[k_gamma4];
-  T s_psi, c_psi;
-  sin_cos(q[k_psi], s_psi, c_psi);
-  T s_theta, c_theta;
-  sin_cos(q[k_theta], s_theta, c_theta);
-  T s_phi, c_phi;
-  sin_cos(q[k_phi], s_phi, c_phi);
-  T s_alpha1, c_alpha1;
-  sin_cos(q[k_alpha1], s_alpha1, c_alpha1);
-  T s_beta1, c_beta1;
-  sin_cos(q[k_beta1], s_beta1, c_beta1);
-  T s_gamma1, c_gamma1;
-  sin_cos(q[k_gamma1], s_gamma1, c_gamma1);
-  T s_alpha2, c_alpha2;
-  sin_cos(q[k_alpha2], s_alpha2, c_alpha2);
-  T s_beta2, c_beta2;
-  sin_cos(q[k_beta2], s_beta2, c_beta2);
-  T s_gamma2, c_gamma2;
-  sin_cos(q[k_gamma2], s_gamma2, c_gamma2);
-  T s_alpha3, c_alpha3;
-  sin_cos(q[k_alpha3], s_alpha3, c_alpha3);
-  T s_beta3, c_beta3;
-  sin_cos(q[k_beta3], s_beta3, c_beta3);
-  T s_gamma3, c_gamma3;
-  sin_cos(q[k_gamma3], s_gamma3, c_gamma3);
-  T s_alpha4, c_alpha4;
-  sin_cos(q[k_alpha4], s_alpha4, c_alpha4);
-  T s_beta4, c_beta4;
-  sin_cos(q[k_beta4], s_beta4, c_beta4);
-  T s_gamma4, c_gamma4;
-  sin_cos(q[k_gamma4], s_gamma4, c_gamma4);
+  const T angles[15] = {q[k_psi], q[k_theta], q[k_phi], q[k_alpha1], q[k_beta1], q[k_gamma1], q[k_alpha2], q[k_beta2], q[k_gamma2], q[k_alpha3], q[k_beta3], q[k_gamma3], q[k_alpha4], q[k_beta4], q[k_gamma4]};
+  T sin_angles[15], cos_angles[15];
+  sin_cos(angles, sin_angles, cos_angles);
+  const T s_psi = sin_angles[0];
+  const T c_psi = cos_angles[0];
+  const T s_theta = sin_angles[1];
+  const T c_theta = cos_angles[1];
+  const T s_phi = sin_angles[2];
+  const T c_phi = cos_angles[2];
+  const T s_alpha1 = sin_angles[3];
+  const T c_alpha1 = cos_angles[3];
+  const T s_beta1 = sin_angles[4];
+  const T c_beta1 = cos_angles[4];
+  const T s_gamma1 = sin_angles[5];
+  const T c_gamma1 = cos_angles[5];
+  const T s_alpha2 = sin_angles[6];
+  const T c_alpha2 = cos_angles[6];
+  const T s_beta2 = sin_angles[7];
+  const T c_beta2 = cos_angles[7];
+  const T s_gamma2 = sin_angles[8];
+  const T c_gamma2 = cos_angles[8];
+  const T s_alpha3 = sin_angles[9];
+  const T c_alpha3 = cos_angles[9];
+  const T s_beta3 = sin_angles[10];
+  const T c_beta3 = cos_angles[10];
+  const T s_gamma3 = sin_angles[11];
+  const T c_gamma3 = cos_angles[11];
+  const T s_alpha4 = sin_angles[12];
+  const T c_alpha4 = cos_angles[12];
+  const T s_beta4 = sin_angles[13];
+  const T c_beta4 = cos_angles[13];
+  const T s_gamma4 = sin_angles[14];
+  const T c_gamma4 = cos_angles[14];
   const T t0 = T(0.0002799969)*c_beta4 - T(3.3921e-06);
   const T t1 = s_alpha4*t0;
   const T t2 = T(0.0190656153)*c_alpha2;
@@ -2095,36 +2158,39 @@ inline void inverse_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
   const T alpha4_dot = qd[k_alpha4];
   const T beta4_dot = qd[k_beta4];
   const T gamma4_dot = qd[k_gamma4];
-  T s_psi, c_psi;
-  sin_cos(q[k_psi], s_psi, c_psi);
-  T s_theta, c_theta;
-  sin_cos(q[k_theta], s_theta, c_theta);
-  T s_phi, c_phi;
-  sin_cos(q[k_phi], s_phi, c_phi);
-  T s_alpha1, c_alpha1;
-  sin_cos(q[k_alpha1], s_alpha1, c_alpha1);
-  T s_beta1, c_beta1;
-  sin_cos(q[k_beta1], s_beta1, c_beta1);
-  T s_gamma1, c_gamma1;
-  sin_cos(q[k_gamma1], s_gamma1, c_gamma1);
-  T s_alpha2, c_alpha2;
-  sin_cos(q[k_alpha2], s_alpha2, c_alpha2);
-  T s_beta2, c_beta2;
-  sin_cos(q[k_beta2], s_beta2, c_beta2);
-  T s_gamma2, c_gamma2;
-  sin_cos(q[k_gamma2], s_gamma2, c_gamma2);
-  T s_alpha3, c_alpha3;
-  sin_cos(q[k_alpha3], s_alpha3, c_alpha3);
-  T s_beta3, c_beta3;
-  sin_cos(q[k_beta3], s_beta3, c_beta3);
-  T s_gamma3, c_gamma3;
-  sin_cos(q[k_gamma3], s_gamma3, c_gamma3);
-  T s_alpha4, c_alpha4;
-  sin_cos(q[k_alpha4], s_alpha4, c_alpha4);
-  T s_beta4, c_beta4;
-  sin_cos(q[k_beta4], s_beta4, c_beta4);
-  T s_gamma4, c_gamma4;
-  sin_cos(q[k_gamma4], s_gamma4, c_gamma4);
+  const T angles[15] = {q[k_psi], q[k_theta], q[k_phi], q[k_alpha1], q[k_beta1], q[k_gamma1], q[k_alpha2], q[k_beta2], q[k_gamma2], q[k_alpha3], q[k_beta3], q[k_gamma3], q[k_alpha4], q[k_beta4], q[k_gamma4]};
+  T sin_angles[15], cos_angles[15];
+  sin_cos(angles, sin_angles, cos_angles);
+  const T s_psi = sin_angles[0];
+  const T c_psi = cos_angles[0];
+  const T s_theta = sin_angles[1];
+  const T c_theta = cos_angles[1];
+  const T s_phi = sin_angles[2];
+  const T c_phi = cos_angles[2];
+  const T s_alpha1 = sin_angles[3];
+  const T c_alpha1 = cos_angles[3];
+  const T s_beta1 = sin_angles[4];
+  const T c_beta1 = cos_angles[4];
+  const T s_gamma1 = sin_angles[5];
+  const T c_gamma1 = cos_angles[5];
+  const T s_alpha2 = sin_angles[6];
+  const T c_alpha2 = cos_angles[6];
+  const T s_beta2 = sin_angles[7];
+  const T c_beta2 = cos_angles[7];
+  const T s_gamma2 = sin_angles[8];
+  const T c_gamma2 = cos_angles[8];
+  const T s_alpha3 = sin_angles[9];
+  const T c_alpha3 = cos_angles[9];
+  const T s_beta3 = sin_angles[10];
+  const T c_beta3 = cos_angles[10];
+  const T s_gamma3 = sin_angles[11];
+  const T c_gamma3 = cos_angles[11];
+  const T s_alpha4 = sin_angles[12];
+  const T c_alpha4 = cos_angles[12];
+  const T s_beta4 = sin_angles[13];
+  const T c_beta4 = cos_angles[13];
+  const T s_gamma4 = sin_angles[14];
+  const T c_gamma4 = cos_angles[14];
   const T t0 = T(0.0002799969)*c_beta4 - T(3.3921e-06);
   const T t1 = s_alpha4*t0;
   const T t2 = T(0.0190656153)*c_alpha2;
@@ -2541,36 +2607,39 @@ inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
   const T alpha4_dot = qd[k_alpha4];
   const T beta4_dot = qd[k_beta4];
   const T gamma4_dot = qd[k_gamma4];
-  T s_psi, c_psi;
-  sin_cos(q[k_psi], s_psi, c_psi);
-  T s_theta, c_theta;
-  sin_cos(q[k_theta], s_theta, c_theta);
-  T s_phi, c_phi;
-  sin_cos(q[k_phi], s_phi, c_phi);
-  T s_alpha1, c_alpha1;
-  sin_cos(q[k_alpha1], s_alpha1, c_alpha1);
-  T s_beta1, c_beta1;
-  sin_cos(q[k_beta1], s_beta1, c_beta1);
-  T s_gamma1, c_gamma1;
-  sin_cos(q[k_gamma1], s_gamma1, c_gamma1);
-  T s_alpha2, c_alpha2;
-  sin_cos(q[k_alpha2], s_alpha2, c_alpha2);
-  T s_beta2, c_beta2;
-  sin_cos(q[k_beta2], s_beta2, c_beta2);
-  T s_gamma2, c_gamma2;
-  sin_cos(q[k_gamma2], s_gamma2, c_gamma2);
-  T s_alpha3, c_alpha3;
-  sin_cos(q[k_alpha3], s_alpha3, c_alpha3);
-  T s_beta3, c_beta3;
-  sin_cos(q[k_beta3], s_beta3, c_beta3);
-  T s_gamma3, c_gamma3;
-  sin_cos(q[k_gamma3], s_gamma3, c_gamma3);
-  T s_alpha4, c_alpha4;
-  sin_cos(q[k_alpha4], s_alpha4, c_alpha4);
-  T s_beta4, c_beta4;
-  sin_cos(q[k_beta4], s_beta4, c_beta4);
-  T s_gamma4, c_gamma4;
-  sin_cos(q[k_gamma4], s_gamma4, c_gamma4);
+  const T angles[15] = {q[k_psi], q[k_theta], q[k_phi], q[k_alpha1], q[k_beta1], q[k_gamma1], q[k_alpha2], q[k_beta2], q[k_gamma2], q[k_alpha3], q[k_beta3], q[k_gamma3], q[k_alpha4], q[k_beta4], q[k_gamma4]};
+  T sin_angles[15], cos_angles[15];
+  sin_cos(angles, sin_angles, cos_angles);
+  const T s_psi = sin_angles[0];
+  const T c_psi = cos_angles[0];
+  const T s_theta = sin_angles[1];
+  const T c_theta = cos_angles[1];
+  const T s_phi = sin_angles[2];
+  const T c_phi = cos_angles[2];
+  const T s_alpha1 = sin_angles[3];
+  const T c_alpha1 = cos_angles[3];
+  const T s_beta1 = sin_angles[4];
+  const T c_beta1 = cos_angles[4];
+  const T s_gamma1 = sin_angles[5];
+  const T c_gamma1 = cos_angles[5];
+  const T s_alpha2 = sin_angles[6];
+  const T c_alpha2 = cos_angles[6];
+  const T s_beta2 = sin_angles[7];
+  const T c_beta2 = cos_angles[7];
+  const T s_gamma2 = sin_angles[8];
+  const T c_gamma2 = cos_angles[8];
+  const T s_alpha3 = sin_angles[9];
+  const T c_alpha3 = cos_angles[9];
+  const T s_beta3 = sin_angles[10];
+  const T c_beta3 = cos_angles[10];
+  const T s_gamma3 = sin_angles[11];
+  const T c_gamma3 = cos_angles[11];
+  const T s_alpha4 = sin_angles[12];
+  const T c_alpha4 = cos_angles[12];
+  const T s_beta4 = sin_angles[13];
+  const T c_beta4 = cos_angles[13];
+  const T s_gamma4 = sin_angles[14];
+  const T c_gamma4 = cos_angles[14];
   const T t0 = T(0.0002799969)*c_beta4 - T(3.3921e-06);
   const T t1 = s_alpha4*t0;
   const T t2 = T(0.0190656153)*c_alpha2;

@@ -178,5 +178,37 @@ void expect_sin_cos_near_std(T tolerance, T handover) {
 TEST(Generated, SinCosEqualsTheStandardLibraryDouble) { expect_sin_cos_near_std<double>(2.5e-15, 1e6); }
 TEST(Generated, SinCosEqualsTheStandardLibraryFloat) { expect_sin_cos_near_std<float>(1.2e-6f, 8192.0f); }
 
+// The generated functions take all their angles' sin and cos from one sin_cos over an array (its
+// loop vectorizes); it must give the one-at-a-time values bit for bit, on the polynomial path and
+// on the standard library's, which one angle beyond the handover (or inf, NaN) sends all to.
+template <typename T>
+void expect_array_sin_cos_equals_scalar(T handover) {
+  namespace g = gen::twist_tilt_full_thesis_ideal;
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-4.0, 4.0);
+  constexpr int kCount = 15;
+  const T outliers[] = {T(0), std::nextafter(handover, T(2) * handover), -T(2) * handover,
+                        std::numeric_limits<T>::infinity(), std::numeric_limits<T>::quiet_NaN()};
+  int compared = 0, mismatched = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    T x[kCount], s[kCount], c[kCount];
+    for (T& xi : x) xi = static_cast<T>(u(rng) * (trial % 3 == 0 ? handover / 4 : T(1)));
+    x[trial % kCount] = outliers[trial % 5];  // outliers[0] = 0 keeps the polynomial path
+    g::sin_cos(x, s, c);
+    for (int i = 0; i < kCount; ++i) {
+      T s1, c1;
+      g::sin_cos(x[i], s1, c1);
+      const bool same = (std::isnan(s1) ? std::isnan(s[i]) : s[i] == s1) && (std::isnan(c1) ? std::isnan(c[i]) : c[i] == c1);
+      mismatched += !same;
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 2000 * kCount);
+  EXPECT_EQ(mismatched, 0);
+}
+
+TEST(Generated, SinCosOfAnArrayEqualsOneAtATimeDouble) { expect_array_sin_cos_equals_scalar<double>(1e6); }
+TEST(Generated, SinCosOfAnArrayEqualsOneAtATimeFloat) { expect_array_sin_cos_equals_scalar<float>(8192.0f); }
+
 }  // namespace
 }  // namespace ttgen::test
