@@ -316,14 +316,13 @@ Fused fused_functions(const Model& model, const std::vector<Program>& programs, 
     CppPrinter printer(dyn, runtime, param_names, syntax);
     const FunctionBody body = program_body(dyn, printer, model, syntax);
     Statements st;
-    for (const auto& o : dyn.outputs())
-      st.add("", o.index < n * n ? "M[" + std::to_string(o.index) + "]" : "bias[" + std::to_string(o.index - n * n) + "]",
-             "=", printer.output(o));
     std::vector<bool> written(n * n + n, false);
     for (const auto& o : dyn.outputs()) {
       const int i = o.index / n, j = o.index % n;
+      st.add("", o.index < n * n ? "M[" + std::to_string(o.index) + "]" : "bias[" + std::to_string(o.index - n * n) + "]",
+             "=", printer.output(o));
       written[o.index] = true;
-      if (o.index < n * n && i != j) {
+      if (o.index < n * n && i != j) {  // the mirror right after: the value is still in a register
         st.add("", "M[" + std::to_string(j * n + i) + "]", "=", "M[" + std::to_string(o.index) + "]");
         written[j * n + i] = true;
       }
@@ -522,34 +521,24 @@ EmitResult render(const Derivation& d, const EmitOptions& options) {
     CppPrinter printer(program, options.runtime_parameters, param_names, syntax);
     const FunctionBody body = program_body(program, printer, model, syntax);
     data assignments{data::type::list};
-    for (const auto& o : program.outputs()) {
-      data a;
-      a.set("index", std::to_string(o.index));
-      a.set("expr", printer.output(o));
-      assignments.push_back(a);
-    }
     std::vector<bool> written(out.rows * out.cols, false);
-    for (const auto& o : program.outputs()) written[o.index] = true;
-    if (out.symmetric) {
-      for (const auto& o : program.outputs()) {
-        const int i = o.index / out.cols, j = o.index % out.cols;
-        if (i == j) continue;
-        data a;
-        a.set("index", std::to_string(j * out.cols + i));
-        a.set("expr", "out[" + std::to_string(o.index) + "]");
-        assignments.push_back(a);
-        written[j * out.cols + i] = true;
-      }
+    const auto assign = [&](int index, const std::string& expr) {
+      data a;
+      a.set("index", std::to_string(index));
+      a.set("expr", expr);
+      assignments.push_back(a);
+      written[index] = true;
+    };
+    for (const auto& o : program.outputs()) {
+      assign(o.index, printer.output(o));
+      const int i = o.index / out.cols, j = o.index % out.cols;
+      // A symmetric output's mirror right after: the value is still in a register.
+      if (out.symmetric && i != j) assign(j * out.cols + i, "out[" + std::to_string(o.index) + "]");
     }
     // The structural zeros, one store each: a loop zeroing the whole array first was slower
     // (about 10 % of the 18-DOF exact dynamics, measured).
-    for (size_t k = 0; k < written.size(); ++k) {
-      if (written[k]) continue;
-      data a;
-      a.set("index", std::to_string(k));
-      a.set("expr", syntax.constant(0));
-      assignments.push_back(a);
-    }
+    for (int k = 0; k < out.rows * out.cols; ++k)
+      if (!written[k]) assign(k, syntax.constant(0));
     const OpCount ops = program.op_count();
     data f;
     f.set("name", out.name);

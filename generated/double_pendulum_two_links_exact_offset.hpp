@@ -165,8 +165,8 @@ inline void mass_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* q
   const T c_q2 = cos_angles[0];
   out[0] = -(T(0.01521612)*s_q2*s_q2 - T(0.16)*c_q2 - T(0.3428398));
   out[1] = T(0.0341336) + T(0.064)*c_q2;
-  out[3] = T(0.042667);
   out[2] = out[1];
+  out[3] = T(0.042667);
 }
 
 // C(q, qd), row-major n x n (Christoffel factorization; gyroscopic terms in the slow speed's column)
@@ -281,10 +281,10 @@ inline void dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, 
   const T t17 = T(0.2)*t16 + T(0.010267)*t14*t1 + T(0.010667)*t15;
   M[0] = -(T(0.01521612)*s_q2*s_q2 - T(0.16)*c_q2 - T(0.3428398));
   M[1] = T(0.0341336) + T(0.064)*c_q2;
+  M[2] = M[1];
   M[3] = T(0.042667);
   bias[0] = -(t0*t11 + T(0.012)*(t12 + T(1.2)*t8) + T(0.5)*(t3*t16 + T(0.8)*s_q2*(T(0.8)*(c_q2*(t8 + T(0.5)*t9) - T(0.8)*s_q2*t6) + T(0.16)*t5*t5 + T(0.16)*t14*t14) - t7*t10) + T(0.6)*s_q2*T(4e-04)*q2_dot*(T(0.8)*t4 - T(0.6)*t13) - T(0.25)*(T(0.0144)*t9 + T(1.2)*t6) - t17*t3);
   bias[1] = -(T(0.8)*t11 - T(0.6)*t17);
-  M[2] = M[1];
 }
 
 // tau = M(q) qdd + C(q, qd) qd + f(q, qd) + d(q, qd) + g(q) by the recursive Newton-Euler algorithm over the body tree

@@ -202,13 +202,13 @@ inline void mass_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* q
   const T t1 = T(6.710091e-07)*s_gamma1;
   out[0] = -(t0 - T(1.567984757206647) + s_beta1*(c_beta1*(T(1.3420182e-06)*c_gamma1 - T(4.38e-07)) - s_beta1*(t0 + T(0.000704312391937))));
   out[1] = -(c_beta1*(T(4.1687e-05) - T(0.0005104299951)*c_gamma1*s_gamma1) + s_beta1*(t1 + T(0.000328246764009)));
+  out[3] = out[1];
   out[2] = -(T(6.710091e-07)*c_beta1*c_gamma1 - T(0.0005199180049)*s_beta1);
+  out[6] = out[2];
   out[4] = T(0.003980135617863) + t0;
   out[5] = -t1;
-  out[8] = T(0.0005199180049);
-  out[3] = out[1];
-  out[6] = out[2];
   out[7] = out[5];
+  out[8] = T(0.0005199180049);
 }
 
 // C(q, qd), row-major n x n (Christoffel factorization; gyroscopic terms in the slow speed's column)
@@ -381,16 +381,16 @@ inline void dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, 
   const T t31 = (t22 - T(0.00051043)*t17)*t14 - (T(6.57e-07)*t15 + T(1e-05)*t27 + T(0.000519918)*t16);
   M[0] = -(t0 - T(1.567984757206647) + s_beta1*(c_beta1*(T(1.3420182e-06)*c_gamma1 - T(4.38e-07)) - s_beta1*(t0 + T(0.000704312391937))));
   M[1] = -(c_beta1*(T(4.1687e-05) - T(0.0005104299951)*c_gamma1*s_gamma1) + s_beta1*(t1 + T(0.000328246764009)));
+  M[3] = M[1];
   M[2] = -(T(6.710091e-07)*c_beta1*c_gamma1 - T(0.0005199180049)*s_beta1);
+  M[6] = M[2];
   M[4] = T(0.003980135617863) + t0;
   M[5] = -t1;
+  M[7] = M[5];
   M[8] = T(0.0005199180049);
   bias[0] = T(0.04866)*(T(0.33921)*t2 + T(3.3921e-06)*t3) + c_beta1*(t4*(t6 + t7 + T(0.195415357)*beta1_dot) + beta1_dot*(t8 - t9) - (T(0.01161)*(beta1_dot*t10 - (T(0.22047)*t11 - T(0.0002799969)*t12 - T(0.0025596567)*t13)) + c_gamma1*t19 + T(0.00127)*(T(0.22047)*t20 + T(0.0002799969)*t13 - T(0.0025596567)*t12 + t10*t4) - s_gamma1*t23 + T(0.02859)*(c_gamma1*t27 + s_gamma1*t28) + T(0.198608291)*t13 - T(2.19e-07)*t16)) - s_beta1*(t5*(T(0.194674344)*beta1_dot + t6 + t7) + beta1_dot*t29 + T(2.19e-07)*t13 - T(0.01161)*t30 + t31 - T(0.199349304)*t16) - T(1e-05)*(T(0.0165059586)*t3 - T(0.33921)*t20);
   bias[1] = -(T(0.000324996)*t16 - T(4.1687e-05)*t13 + s_gamma1*t19 + T(0.00127)*t30 - T(0.02859)*(c_gamma1*t28 - s_gamma1*t27) + c_gamma1*t23 - t29*t4 + t5*(t8 - t9 + T(0.000741013)*t4));
   bias[2] = -t31;
-  M[3] = M[1];
-  M[6] = M[2];
-  M[7] = M[5];
 }
 
 // tau = M(q) qdd + C(q, qd) qd + f(q, qd) + d(q, qd) + g(q) by the recursive Newton-Euler algorithm over the body tree

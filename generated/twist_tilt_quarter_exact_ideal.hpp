@@ -201,11 +201,11 @@ inline void mass_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* q
   const T t0 = T(0.00051043)*s_gamma1*s_gamma1;
   out[0] = s_beta1*s_beta1*(t0 + T(0.0007046679831)) - (t0 - T(1.5671515040169));
   out[1] = T(0.00051043)*c_beta1*c_gamma1*s_gamma1;
+  out[3] = out[1];
   out[2] = T(0.000519918)*s_beta1;
+  out[6] = out[2];
   out[4] = T(0.0039797800169) + t0;
   out[8] = T(0.000519918);
-  out[3] = out[1];
-  out[6] = out[2];
   out[5] = T(0);
   out[7] = T(0);
 }
@@ -347,14 +347,14 @@ inline void dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, 
   const T t15 = T(0.00051043)*t12*t9 + T(0.000519918)*t14;
   M[0] = s_beta1*s_beta1*(t0 + T(0.0007046679831)) - (t0 - T(1.5671515040169));
   M[1] = T(0.00051043)*c_beta1*c_gamma1*s_gamma1;
+  M[3] = M[1];
   M[2] = T(0.000519918)*s_beta1;
+  M[6] = M[2];
   M[4] = T(0.0039797800169) + t0;
   M[8] = T(0.000519918);
   bias[0] = c_beta1*(T(0.195415357)*beta1_dot*t1 - T(0.02859)*(s_gamma1*t7 + c_gamma1*t8) + s_gamma1*t11 - c_gamma1*t13 - T(0.198608291)*t5) - s_beta1*(T(0.194674344)*beta1_dot*t2 - T(0.199349304)*t14 - t15);
   bias[1] = -(s_gamma1*t13 + T(0.02859)*(s_gamma1*t8 - c_gamma1*t7) + T(0.000741013)*t2*t1 + c_gamma1*t11);
   bias[2] = t15;
-  M[3] = M[1];
-  M[6] = M[2];
   M[5] = T(0);
   M[7] = T(0);
 }
