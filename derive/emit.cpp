@@ -141,7 +141,18 @@ struct FunctionBody {
   }
 };
 
-FunctionBody program_body(const Program& program, CppPrinter& printer, const Model& model, const Syntax& syntax) {
+// A call of an outlined subtree's helper (newton_euler.hpp) inside a function: its inputs are
+// outputs of the function's program (indices `inputs`), its outputs are inputs of it (the
+// symbols `<out>[i]`). The temporaries that read no call's output come before the calls.
+struct CallSite {
+  std::string function;     // the helper as called
+  std::string in, out;      // the arrays passed
+  std::vector<int> inputs;  // the program's output indices of the values passed, in order
+  int out_size = 0;
+};
+
+FunctionBody program_body(const Program& program, CppPrinter& printer, const Model& model, const Syntax& syntax,
+                          const std::vector<CallSite>& calls = {}, bool runtime = false) {
   FunctionBody b;
   const std::vector<std::string> used = program.inputs();
   const std::set<std::string> used_set(used.begin(), used.end());
@@ -171,16 +182,49 @@ FunctionBody program_body(const Program& program, CppPrinter& printer, const Mod
     }
   }
   b.angle_values = "{" + b.angle_values + "}";
-  for (size_t node = 0; node < program.nodes().size(); ++node) {
-    if (!program.is_temporary(static_cast<int>(node))) continue;
-    data t;
-    const std::string text = printer.expr(static_cast<int>(node));
-    printer.declare(static_cast<int>(node));
-    t.set("name", printer.name(static_cast<int>(node)));
-    t.set("expr", text);
-    b.temporaries.push_back(t);
-    ++b.temps;
+  // Which nodes read a call's output, directly or through their operands (nodes are in
+  // topological order).
+  std::set<std::string> call_outputs;
+  for (const CallSite& call : calls)
+    for (int i = 0; i < call.out_size; ++i) call_outputs.insert(call.out + "[" + std::to_string(i) + "]");
+  const auto& nodes = program.nodes();
+  std::vector<bool> after_calls(nodes.size(), false);
+  for (size_t k = 0; k < nodes.size(); ++k) {
+    after_calls[k] = nodes[k].op == ProgramNode::Op::Input && call_outputs.count(nodes[k].name);
+    for (int a : nodes[k].args) after_calls[k] = after_calls[k] || after_calls[a];
   }
+  const auto temporaries = [&](bool after) {
+    for (size_t node = 0; node < nodes.size(); ++node) {
+      if (!program.is_temporary(static_cast<int>(node)) || after_calls[node] != after) continue;
+      data t;
+      const std::string text = printer.expr(static_cast<int>(node));
+      printer.declare(static_cast<int>(node));
+      t.set("name", printer.name(static_cast<int>(node)));
+      t.set("expr", text);
+      b.temporaries.push_back(t);
+      ++b.temps;
+    }
+  };
+  temporaries(false);
+  std::map<int, const ProgramOutput*> output_at;
+  for (const ProgramOutput& o : program.outputs()) output_at[o.index] = &o;
+  for (const CallSite& call : calls) {
+    std::string values;
+    for (int index : call.inputs) {
+      const auto it = output_at.find(index);
+      values += (values.empty() ? "" : ", ") + (it == output_at.end() ? syntax.constant(0) : printer.output(*it->second));
+    }
+    const std::string r = syntax.real();
+    for (const std::string& line :
+         {"const " + r + " " + call.in + "[" + std::to_string(call.inputs.size()) + "] = {" + values + "};",
+          r + " " + call.out + "[" + std::to_string(call.out_size) + "];",
+          call.function + "(" + call.in + ", " + (runtime ? "p, " : "") + call.out + ");"}) {
+      data t;
+      t.set("raw", line);
+      b.temporaries.push_back(t);
+    }
+  }
+  temporaries(true);
   return b;
 }
 
@@ -269,9 +313,104 @@ struct Fused {
 };
 
 struct NewtonEulerPrograms {
-  Program bias;  // C qd + g
-  Program tau;   // M qdd + C qd + g
+  OutlinedNewtonEuler bias;  // C qd + g, repeated subtrees outlined
+  Program tau;               // M qdd + C qd + g
 };
+
+// The outlined subtrees' helpers, and the call sites of the bias's calls in a function whose
+// program has the calls' inputs at `first_input` on.
+std::string helper_name(const Syntax& syntax, int subtree) {
+  return (syntax.c ? syntax.prefix + "_" : "") + "subtree" + std::to_string(subtree) + "_newton_euler";
+}
+
+std::vector<CallSite> call_sites(const OutlinedNewtonEuler& ne, const Syntax& syntax, int first_input) {
+  std::vector<CallSite> sites;
+  int next = first_input;
+  for (size_t k = 0; k < ne.calls.size(); ++k) {
+    const auto& call = ne.calls[k];
+    CallSite site;
+    site.function = helper_name(syntax, call.subtree);
+    const std::string stem = "subtree" + std::to_string(call.subtree);
+    site.in = stem + "_in_" + std::to_string(k);
+    site.out = stem + "_out_" + std::to_string(k);
+    for (size_t i = 0; i < call.inputs.size(); ++i) site.inputs.push_back(next++);
+    site.out_size = static_cast<int>(call.outputs.size());
+    sites.push_back(site);
+  }
+  return sites;
+}
+
+// The operations a function runs: its own program's and its calls' helpers'.
+OpCount with_calls(OpCount ops, const OutlinedNewtonEuler* ne) {
+  if (!ne) return ops;
+  for (const auto& call : ne->calls) {
+    const OpCount h = ne->subtrees[call.subtree].program.op_count();
+    ops.adds += h.adds, ops.muls += h.muls, ops.divs += h.divs, ops.other += h.other;
+  }
+  return ops;
+}
+
+data helper_functions(const Model& model, const OutlinedNewtonEuler& ne, const Syntax& syntax, bool runtime,
+                      const std::set<std::string>& param_names) {
+  data helpers{data::type::list};
+  for (size_t g = 0; g < ne.subtrees.size(); ++g) {
+    const auto& sub = ne.subtrees[g];
+    CppPrinter printer(sub.program, runtime, param_names, syntax);
+    const FunctionBody body = program_body(sub.program, printer, model, syntax);
+    const int J = static_cast<int>(sub.coordinates.size());
+    std::vector<std::string> bodies, members;
+    for (int b : sub.bodies) bodies.push_back(model.bodies[b].name);
+    for (const auto& call : ne.calls)
+      if (call.subtree == static_cast<int>(g)) members.push_back(model.bodies[call.root].name);
+    const auto joined = [](const std::vector<std::string>& v) {
+      std::string t;
+      for (const auto& x : v) t += (t.empty() ? "" : ", ") + x;
+      return t;
+    };
+    std::string coordinates;
+    for (int j = 0; j < J; ++j)
+      coordinates += (j ? ", " : "") + std::to_string(9 + 3 * j) + ".." + std::to_string(11 + 3 * j) + " s, c, speed of " +
+                     model.coordinates[sub.coordinates[j]].name;
+    data fn;
+    fn.set("name", helper_name(syntax, static_cast<int>(g)));
+    fn.set("doc", "The Newton-Euler pass over one subtree (" + joined(bodies) + "), written for the first and called for each of " +
+                      joined(members) + ". in: 0..2 its mount's angular velocity, 3..5 its derivative, 6..8 the pivot's "
+                      "acceleration (gravity included), all in the mount's axes; " + coordinates +
+                      ". out: 0.." + std::to_string(J - 1) + " the joint torques, " + std::to_string(J) + ".." +
+                      std::to_string(J + 2) + " the force and " + std::to_string(J + 3) + ".." + std::to_string(J + 5) +
+                      " the moment about the pivot that the mount exerts on it, in the mount's axes");
+    fn.set("op_summary", summary_text(sub.program.op_count(), 0, body.temps, std::to_string(J + 6) + " outputs"));
+    body.set_on(fn);
+    data assignments{data::type::list};
+    std::vector<bool> written(J + 6, false);
+    for (const auto& o : sub.program.outputs()) {
+      data a;
+      a.set("index", std::to_string(o.index));
+      a.set("expr", printer.output(o));
+      assignments.push_back(a);
+      written[o.index] = true;
+    }
+    for (int k = 0; k < J + 6; ++k)
+      if (!written[k]) {
+        data a;
+        a.set("index", std::to_string(k));
+        a.set("expr", syntax.constant(0));
+        assignments.push_back(a);
+      }
+    fn.set("assignments", assignments);
+    helpers.push_back(fn);
+  }
+  return helpers;
+}
+
+std::string calls_text(const std::vector<CallSite>& calls) {
+  if (calls.empty()) return "";
+  std::map<std::string, int> count;
+  for (const CallSite& c : calls) ++count[c.function];
+  std::string t;
+  for (const auto& [f, k] : count) t += ", " + std::to_string(k) + " calls of " + f + " (counted in)";
+  return t;
+}
 
 Fused fused_functions(const Model& model, const std::vector<Program>& programs, const NewtonEulerPrograms* ne,
                       const Syntax& syntax, bool runtime, const std::set<std::string>& param_names) {
@@ -285,14 +424,24 @@ Fused fused_functions(const Model& model, const std::vector<Program>& programs, 
     }
   for (int i = 0; i < n; ++i) {
     if (ne) {
-      dyn_sums.push_back({n * n + i, {{&ne->bias, i}}});
-      full_sums.push_back({n * n + i, {{&ne->bias, i}, {&f, i}, {&dr, i}}});
+      dyn_sums.push_back({n * n + i, {{&ne->bias.main, i}}});
+      full_sums.push_back({n * n + i, {{&ne->bias.main, i}, {&f, i}, {&dr, i}}});
       tau_sums.push_back({i, {{&ne->tau, i}, {&f, i}, {&dr, i}}});
     } else {
       dyn_sums.push_back({n * n + i, {{&Cqd, i}, {&g, i}}});
       full_sums.push_back({n * n + i, {{&Cqd, i}, {&f, i}, {&dr, i}, {&g, i}}});
     }
   }
+  // The bias's calls' inputs, after M and the bias.
+  const int first_call_input = n * n + n;
+  const OutlinedNewtonEuler* outlined = ne ? &ne->bias : nullptr;
+  const std::vector<CallSite> calls = ne ? call_sites(ne->bias, syntax, first_call_input) : std::vector<CallSite>{};
+  for (const CallSite& call : calls)
+    for (size_t j = 0; j < call.inputs.size(); ++j) {
+      const int index = call.inputs[j];
+      dyn_sums.push_back({index, {{&ne->bias.main, n + (index - first_call_input)}}});
+      full_sums.push_back({index, {{&ne->bias.main, n + (index - first_call_input)}}});
+    }
   const Program dyn = Program::combine(dyn_sums), full = Program::combine(full_sums);
   const std::string I = std::to_string(n);
   const auto at = [](int i, int j) { return std::to_string(i) + "_" + std::to_string(j); };
@@ -314,10 +463,11 @@ Fused fused_functions(const Model& model, const std::vector<Program>& programs, 
 
   {  // dynamics: M and bias = C qd + g
     CppPrinter printer(dyn, runtime, param_names, syntax);
-    const FunctionBody body = program_body(dyn, printer, model, syntax);
+    const FunctionBody body = program_body(dyn, printer, model, syntax, calls, runtime);
     Statements st;
     std::vector<bool> written(n * n + n, false);
     for (const auto& o : dyn.outputs()) {
+      if (o.index >= first_call_input) continue;
       const int i = o.index / n, j = o.index % n;
       st.add("", o.index < n * n ? "M[" + std::to_string(o.index) + "]" : "bias[" + std::to_string(o.index - n * n) + "]",
              "=", printer.output(o));
@@ -333,8 +483,10 @@ Fused fused_functions(const Model& model, const std::vector<Program>& programs, 
                syntax.constant(0));
     add("dynamics",
         "M(q) (row-major n x n) and bias = C(q, qd) qd + g(q) (MuJoCo's qfrc_bias) in one pass: one CSE over both",
-        {"q", "qd"}, {"M", "bias"}, body, st, dyn.op_count(),
-        std::to_string(dyn.outputs().size()) + " nonzero entries");
+        {"q", "qd"}, {"M", "bias"}, body, st, with_calls(dyn.op_count(), outlined),
+        std::to_string(std::count_if(dyn.outputs().begin(), dyn.outputs().end(),
+                                     [&](const ProgramOutput& o) { return o.index < first_call_input; })) +
+            " nonzero entries" + calls_text(calls));
   }
 
   // The nonzero pattern of M (upper outputs mirrored) and of h = C qd + f + d + g.
@@ -342,7 +494,7 @@ Fused fused_functions(const Model& model, const std::vector<Program>& programs, 
   std::vector<bool> has_h(n, false);
   for (const auto& o : full.outputs()) {
     if (o.index < n * n) nz[o.index / n][o.index % n] = nz[o.index % n][o.index / n] = true;
-    else has_h[o.index - n * n] = true;
+    else if (o.index < first_call_input) has_h[o.index - n * n] = true;
   }
   const std::string h_doc = "h = C(q, qd) qd + f(q, qd) + d(q, qd) + g(q)";
 
@@ -390,11 +542,12 @@ Fused fused_functions(const Model& model, const std::vector<Program>& programs, 
 
   {  // forward_dynamics: LDL^T of M over its nonzeros, then the two triangular solves
     CppPrinter printer(full, runtime, param_names, syntax);
-    const FunctionBody body = program_body(full, printer, model, syntax);
+    const FunctionBody body = program_body(full, printer, model, syntax, calls, runtime);
     Statements st;
-    OpCount ops = full.op_count();
+    OpCount ops = with_calls(full.op_count(), outlined);
     // a_i_j (i >= j): the lower triangle of M, overwritten by the factorization.
     for (const auto& o : full.outputs()) {
+      if (o.index >= first_call_input) continue;
       if (o.index < n * n) st.add("var", "a_" + at(o.index % n, o.index / n), "=", printer.output(o));
       else st.add("const", "h_" + std::to_string(o.index - n * n), "=", printer.output(o));
     }
@@ -454,7 +607,7 @@ Fused fused_functions(const Model& model, const std::vector<Program>& programs, 
             ": M = L^T D L unrolled over M's structural nonzeros (the last coordinate eliminated first, as "
             "MuJoCo's mj_factorM), then two triangular solves",
         {"q", "qd", "tau"}, {"qdd"}, body, st, ops,
-        std::to_string(l_count) + " off-diagonal factor entries, " + std::to_string(fill) + " fill-in");
+        std::to_string(l_count) + " off-diagonal factor entries, " + std::to_string(fill) + " fill-in" + calls_text(calls));
   }
   return result;
 }
@@ -509,9 +662,10 @@ EmitResult render(const Derivation& d, const EmitOptions& options) {
   std::vector<std::string> docs;
   for (size_t k = 0; k < outputs.size(); ++k) docs.push_back(outputs[k].doc + methods[k]);
   if (tree) {
-    ne = NewtonEulerPrograms{newton_euler(model, d.kinematics, {false, true}, constants),
+    ne = NewtonEulerPrograms{newton_euler_outlined(model, d.kinematics, {false, true}, constants),
                              newton_euler(model, d.kinematics, {true, true}, constants)};
-    require_float_range(ne->bias, model.file, "dynamics");
+    require_float_range(ne->bias.main, model.file, "dynamics");
+    for (const auto& sub : ne->bias.subtrees) require_float_range(sub.program, model.file, "dynamics");
     require_float_range(ne->tau, model.file, "inverse_dynamics");
   }
   for (size_t f_index = 0; f_index < outputs.size(); ++f_index) {
@@ -603,6 +757,8 @@ EmitResult render(const Derivation& d, const EmitOptions& options) {
   ctx.set("coordinates", coordinates);
   ctx.set("functions", functions);
   ctx.set("dynamics_functions", fused.functions);
+  ctx.set("helper_functions", ne ? helper_functions(model, ne->bias, syntax, options.runtime_parameters, param_names)
+                                 : data{data::type::list});
   ctx.set("parameters", parameters);
   ctx.set("set_values", set_values);
   ctx.set("torque_limits", torque_limits);

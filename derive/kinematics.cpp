@@ -89,6 +89,7 @@ Kinematics compute_kinematics(const Model& model) {
       if (body.joint == JointType::Revolute) R_joint = joint_rotation(a, k);
       else r_PB_P = r_PB_P + k.q * (body.R_parent_mount * a);
     }
+    bk.R_joint = R_joint;
     bk.R_PB = body.R_parent_mount * R_joint;
     bk.R_NB = R_NP * bk.R_PB;
     bk.p_NB = p_NP + R_NP * r_PB_P;

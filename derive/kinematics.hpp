@@ -13,6 +13,7 @@ namespace ttgen {
 
 struct BodyKinematics {
   Mat3 R_PB;          // this body's axes in its parent's axes (mount * joint)
+  Mat3 R_joint;       // the joint's own rotation: R_PB = R_parent_mount R_joint
   Mat3 R_NB;          // this body's axes in N
   Vec3 p_NB;          // origin in N
   Jacobian J_omega;   // angular velocity of B in N, in B axes: omega_BN_B = J_omega * qd

@@ -138,9 +138,11 @@ const std::set<std::string> kGeneratedNames = {"T", "q", "qd", "p", "out", "M", 
 
 // Names the emitted code itself uses for locals: temporaries t<k>, sin/cos s_<q>/c_<q>, speeds
 // <q>_dot, accelerations <q>_ddot, and in the fused functions the entries m_<i>_<j>, a_<i>_<j>, l_<i>_<j> of M and its
-// factor, h_<i>, z_<i>, inv_d_<i>. A model name of that shape could collide, so it is refused.
+// factor, h_<i>, z_<i>, inv_d_<i>, and the outlined subtrees' helpers and arrays subtree<g>_*.
+// A model name of that shape could collide, so it is refused.
 bool collides_with_generated(const std::string& name) {
-  static const std::regex generated(R"((t[0-9]+)|([sc]_.*)|(.*_d?dot)|(__.*)|(_[A-Z].*)|([malhz]_[0-9]+(_[0-9]+)?)|(inv_d_[0-9]+))");
+  static const std::regex generated(
+      R"((t[0-9]+)|([sc]_.*)|(.*_d?dot)|(__.*)|(_[A-Z].*)|([malhz]_[0-9]+(_[0-9]+)?)|(inv_d_[0-9]+)|(subtree[0-9]+_.*))");
   return std::regex_match(name, generated);
 }
 
@@ -645,7 +647,7 @@ Model load_model_text(const std::string& text, const std::string& path, const st
       const std::string cname = str(ctx, require(ctx, joint, jkey, "coordinate"), jkey + ".coordinate");
       require_identifier(ctx, jkey + ".coordinate", cname, "");
       if (collides_with_generated(cname))
-        ctx.fail(jkey + ".coordinate", "expected a C++ identifier not of the forms t<k>, s_*, c_*, *_dot, *_ddot, got '" + cname + "'");
+        ctx.fail(jkey + ".coordinate", "expected a C++ identifier not of the forms t<k>, s_*, c_*, *_dot, *_ddot, subtree<k>_*, got '" + cname + "'");
       if (coordinate_names.count(cname) || model.parameters.count(cname))
         ctx.fail(jkey + ".coordinate", "duplicate name '" + cname + "'");
       coordinate_names.insert(cname);

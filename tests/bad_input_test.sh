@@ -431,6 +431,11 @@ replace 'coordinate: theta,' 'coordinate: psi_ddot,'
 derive_bad "${BASE_ARGS[@]}"
 expect_error "$MODEL" "bodies[4].joint.coordinate" "not of the forms" "*_ddot" "'psi_ddot'"
 
+new_case coordinate_named_like_an_outlined_subtrees_array
+replace 'coordinate: theta,' 'coordinate: subtree0_out_1,'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "bodies[4].joint.coordinate" "not of the forms" "subtree<k>_*" "'subtree0_out_1'"
+
 new_case nonexistent_model_file
 MODEL=$CASE_DIR/no_such_model.yaml
 derive_bad "${BASE_ARGS[@]}"

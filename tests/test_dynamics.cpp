@@ -227,6 +227,7 @@ TEST(FusedFunctions, DefinitionsStayAChain) {
 // (3): newton_euler and composite_mass_matrix against the Euler-Lagrange equations of the same
 // derivation, for every exact model (other parameter sets and variants than the headers' too).
 constexpr double kOtherAlgorithm = 3e-14;  // measured 2.9e-15 (relative to the largest entry)
+constexpr double kOutlined = 8e-15;  // measured 8.1e-16 (relative to the largest entry)
 
 TEST(NewtonEuler, EqualsEulerLagrangeOnEveryExactModel) {
   const std::vector<std::array<std::string, 3>> cases = {
@@ -268,6 +269,60 @@ TEST(NewtonEuler, EqualsEulerLagrangeOnEveryExactModel) {
     EXPECT_LT(eb, kOtherAlgorithm) << file << "/" << variant << "/" << params;
     std::printf("  [%s/%s/%s] composite M %.1e, Newton-Euler C qd %.1e, C qd + g %.1e\n", file.c_str(),
                 variant.c_str(), params.c_str(), eM, eC, eb);
+  }
+}
+
+// The Newton-Euler pass with repeated subtrees outlined (what the headers' dynamics and
+// forward_dynamics run) against the flat pass, interpreted: main once for the calls' inputs (the
+// forward pass does not read the calls' outputs), each helper, then main again with their outputs.
+// The models with outlined arms at other mounts (45 deg, a hexacopter's 60 deg) are included.
+TEST(NewtonEuler, OutlinedSubtreesEqualTheFlatPass) {
+  const std::vector<std::array<std::string, 3>> cases = {{"twist_tilt", "full", "cad"}, {"twist_tilt", "spherical", "ideal"},
+                                                         {"twist_tilt", "quarter", "cad"}, {"double_pendulum", "two_links", "offset"},
+                                                         {"x_twist_tilt", "full", "cad"}, {"hexa_twist_tilt", "spherical", "ideal"}};
+  for (const auto& [file, variant, params] : cases) {
+    const Derived r = derive_model(variant, "exact", params, false, file);
+    const Model& model = *r.model;
+    const int n = model.size();
+    const GiNaC::exmap values = model.parameter_values();
+    const OutlinedNewtonEuler ne = newton_euler_outlined(model, r.d.kinematics, {false, true}, values);
+    const bool arms = variant != "quarter" && file != "double_pendulum";
+    EXPECT_EQ(ne.calls.size(), !arms ? 0u : file == "hexa_twist_tilt" ? 6u : 4u) << file << "/" << variant;
+    std::map<std::string, int> slots = state_slots(model);
+    const int base = static_cast<int>(slots.size());
+    for (const auto& call : ne.calls)
+      for (const auto& out : call.outputs) slots.emplace(out.get_name(), static_cast<int>(slots.size()));
+    const CompiledProgram flat(newton_euler(model, r.d.kinematics, {false, true}, values), state_slots(model)),
+        main(ne.main, slots);
+    std::vector<CompiledProgram> helpers;
+    for (const auto& sub : ne.subtrees) {
+      std::map<std::string, int> in;
+      for (int i = 0; i < 9 + 3 * static_cast<int>(sub.coordinates.size()); ++i) in.emplace("in[" + std::to_string(i) + "]", i);
+      helpers.emplace_back(sub.program, in);
+    }
+    double worst = 0;
+    for (const State& s : sample_states(model, 10, 7u)) {
+      std::vector<double> in = state_array(model, s);
+      in.resize(slots.size(), 0.0);
+      int outputs = n;
+      for (const auto& call : ne.calls) outputs += static_cast<int>(call.inputs.size());
+      std::vector<double> first(outputs, 0.0), tau(outputs, 0.0), ref(n, 0.0);
+      main.run(in.data(), first.data());
+      int next_in = n, next_out = base;
+      for (const auto& call : ne.calls) {
+        std::vector<double> out(call.outputs.size(), 0.0);
+        helpers[call.subtree].run(first.data() + next_in, out.data());
+        next_in += static_cast<int>(call.inputs.size());
+        for (double v : out) in[next_out++] = v;
+      }
+      main.run(in.data(), tau.data());
+      flat.run(in.data(), ref.data());
+      tau.resize(n);
+      worst = std::max(worst, rel(tau, ref));
+    }
+    EXPECT_LT(worst, kOutlined) << file << "/" << variant << "/" << params;
+    std::printf("  [%s/%s/%s] %zu calls of %zu helpers, C qd + g within %.1e of the flat pass\n", file.c_str(),
+                variant.c_str(), params.c_str(), ne.calls.size(), ne.subtrees.size(), worst);
   }
 }
 
