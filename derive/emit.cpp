@@ -313,51 +313,59 @@ struct Fused {
 };
 
 struct NewtonEulerPrograms {
-  OutlinedNewtonEuler bias;  // C qd + g, repeated subtrees outlined
-  Program tau;               // M qdd + C qd + g
+  OutlinedProgram mass;  // M by composite rigid bodies, repeated subtrees outlined
+  OutlinedProgram bias;  // C qd + g by Newton-Euler, repeated subtrees outlined
+  Program tau;           // M qdd + C qd + g
 };
 
-// The outlined subtrees' helpers, and the call sites of the bias's calls in a function whose
-// program has the calls' inputs at `first_input` on.
-std::string helper_name(const Syntax& syntax, int subtree) {
-  return (syntax.c ? syntax.prefix + "_" : "") + "subtree" + std::to_string(subtree) + "_newton_euler";
-}
+// The call sites of the outlined programs' calls in a function whose program has their inputs at
+// `first_input` on, part after part; `source` says where each input comes from.
+struct CallInput {
+  const OutlinedProgram* part;
+  int index;  // the part's output index
+};
 
-std::vector<CallSite> call_sites(const OutlinedNewtonEuler& ne, const Syntax& syntax, int first_input) {
+std::vector<CallSite> call_sites(const std::vector<const OutlinedProgram*>& parts, const Syntax& syntax, int first_input,
+                                 std::map<int, CallInput>& source) {
   std::vector<CallSite> sites;
   int next = first_input;
-  for (size_t k = 0; k < ne.calls.size(); ++k) {
-    const auto& call = ne.calls[k];
-    CallSite site;
-    site.function = helper_name(syntax, call.subtree);
-    const std::string stem = "subtree" + std::to_string(call.subtree);
-    site.in = stem + "_in_" + std::to_string(k);
-    site.out = stem + "_out_" + std::to_string(k);
-    for (size_t i = 0; i < call.inputs.size(); ++i) site.inputs.push_back(next++);
-    site.out_size = static_cast<int>(call.outputs.size());
-    sites.push_back(site);
+  for (const OutlinedProgram* part : parts) {
+    int local = part->first_call_input;
+    for (const auto& call : part->calls) {
+      CallSite site;
+      site.function = (syntax.c ? syntax.prefix + "_" : "") + part->subtrees[call.subtree].function;
+      site.in = call.in;
+      site.out = call.out;
+      for (size_t i = 0; i < call.inputs.size(); ++i) {
+        source[next] = {part, local++};
+        site.inputs.push_back(next++);
+      }
+      site.out_size = static_cast<int>(call.outputs.size());
+      sites.push_back(site);
+    }
   }
   return sites;
 }
 
 // The operations a function runs: its own program's and its calls' helpers'.
-OpCount with_calls(OpCount ops, const OutlinedNewtonEuler* ne) {
-  if (!ne) return ops;
-  for (const auto& call : ne->calls) {
-    const OpCount h = ne->subtrees[call.subtree].program.op_count();
-    ops.adds += h.adds, ops.muls += h.muls, ops.divs += h.divs, ops.other += h.other;
-  }
+OpCount with_calls(OpCount ops, const std::vector<const OutlinedProgram*>& parts) {
+  for (const OutlinedProgram* part : parts)
+    for (const auto& call : part->calls) {
+      const OpCount h = part->subtrees[call.subtree].program.op_count();
+      ops.adds += h.adds, ops.muls += h.muls, ops.divs += h.divs, ops.other += h.other;
+    }
   return ops;
 }
 
-data helper_functions(const Model& model, const OutlinedNewtonEuler& ne, const Syntax& syntax, bool runtime,
-                      const std::set<std::string>& param_names) {
+data helper_functions(const Model& model, const std::vector<const OutlinedProgram*>& parts, const Syntax& syntax,
+                      bool runtime, const std::set<std::string>& param_names) {
   data helpers{data::type::list};
-  for (size_t g = 0; g < ne.subtrees.size(); ++g) {
-    const auto& sub = ne.subtrees[g];
+  for (const OutlinedProgram* part : parts)
+  for (size_t g = 0; g < part->subtrees.size(); ++g) {
+    const auto& sub = part->subtrees[g];
+    const OutlinedProgram& ne = *part;
     CppPrinter printer(sub.program, runtime, param_names, syntax);
     const FunctionBody body = program_body(sub.program, printer, model, syntax);
-    const int J = static_cast<int>(sub.coordinates.size());
     std::vector<std::string> bodies, members;
     for (int b : sub.bodies) bodies.push_back(model.bodies[b].name);
     for (const auto& call : ne.calls)
@@ -367,22 +375,18 @@ data helper_functions(const Model& model, const OutlinedNewtonEuler& ne, const S
       for (const auto& x : v) t += (t.empty() ? "" : ", ") + x;
       return t;
     };
-    std::string coordinates;
-    for (int j = 0; j < J; ++j)
-      coordinates += (j ? ", " : "") + std::to_string(9 + 3 * j) + ".." + std::to_string(11 + 3 * j) + " s, c, speed of " +
-                     model.coordinates[sub.coordinates[j]].name;
+    int outputs = 0;
+    for (const auto& o : sub.program.outputs()) outputs = std::max(outputs, o.index + 1);
+    for (const auto& call : ne.calls)
+      if (call.subtree == static_cast<int>(g)) outputs = static_cast<int>(call.outputs.size());
     data fn;
-    fn.set("name", helper_name(syntax, static_cast<int>(g)));
-    fn.set("doc", "The Newton-Euler pass over one subtree (" + joined(bodies) + "), written for the first and called for each of " +
-                      joined(members) + ". in: 0..2 its mount's angular velocity, 3..5 its derivative, 6..8 the pivot's "
-                      "acceleration (gravity included), all in the mount's axes; " + coordinates +
-                      ". out: 0.." + std::to_string(J - 1) + " the joint torques, " + std::to_string(J) + ".." +
-                      std::to_string(J + 2) + " the force and " + std::to_string(J + 3) + ".." + std::to_string(J + 5) +
-                      " the moment about the pivot that the mount exerts on it, in the mount's axes");
-    fn.set("op_summary", summary_text(sub.program.op_count(), 0, body.temps, std::to_string(J + 6) + " outputs"));
+    fn.set("name", (syntax.c ? syntax.prefix + "_" : "") + sub.function);
+    fn.set("doc", "One subtree (" + joined(bodies) + "), written for the first and called for each of " + joined(members) +
+                      ". " + sub.doc);
+    fn.set("op_summary", summary_text(sub.program.op_count(), 0, body.temps, std::to_string(outputs) + " outputs"));
     body.set_on(fn);
     data assignments{data::type::list};
-    std::vector<bool> written(J + 6, false);
+    std::vector<bool> written(outputs, false);
     for (const auto& o : sub.program.outputs()) {
       data a;
       a.set("index", std::to_string(o.index));
@@ -390,7 +394,7 @@ data helper_functions(const Model& model, const OutlinedNewtonEuler& ne, const S
       assignments.push_back(a);
       written[o.index] = true;
     }
-    for (int k = 0; k < J + 6; ++k)
+    for (int k = 0; k < outputs; ++k)
       if (!written[k]) {
         data a;
         a.set("index", std::to_string(k));
@@ -415,7 +419,10 @@ std::string calls_text(const std::vector<CallSite>& calls) {
 Fused fused_functions(const Model& model, const std::vector<Program>& programs, const NewtonEulerPrograms* ne,
                       const Syntax& syntax, bool runtime, const std::set<std::string>& param_names) {
   const int n = model.size();
-  const Program &M = programs[0], &Cqd = programs[2], &f = programs[3], &dr = programs[4], &g = programs[5];
+  // The exact model's M with repeated subtrees: composite rigid bodies, those subtrees outlined.
+  const bool outlined_mass = ne && !ne->mass.calls.empty();
+  const Program &M = outlined_mass ? ne->mass.main : programs[0], &Cqd = programs[2], &f = programs[3],
+                &dr = programs[4], &g = programs[5];
   std::vector<Program::Sum> dyn_sums, full_sums, tau_sums;
   for (int i = 0; i < n; ++i)
     for (int j = i; j < n; ++j) {
@@ -432,16 +439,17 @@ Fused fused_functions(const Model& model, const std::vector<Program>& programs, 
       full_sums.push_back({n * n + i, {{&Cqd, i}, {&f, i}, {&dr, i}, {&g, i}}});
     }
   }
-  // The bias's calls' inputs, after M and the bias.
+  // The calls' inputs, after M and the bias: M's, then the bias's.
   const int first_call_input = n * n + n;
-  const OutlinedNewtonEuler* outlined = ne ? &ne->bias : nullptr;
-  const std::vector<CallSite> calls = ne ? call_sites(ne->bias, syntax, first_call_input) : std::vector<CallSite>{};
-  for (const CallSite& call : calls)
-    for (size_t j = 0; j < call.inputs.size(); ++j) {
-      const int index = call.inputs[j];
-      dyn_sums.push_back({index, {{&ne->bias.main, n + (index - first_call_input)}}});
-      full_sums.push_back({index, {{&ne->bias.main, n + (index - first_call_input)}}});
-    }
+  std::vector<const OutlinedProgram*> outlined;
+  if (outlined_mass) outlined.push_back(&ne->mass);
+  if (ne) outlined.push_back(&ne->bias);
+  std::map<int, CallInput> source;
+  const std::vector<CallSite> calls = call_sites(outlined, syntax, first_call_input, source);
+  for (const auto& [index, from] : source) {
+    dyn_sums.push_back({index, {{&from.part->main, from.index}}});
+    full_sums.push_back({index, {{&from.part->main, from.index}}});
+  }
   const Program dyn = Program::combine(dyn_sums), full = Program::combine(full_sums);
   const std::string I = std::to_string(n);
   const auto at = [](int i, int j) { return std::to_string(i) + "_" + std::to_string(j); };
@@ -662,10 +670,9 @@ EmitResult render(const Derivation& d, const EmitOptions& options) {
   std::vector<std::string> docs;
   for (size_t k = 0; k < outputs.size(); ++k) docs.push_back(outputs[k].doc + methods[k]);
   if (tree) {
-    ne = NewtonEulerPrograms{newton_euler_outlined(model, d.kinematics, {false, true}, constants),
+    ne = NewtonEulerPrograms{composite_mass_matrix_outlined(model, d.kinematics, constants),
+                             newton_euler_outlined(model, d.kinematics, {false, true}, constants),
                              newton_euler(model, d.kinematics, {true, true}, constants)};
-    require_float_range(ne->bias.main, model.file, "dynamics");
-    for (const auto& sub : ne->bias.subtrees) require_float_range(sub.program, model.file, "dynamics");
     require_float_range(ne->tau, model.file, "inverse_dynamics");
   }
   for (size_t f_index = 0; f_index < outputs.size(); ++f_index) {
@@ -704,6 +711,11 @@ EmitResult render(const Derivation& d, const EmitOptions& options) {
     functions.push_back(f);
     result.functions.push_back({out.name, ops, body.temps, body.trig});
   }
+  if (ne)  // after the equations' own functions, so that a constant beyond float is named by the first
+    for (const OutlinedProgram* part : {&ne->mass, &ne->bias}) {
+      require_float_range(part->main, model.file, "dynamics");
+      for (const auto& sub : part->subtrees) require_float_range(sub.program, model.file, "dynamics");
+    }
   Fused fused = fused_functions(model, programs, ne ? &*ne : nullptr, syntax, options.runtime_parameters, param_names);
   result.functions.insert(result.functions.end(), fused.emitted.begin(), fused.emitted.end());
 
@@ -757,7 +769,7 @@ EmitResult render(const Derivation& d, const EmitOptions& options) {
   ctx.set("coordinates", coordinates);
   ctx.set("functions", functions);
   ctx.set("dynamics_functions", fused.functions);
-  ctx.set("helper_functions", ne ? helper_functions(model, ne->bias, syntax, options.runtime_parameters, param_names)
+  ctx.set("helper_functions", ne ? helper_functions(model, {&ne->mass, &ne->bias}, syntax, options.runtime_parameters, param_names)
                                  : data{data::type::list});
   ctx.set("parameters", parameters);
   ctx.set("set_values", set_values);

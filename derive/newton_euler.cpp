@@ -108,15 +108,75 @@ std::vector<int> subtree_of(const Model& model, int b) {
   return out;
 }
 
+// The groups of siblings whose subtrees are the same (same_subtree) and hold only revolute and
+// fixed joints (a slide would put its coordinate itself, not its sine and cosine, into the
+// helper), each a list of member roots; result.calls and .subtrees get one entry per member and
+// per group, `inside` marks every body of a member.
+void find_repeated_subtrees(const Model& model, const std::string& kind, OutlinedProgram& result,
+                            std::vector<int>& call_of, std::vector<bool>& inside) {
+  const size_t bodies = model.bodies.size();
+  call_of.assign(bodies, -1);
+  inside.assign(bodies, false);
+  const auto revolute_only = [&](int root) {
+    for (int c : subtree_of(model, root))
+      if (model.bodies[c].joint == JointType::Prismatic) return false;
+    return true;
+  };
+  for (size_t b = 0; b < bodies; ++b) {
+    const Body& body = model.bodies[b];
+    if (inside[b] || body.joint != JointType::Revolute || body.parent < 0 || !revolute_only(static_cast<int>(b))) continue;
+    std::vector<int> members{static_cast<int>(b)};
+    for (size_t o = b + 1; o < bodies; ++o)
+      if (model.bodies[o].parent == body.parent && !inside[o] && same_subtree(model, static_cast<int>(b), static_cast<int>(o), true))
+        members.push_back(static_cast<int>(o));
+    if (members.size() < 2) continue;
+    const int group = static_cast<int>(result.subtrees.size());
+    OutlinedProgram::Subtree sub{"subtree" + std::to_string(group) + "_" + kind, "", subtree_of(model, static_cast<int>(b)), {}, Program({}, {})};
+    for (int c : sub.bodies)
+      if (model.bodies[c].coordinate >= 0) sub.coordinates.push_back(model.bodies[c].coordinate);
+    for (int m : members) {
+      const int k = static_cast<int>(result.calls.size());
+      call_of[m] = k;
+      OutlinedProgram::Call call{group, m, sub.function + "_in_" + std::to_string(k), sub.function + "_out_" + std::to_string(k), {}, {}, {}};
+      for (int c : subtree_of(model, m)) {
+        inside[c] = true;
+        if (model.bodies[c].coordinate >= 0) call.coordinates.push_back(model.bodies[c].coordinate);
+      }
+      result.calls.push_back(call);
+    }
+    result.subtrees.push_back(sub);
+  }
+}
+
+// The symbols in[0..count-1] of a helper's program.
+std::vector<GiNaC::symbol> helper_inputs(int count) {
+  std::vector<GiNaC::symbol> in;
+  for (int i = 0; i < count; ++i) in.emplace_back("in[" + std::to_string(i) + "]");
+  return in;
+}
+
+// Names a call's outputs, and returns what main reads of them: the symbol, or 0 where the
+// helper's output is a structural zero (so that main keeps the zeros the flat pass has).
+std::vector<ex> name_call_outputs(OutlinedProgram::Call& call, int count, const Program& helper) {
+  std::vector<bool> nonzero(count, false);
+  for (const ProgramOutput& o : helper.outputs()) nonzero[o.index] = true;
+  std::vector<ex> values;
+  for (int i = 0; i < count; ++i) {
+    call.outputs.emplace_back(call.out + "[" + std::to_string(i) + "]");
+    values.push_back(nonzero[i] ? ex(call.outputs.back()) : ex(0));
+  }
+  return values;
+}
+
 }  // namespace
 
 Program newton_euler(const Model& model, const Kinematics& kin, const NewtonEulerOptions& options,
                      const GiNaC::exmap& constants) {
-  OutlinedNewtonEuler ne = newton_euler_outlined(model, kin, options, constants, false);
+  OutlinedProgram ne = newton_euler_outlined(model, kin, options, constants, false);
   return std::move(ne.main);
 }
 
-OutlinedNewtonEuler newton_euler_outlined(const Model& model, const Kinematics& kin, const NewtonEulerOptions& options,
+OutlinedProgram newton_euler_outlined(const Model& model, const Kinematics& kin, const NewtonEulerOptions& options,
                                           const GiNaC::exmap& constants, bool outline) {
   const size_t bodies = model.bodies.size();
   const int n = model.size();
@@ -126,49 +186,26 @@ OutlinedNewtonEuler newton_euler_outlined(const Model& model, const Kinematics& 
   const JointGeometry joints = joint_geometry(model);
   const std::vector<Vec3>&axis = joints.axis, &r_PB = joints.r_PB;
 
-  // The outlined subtrees: a revolute body's, where a sibling's subtree is the same. Each group's
-  // first subtree is the helper's; every member becomes one call.
-  OutlinedNewtonEuler result;
-  std::vector<int> call_of(bodies, -1);  // the call a subtree's root is
-  std::vector<bool> inside(bodies, false);
-  if (outline)
-    for (size_t b = 0; b < bodies; ++b) {
-      const Body& body = model.bodies[b];
-      if (inside[b] || call_of[b] >= 0 || body.joint != JointType::Revolute || body.parent < 0) continue;
-      std::vector<int> members{static_cast<int>(b)};
-      for (size_t o = b + 1; o < bodies; ++o)
-        if (model.bodies[o].parent == body.parent && call_of[o] < 0 && same_subtree(model, static_cast<int>(b), static_cast<int>(o), true))
-          members.push_back(static_cast<int>(o));
-      if (members.size() < 2) continue;
-      const int group = static_cast<int>(result.subtrees.size());
-      result.subtrees.push_back({subtree_of(model, static_cast<int>(b)), {}, Program({}, {})});
-      for (int m : members) {
-        call_of[m] = static_cast<int>(result.calls.size());
-        for (int c : subtree_of(model, m)) inside[c] = true;
-        result.calls.push_back({group, m, {}, {}, {}});
-      }
-    }
+  OutlinedProgram result;
+  std::vector<int> call_of;
+  std::vector<bool> inside;
+  if (outline) find_repeated_subtrees(model, "newton_euler", result, call_of, inside);
+  else call_of.assign(bodies, -1), inside.assign(bodies, false);
 
   // The helper of each group: the first subtree's pass, from its mount's motion (in[0..8]: angular
   // velocity, its derivative, acceleration of the pivot, in the mount's axes) and s, c, qd of its
   // coordinates (in[9 + 3j ...]); outputs the torques of its coordinates, then the force and the
   // moment about the pivot that the parent exerts on it, in the mount's axes.
-  for (OutlinedNewtonEuler::Subtree& sub : result.subtrees) {
+  for (OutlinedProgram::Subtree& sub : result.subtrees) {
     Intermediates sub_lets;
     GiNaC::exmap to_inputs;
-    std::vector<GiNaC::symbol> in;
-    const auto input = [&](int i) {
-      while (static_cast<int>(in.size()) <= i) in.emplace_back("in[" + std::to_string(in.size()) + "]");
-      return in[i];
-    };
-    const BodyMotion mount{{input(0), input(1), input(2)}, {input(3), input(4), input(5)}, {input(6), input(7), input(8)}};
-    for (int b : sub.bodies)
-      if (model.bodies[b].coordinate >= 0) sub.coordinates.push_back(model.bodies[b].coordinate);
+    const std::vector<GiNaC::symbol> in = helper_inputs(9 + 3 * static_cast<int>(sub.coordinates.size()));
+    const BodyMotion mount{{in[0], in[1], in[2]}, {in[3], in[4], in[5]}, {in[6], in[7], in[8]}};
     for (size_t j = 0; j < sub.coordinates.size(); ++j) {
       const Coordinate& k = model.coordinates[sub.coordinates[j]];
-      to_inputs[k.s] = input(9 + 3 * static_cast<int>(j));
-      to_inputs[k.c] = input(10 + 3 * static_cast<int>(j));
-      to_inputs[k.qd] = input(11 + 3 * static_cast<int>(j));
+      to_inputs[k.s] = in[9 + 3 * j];
+      to_inputs[k.c] = in[10 + 3 * j];
+      to_inputs[k.qd] = in[11 + 3 * j];
     }
     std::map<int, BodyMotion> motion;
     std::map<int, Vec3> f_B, n_B;
@@ -206,6 +243,9 @@ OutlinedNewtonEuler newton_euler_outlined(const Model& model, const Kinematics& 
     for (auto& d : sub_lets.definitions) d.value = d.value.subs(to_inputs);
     for (auto& [index, e] : outputs) e = e.subs(to_inputs);
     sub.program = Program(sub_lets.definitions, outputs, constants);
+    sub.doc = "in: 0..2 the mount's angular velocity, 3..5 its derivative, 6..8 the pivot's acceleration (gravity "
+              "included), in the mount's axes; then s, c and the speed of each coordinate. out: the joint torques, "
+              "then the force and the moment about the pivot that the mount exerts on the subtree, in the mount's axes";
   }
 
   // Forward pass, parents before children: motion of each body from its parent's. A call's
@@ -216,18 +256,16 @@ OutlinedNewtonEuler newton_euler_outlined(const Model& model, const Kinematics& 
     const Body& body = model.bodies[b];
     const BodyMotion parent = body.parent >= 0 ? motion[body.parent] : BodyMotion{zero3(), zero3(), a_N};
     if (call_of[b] >= 0) {
-      OutlinedNewtonEuler::Call& call = result.calls[call_of[b]];
+      OutlinedProgram::Call& call = result.calls[call_of[b]];
       const Mat3& R = body.R_parent_mount;
       const Vec3& r = r_PB[b];
       const Vec3 a_pivot = parent.a_B + cross(parent.omega_dot_BN, r) + cross(parent.omega_BN, cross(parent.omega_BN, r));
       for (const Vec3& v : {transpose_times(R, parent.omega_BN), transpose_times(R, parent.omega_dot_BN), transpose_times(R, a_pivot)})
         for (const ex& e : v) call.inputs.push_back(lets.let(e));
-      for (int c : subtree_of(model, static_cast<int>(b)))
-        if (model.bodies[c].coordinate >= 0) {
-          const Coordinate& k = model.coordinates[model.bodies[c].coordinate];
-          call.inputs.insert(call.inputs.end(), {k.s, k.c, k.qd});
-          call.coordinates.push_back(model.bodies[c].coordinate);
-        }
+      for (int c : call.coordinates) {
+        const Coordinate& k = model.coordinates[c];
+        call.inputs.insert(call.inputs.end(), {k.s, k.c, k.qd});
+      }
       continue;
     }
     if (inside[b]) continue;
@@ -245,16 +283,14 @@ OutlinedNewtonEuler newton_euler_outlined(const Model& model, const Kinematics& 
     const Body& body = model.bodies[b];
     if (call_of[b] >= 0) {
       const int k = call_of[b];
-      OutlinedNewtonEuler::Call& call = result.calls[k];
+      OutlinedProgram::Call& call = result.calls[k];
       const int J = static_cast<int>(call.coordinates.size());
-      for (int i = 0; i < J + 6; ++i)
-        call.outputs.emplace_back("subtree" + std::to_string(call.subtree) + "_out_" + std::to_string(k) + "[" + std::to_string(i) + "]");
-      for (int j = 0; j < J; ++j) tau.emplace_back(call.coordinates[j], call.outputs[j]);
+      const std::vector<ex> out = name_call_outputs(call, J + 6, result.subtrees[call.subtree].program);
+      for (int j = 0; j < J; ++j) tau.emplace_back(call.coordinates[j], out[j]);
       const Mat3& R = body.R_parent_mount;
-      const Vec3 f_P = lets.let(R * Vec3{call.outputs[J], call.outputs[J + 1], call.outputs[J + 2]});
+      const Vec3 f_P = lets.let(R * Vec3{out[J], out[J + 1], out[J + 2]});
       f_B[body.parent] = f_B[body.parent] + f_P;
-      n_B[body.parent] = n_B[body.parent] + R * Vec3{call.outputs[J + 3], call.outputs[J + 4], call.outputs[J + 5]} +
-                         cross(r_PB[b], f_P);
+      n_B[body.parent] = n_B[body.parent] + R * Vec3{out[J + 3], out[J + 4], out[J + 5]} + cross(r_PB[b], f_P);
       continue;
     }
     if (inside[b]) continue;
@@ -269,12 +305,62 @@ OutlinedNewtonEuler newton_euler_outlined(const Model& model, const Kinematics& 
     n_B[body.parent] = n_B[body.parent] + R_PB * n_B[b] + cross(r_PB[b], f_P);
   }
   // Outputs: the torques 0..n-1, then each call's inputs, in call order.
+  result.first_call_input = n;
   int next = n;
   for (const auto& call : result.calls)
     for (const ex& e : call.inputs) tau.emplace_back(next++, e);
   result.main = Program(lets.definitions, tau, constants);
   return result;
 }
+
+namespace {
+
+// A body's own mass, first moment h = m c and inertia about its origin J = I + m (|c|^2 E - c c^T).
+void own_inertia(const Body& body, ex& mass, Vec3& h, Mat3& J) {
+  if (body.massless) return;
+  const Vec3& c = body.com;
+  mass = body.mass;
+  h = body.mass * c;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) J[i][j] = body.inertia[i][j] + body.mass * ((i == j ? dot(c, c) : ex(0)) - c[i] * c[j]);
+}
+
+// A composite (mass, h, J about B's origin, in B's axes) moved to the parent's origin and axes and
+// added to the parent's: J' = R J R^T + m (|r|^2 E - r r^T) + 2 (r.h) E - r h^T - h r^T.
+void add_to_parent(const ex& mass, const Vec3& h, const Mat3& J, const Mat3& R, const Vec3& r, Intermediates& lets,
+                   ex& mass_P, Vec3& h_P_sum, Mat3& J_P) {
+  const Vec3 h_P = lets.let(R * h);
+  const Mat3 RJRt = R * J * transpose(R);
+  mass_P += mass;
+  h_P_sum = h_P_sum + h_P + mass * r;
+  for (int i = 0; i < 3; ++i)
+    for (int j = i; j < 3; ++j)
+      J_P[i][j] = J_P[j][i] = J_P[i][j] + RJRt[i][j] + mass * ((i == j ? dot(r, r) : ex(0)) - r[i] * r[j]) +
+                              (i == j ? 2 * dot(r, h_P) : ex(0)) - r[i] * h_P[j] - h_P[i] * r[j];
+}
+
+void let_composite(Intermediates& lets, Vec3& h, Mat3& J) {
+  h = lets.let(h);
+  for (int i = 0; i < 3; ++i)
+    for (int j = i; j < 3; ++j) J[i][j] = J[j][i] = lets.let(J[i][j]);
+}
+
+// A joint's unit-speed momentum (force, moment about its origin) in its body's axes, from the
+// composite of its subtree.
+void joint_momentum(const Body& body, const Vec3& a, const ex& mass, const Vec3& h, const Mat3& J, Intermediates& lets,
+                    Vec3& f, Vec3& m) {
+  const bool revolute = body.joint == JointType::Revolute;
+  f = lets.let(revolute ? cross(a, h) : mass * a);
+  m = lets.let(revolute ? J * a : cross(h, a));
+}
+
+ex joint_component(const Body& body, const Vec3& a, const Vec3& f, const Vec3& m) {
+  return dot(a, body.joint == JointType::Revolute ? m : f);
+}
+
+const int kInertiaIndex[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};  // J's upper entries xx, xy, xz, yy, yz, zz
+
+}  // namespace
 
 Program composite_mass_matrix(const Model& model, const Kinematics& kin, const GiNaC::exmap& constants) {
   const size_t bodies = model.bodies.size();
@@ -283,37 +369,15 @@ Program composite_mass_matrix(const Model& model, const Kinematics& kin, const G
   const JointGeometry joints = joint_geometry(model);
   const std::vector<Vec3>&axis = joints.axis, &r_PB = joints.r_PB;
   // The composite of each subtree: mass, first moment and inertia about the body's origin, in its
-  // axes. A body's own: J = I + m (|c|^2 E - c c^T).
+  // axes, from leaves to root.
   std::vector<ex> mass(bodies, ex(0));
   std::vector<Vec3> h(bodies, zero3());
   std::vector<Mat3> J(bodies, Mat3{zero3(), zero3(), zero3()});
-  for (size_t b = 0; b < bodies; ++b) {
-    const Body& body = model.bodies[b];
-    if (body.massless) continue;
-    const Vec3& c = body.com;
-    mass[b] = body.mass;
-    h[b] = body.mass * c;
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) J[b][i][j] = body.inertia[i][j] + body.mass * ((i == j ? dot(c, c) : ex(0)) - c[i] * c[j]);
-  }
+  for (size_t b = 0; b < bodies; ++b) own_inertia(model.bodies[b], mass[b], h[b], J[b]);
   for (size_t b = bodies; b-- > 0;) {
-    h[b] = lets.let(h[b]);
-    for (int i = 0; i < 3; ++i)
-      for (int j = i; j < 3; ++j) J[b][i][j] = J[b][j][i] = lets.let(J[b][i][j]);
+    let_composite(lets, h[b], J[b]);
     const int p = model.bodies[b].parent;
-    if (p < 0) continue;
-    // Moved to the parent's origin: J' = R J R^T + m (|r|^2 E - r r^T) + 2 (r.h) E - r h^T - h r^T.
-    const Mat3& R = kin.bodies[b].R_PB;
-    const Vec3& r = r_PB[b];
-    const Vec3 h_P = lets.let(R * h[b]);
-    const Mat3 RJRt = R * J[b] * transpose(R);
-    mass[p] += mass[b];
-    h[p] = h[p] + h_P + mass[b] * r;
-    for (int i = 0; i < 3; ++i)
-      for (int j = i; j < 3; ++j)
-        J[p][i][j] = J[p][j][i] = J[p][i][j] + RJRt[i][j] +
-                                  mass[b] * ((i == j ? dot(r, r) : ex(0)) - r[i] * r[j]) +
-                                  (i == j ? 2 * dot(r, h_P) : ex(0)) - r[i] * h_P[j] - h_P[i] * r[j];
+    if (p >= 0) add_to_parent(mass[b], h[b], J[b], kin.bodies[b].R_PB, r_PB[b], lets, mass[p], h[p], J[p]);
   }
   // Column of each joint: the momentum (f, n about the origin) of its subtree moving at unit speed,
   // carried up the tree and projected on every ancestor's joint.
@@ -321,25 +385,175 @@ Program composite_mass_matrix(const Model& model, const Kinematics& kin, const G
   for (size_t b = 0; b < bodies; ++b) {
     const Body& body = model.bodies[b];
     if (body.coordinate < 0) continue;
-    const Vec3& a = axis[b];
-    const bool revolute = body.joint == JointType::Revolute;
-    Vec3 f = lets.let(revolute ? cross(a, h[b]) : mass[b] * a);
-    Vec3 m = lets.let(revolute ? J[b] * a : cross(h[b], a));
+    Vec3 f, m;
+    joint_momentum(body, axis[b], mass[b], h[b], J[b], lets, f, m);
     const int k = body.coordinate;
-    entries.emplace_back(k * n + k, dot(a, revolute ? m : f));
+    entries.emplace_back(k * n + k, joint_component(body, axis[b], f, m));
     for (int j = static_cast<int>(b); model.bodies[j].parent >= 0;) {
-      const Mat3& R = kin.bodies[j].R_PB;
-      f = lets.let(R * f);
-      m = lets.let(R * m + cross(r_PB[j], f));
+      f = lets.let(kin.bodies[j].R_PB * f);
+      m = lets.let(kin.bodies[j].R_PB * m + cross(r_PB[j], f));
       j = model.bodies[j].parent;
       const Body& ancestor = model.bodies[j];
       if (ancestor.coordinate < 0) continue;
       const int i = ancestor.coordinate;
-      entries.emplace_back(std::min(i, k) * n + std::max(i, k),
-                           dot(axis[j], ancestor.joint == JointType::Revolute ? m : f));
+      entries.emplace_back(std::min(i, k) * n + std::max(i, k), joint_component(ancestor, axis[j], f, m));
     }
   }
   return Program(lets.definitions, entries, constants);
+}
+
+OutlinedProgram composite_mass_matrix_outlined(const Model& model, const Kinematics& kin, const GiNaC::exmap& constants) {
+  const size_t bodies = model.bodies.size();
+  const int n = model.size();
+  const JointGeometry joints = joint_geometry(model);
+  const std::vector<Vec3>&axis = joints.axis, &r_PB = joints.r_PB;
+  OutlinedProgram result;
+  std::vector<int> call_of;
+  std::vector<bool> inside;
+  find_repeated_subtrees(model, "composite_inertia", result, call_of, inside);
+  std::vector<ex> mass(bodies, ex(0));
+  std::vector<Vec3> h(bodies, zero3());
+  std::vector<Mat3> J(bodies, Mat3{zero3(), zero3(), zero3()});
+  for (size_t b = 0; b < bodies; ++b) own_inertia(model.bodies[b], mass[b], h[b], J[b]);
+
+  // Each group's helper: the first member's composite, leaves to its root, then at the mount (the
+  // root's joint rotation only: the pivot is the mount's origin); its joints' columns, carried to
+  // the mount, with the entries among its own coordinates on the way.
+  for (OutlinedProgram::Subtree& sub : result.subtrees) {
+    Intermediates lets;
+    const int Jn = static_cast<int>(sub.coordinates.size());
+    const std::vector<GiNaC::symbol> in = helper_inputs(2 * Jn);
+    GiNaC::exmap to_inputs;
+    for (int j = 0; j < Jn; ++j) {
+      to_inputs[model.coordinates[sub.coordinates[j]].s] = in[2 * j];
+      to_inputs[model.coordinates[sub.coordinates[j]].c] = in[2 * j + 1];
+    }
+    const int root = sub.bodies.front();
+    const Mat3& R_joint = kin.bodies[root].R_joint;
+    std::map<int, ex> m_sub;
+    std::map<int, Vec3> h_sub;
+    std::map<int, Mat3> J_sub;
+    for (int b : sub.bodies) m_sub[b] = mass[b], h_sub[b] = h[b], J_sub[b] = J[b];
+    std::vector<std::pair<int, ex>> outputs;
+    for (size_t i = sub.bodies.size(); i-- > 0;) {
+      const int b = sub.bodies[i];
+      let_composite(lets, h_sub[b], J_sub[b]);
+      if (b != root) {
+        const int p = model.bodies[b].parent;
+        add_to_parent(m_sub[b], h_sub[b], J_sub[b], kin.bodies[b].R_PB, r_PB[b], lets, m_sub[p], h_sub[p], J_sub[p]);
+      }
+    }
+    ex mass_mount = 0;
+    Vec3 h_mount = zero3();
+    Mat3 J_mount{zero3(), zero3(), zero3()};
+    add_to_parent(m_sub[root], h_sub[root], J_sub[root], R_joint, zero3(), lets, mass_mount, h_mount, J_mount);
+    for (int i = 0; i < 3; ++i)
+      for (int j = i; j < 3; ++j) outputs.emplace_back(kInertiaIndex[i][j], J_mount[i][j]);
+    for (int i = 0; i < 3; ++i) outputs.emplace_back(6 + i, h_mount[i]);
+    const auto local = [&](int coordinate) {
+      return static_cast<int>(std::find(sub.coordinates.begin(), sub.coordinates.end(), coordinate) - sub.coordinates.begin());
+    };
+    const auto pair_index = [&](int i, int j) { return 9 + 6 * Jn + i * Jn - i * (i - 1) / 2 + (j - i); };
+    for (int b : sub.bodies) {
+      const Body& body = model.bodies[b];
+      if (body.coordinate < 0) continue;
+      const int k = local(body.coordinate);
+      Vec3 f, m;
+      joint_momentum(body, axis[b], m_sub[b], h_sub[b], J_sub[b], lets, f, m);
+      outputs.emplace_back(pair_index(k, k), joint_component(body, axis[b], f, m));
+      for (int j = b; j != root;) {
+        f = lets.let(kin.bodies[j].R_PB * f);
+        m = lets.let(kin.bodies[j].R_PB * m + cross(r_PB[j], f));
+        j = model.bodies[j].parent;
+        const Body& ancestor = model.bodies[j];
+        if (ancestor.coordinate < 0) continue;
+        const int i = local(ancestor.coordinate);
+        outputs.emplace_back(pair_index(std::min(i, k), std::max(i, k)), joint_component(ancestor, axis[j], f, m));
+      }
+      const Vec3 f_mount = R_joint * f, m_mount = R_joint * m;
+      for (int c = 0; c < 3; ++c) outputs.emplace_back(9 + 6 * k + c, f_mount[c]), outputs.emplace_back(12 + 6 * k + c, m_mount[c]);
+    }
+    for (auto& d : lets.definitions) d.value = d.value.subs(to_inputs);
+    for (auto& [index, e] : outputs) e = e.subs(to_inputs);
+    sub.program = Program(lets.definitions, outputs, constants);
+    sub.doc = "in: s and c of each coordinate. out: 0..5 the subtree's inertia about the pivot (xx, xy, xz, yy, yz, zz), "
+              "6..8 its first moment, in the mount's axes; then each joint's unit-speed momentum (force 3, moment 3) "
+              "there; then the M entries among its own coordinates (upper triangle, by rows)";
+  }
+
+  // The main pass: each call's composite and columns from its outputs, at its mount.
+  Intermediates lets;
+  std::vector<std::pair<int, ex>> entries;
+  std::vector<std::vector<std::pair<Vec3, Vec3>>> call_columns(result.calls.size());
+  for (size_t k = 0; k < result.calls.size(); ++k) {
+    OutlinedProgram::Call& call = result.calls[k];
+    const int Jn = static_cast<int>(call.coordinates.size());
+    const std::vector<ex> o = name_call_outputs(call, 9 + 6 * Jn + Jn * (Jn + 1) / 2, result.subtrees[call.subtree].program);
+    for (int c : call.coordinates) call.inputs.insert(call.inputs.end(), {model.coordinates[c].s, model.coordinates[c].c});
+    ex member_mass = 0;
+    for (int c : subtree_of(model, call.root)) member_mass += mass[c];
+    const int b = call.root;
+    mass[b] = member_mass;
+    h[b] = {o[6], o[7], o[8]};
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) J[b][i][j] = o[kInertiaIndex[i][j]];
+    for (int j = 0; j < Jn; ++j)
+      call_columns[k].push_back({{o[9 + 6 * j], o[10 + 6 * j], o[11 + 6 * j]}, {o[12 + 6 * j], o[13 + 6 * j], o[14 + 6 * j]}});
+    for (int i = 0; i < Jn; ++i)
+      for (int j = i; j < Jn; ++j) {
+        const int ci = call.coordinates[i], cj = call.coordinates[j];
+        entries.emplace_back(std::min(ci, cj) * n + std::max(ci, cj), o[9 + 6 * Jn + i * Jn - i * (i - 1) / 2 + (j - i)]);
+      }
+  }
+  for (size_t b = bodies; b-- > 0;) {
+    if (inside[b] && call_of[b] < 0) continue;
+    const Body& body = model.bodies[b];
+    if (call_of[b] < 0) let_composite(lets, h[b], J[b]);
+    const Mat3& R = call_of[b] >= 0 ? body.R_parent_mount : kin.bodies[b].R_PB;
+    if (body.parent >= 0) add_to_parent(mass[b], h[b], J[b], R, r_PB[b], lets, mass[body.parent], h[body.parent], J[body.parent]);
+  }
+  // Columns: the main bodies' joints, and each call's, from its mount up.
+  const auto carry_up = [&](int start, int k, Vec3 f, Vec3 m) {
+    for (int j = start; j >= 0 && model.bodies[j].parent >= 0;) {
+      f = lets.let(kin.bodies[j].R_PB * f);
+      m = lets.let(kin.bodies[j].R_PB * m + cross(r_PB[j], f));
+      j = model.bodies[j].parent;
+      const Body& ancestor = model.bodies[j];
+      if (ancestor.coordinate < 0) continue;
+      const int i = ancestor.coordinate;
+      entries.emplace_back(std::min(i, k) * n + std::max(i, k), joint_component(ancestor, axis[j], f, m));
+    }
+  };
+  for (size_t b = 0; b < bodies; ++b) {
+    const Body& body = model.bodies[b];
+    if (inside[b] || body.coordinate < 0) continue;
+    Vec3 f, m;
+    joint_momentum(body, axis[b], mass[b], h[b], J[b], lets, f, m);
+    entries.emplace_back(body.coordinate * n + body.coordinate, joint_component(body, axis[b], f, m));
+    carry_up(static_cast<int>(b), body.coordinate, f, m);
+  }
+  for (size_t k = 0; k < result.calls.size(); ++k) {
+    const OutlinedProgram::Call& call = result.calls[k];
+    const Body& root = model.bodies[call.root];
+    for (size_t j = 0; j < call.coordinates.size(); ++j) {
+      // From the mount's axes to the parent's, then up from the parent.
+      const Vec3 f = lets.let(root.R_parent_mount * call_columns[k][j].first);
+      const Vec3 m = lets.let(root.R_parent_mount * call_columns[k][j].second + cross(r_PB[call.root], f));
+      const int p = root.parent;
+      if (model.bodies[p].coordinate >= 0) {
+        const int i = model.bodies[p].coordinate;
+        entries.emplace_back(std::min(i, call.coordinates[j]) * n + std::max(i, call.coordinates[j]),
+                             joint_component(model.bodies[p], axis[p], f, m));
+      }
+      carry_up(p, call.coordinates[j], f, m);
+    }
+  }
+  result.first_call_input = n * n;
+  int next = n * n;
+  for (const auto& call : result.calls)
+    for (const ex& e : call.inputs) entries.emplace_back(next++, e);
+  result.main = Program(lets.definitions, entries, constants);
+  return result;
 }
 
 }  // namespace ttgen

@@ -25,31 +25,45 @@ struct NewtonEulerOptions {
 Program newton_euler(const Model& model, const Kinematics& kin, const NewtonEulerOptions& options,
                      const GiNaC::exmap& constants);
 
-// The same pass with repeated subtrees outlined (the arms of a multirotor): where siblings'
-// subtrees are the same rigid bodies on the same joints, one helper program computes such a
-// subtree's part from its mount's motion, and the main program calls it once per sibling, so the
-// emitted code holds one arm instead of four. `main` has outputs 0..n-1 (tau), then each call's
-// inputs in call order; it reads the calls' outputs as the symbols `Call::outputs`.
-struct OutlinedNewtonEuler {
+// A program with repeated subtrees outlined (the arms of a multirotor): where siblings' subtrees
+// are the same rigid bodies on the same revolute joints, one helper program computes such a
+// subtree's part, and the main program calls it once per sibling, so the emitted code holds one
+// arm instead of four. `main` has its own outputs, then each call's inputs in call order (from
+// `first_call_input` on); it reads the calls' outputs as the symbols `Call::outputs`.
+struct OutlinedProgram {
   struct Subtree {
+    std::string function;          // the helper's name: subtree<g>_newton_euler, subtree<g>_composite_inertia
+    std::string doc;               // what its in[] and out[] hold
     std::vector<int> bodies;       // the helper's bodies (the first member's), root first
     std::vector<int> coordinates;  // theirs, in body order
-    Program program;               // inputs in[0..8] (the mount's motion), in[9 + 3j ..] (s, c, qd of
-                                   // coordinate j); outputs: the J torques, then force, moment at the mount
+    Program program;               // inputs in[i], outputs out[i]
   };
   struct Call {
-    int subtree;                           // index into subtrees
-    int root;                              // the member's root body
-    std::vector<ex> inputs;                // the values passed, in the helper's input order
-    std::vector<int> coordinates;          // the member's coordinates, in the helper's order
-    std::vector<GiNaC::symbol> outputs;    // what main reads of them: subtree<g>_out_<k>[i]
+    int subtree;                         // index into subtrees
+    int root;                            // the member's root body
+    std::string in, out;                 // the arrays passed: <function>_in_<k>, <function>_out_<k>
+    std::vector<ex> inputs;              // the values passed, in the helper's input order
+    std::vector<int> coordinates;        // the member's coordinates, in the helper's order
+    std::vector<GiNaC::symbol> outputs;  // what main reads: <out>[i]
   };
   Program main{{}, {}};
+  int first_call_input = 0;
   std::vector<Subtree> subtrees;
   std::vector<Call> calls;
 };
-OutlinedNewtonEuler newton_euler_outlined(const Model& model, const Kinematics& kin, const NewtonEulerOptions& options,
-                                          const GiNaC::exmap& constants, bool outline = true);
+
+// newton_euler outlined: outputs 0..n-1 (tau). A helper's in[0..8] is its mount's angular
+// velocity, its derivative and the pivot's acceleration, in the mount's axes, in[9 + 3j ..] s, c
+// and the speed of coordinate j; its out[] the J torques, then the force and the moment about the
+// pivot that the mount exerts on it, in the mount's axes.
+OutlinedProgram newton_euler_outlined(const Model& model, const Kinematics& kin, const NewtonEulerOptions& options,
+                                      const GiNaC::exmap& constants, bool outline = true);
+
+// composite_mass_matrix outlined: outputs as composite_mass_matrix's (i*n + j, j >= i). A helper's
+// in[2j], in[2j + 1] are s and c of coordinate j; its out[] the subtree's inertia about the pivot
+// (xx, xy, xz, yy, yz, zz) and first moment (3), in the mount's axes, then each joint's unit-speed
+// momentum there (force 3, moment 3), then the M entries among its own coordinates (upper, by rows).
+OutlinedProgram composite_mass_matrix_outlined(const Model& model, const Kinematics& kin, const GiNaC::exmap& constants);
 
 // M by the composite-rigid-body algorithm: each body's subtree lumped into one inertia about its
 // joint (leaves to root), each joint's unit-speed momentum carried up to its ancestors' joints.

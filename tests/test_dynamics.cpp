@@ -11,6 +11,7 @@
 // Errors are relative to the largest absolute entry of the reference at that state.
 #include "mujoco_model.hpp"
 #include "newton_euler.hpp"
+#include <set>
 #include "test_support.hpp"
 
 #include "double_pendulum_two_links_exact_offset.hpp"
@@ -227,7 +228,7 @@ TEST(FusedFunctions, DefinitionsStayAChain) {
 // (3): newton_euler and composite_mass_matrix against the Euler-Lagrange equations of the same
 // derivation, for every exact model (other parameter sets and variants than the headers' too).
 constexpr double kOtherAlgorithm = 3e-14;  // measured 2.9e-15 (relative to the largest entry)
-constexpr double kOutlined = 8e-15;  // measured 8.1e-16 (relative to the largest entry)
+constexpr double kOutlined = 6e-15;  // measured 6.0e-16 (relative to the largest entry)
 
 TEST(NewtonEuler, EqualsEulerLagrangeOnEveryExactModel) {
   const std::vector<std::array<std::string, 3>> cases = {
@@ -272,57 +273,80 @@ TEST(NewtonEuler, EqualsEulerLagrangeOnEveryExactModel) {
   }
 }
 
-// The Newton-Euler pass with repeated subtrees outlined (what the headers' dynamics and
-// forward_dynamics run) against the flat pass, interpreted: main once for the calls' inputs (the
-// forward pass does not read the calls' outputs), each helper, then main again with their outputs.
-// The models with outlined arms at other mounts (45 deg, a hexacopter's 60 deg) are included.
+// An outlined program (newton_euler.hpp), interpreted: main once for the calls' inputs (they do
+// not read the calls' outputs), each call's helper, then main again with their outputs. Returns
+// main's outputs below first_call_input.
+std::vector<double> run_outlined(const OutlinedProgram& p, const Model& model, const std::vector<double>& state) {
+  std::map<std::string, int> slots = state_slots(model);
+  const int base = static_cast<int>(slots.size());
+  for (const auto& call : p.calls)
+    for (const auto& out : call.outputs) slots.emplace(out.get_name(), static_cast<int>(slots.size()));
+  const CompiledProgram main(p.main, slots);
+  int outputs = p.first_call_input;
+  for (const auto& call : p.calls) outputs += static_cast<int>(call.inputs.size());
+  std::vector<double> in = state, first(outputs, 0.0), result(outputs, 0.0);
+  in.resize(slots.size(), 0.0);
+  main.run(in.data(), first.data());
+  int next_in = p.first_call_input, next_out = base;
+  for (const auto& call : p.calls) {
+    std::map<std::string, int> helper_slots;
+    for (size_t i = 0; i < call.inputs.size(); ++i) helper_slots.emplace("in[" + std::to_string(i) + "]", static_cast<int>(i));
+    const CompiledProgram helper(p.subtrees[call.subtree].program, helper_slots);
+    std::vector<double> out(call.outputs.size(), 0.0);
+    helper.run(first.data() + next_in, out.data());
+    next_in += static_cast<int>(call.inputs.size());
+    for (double v : out) in[next_out++] = v;
+  }
+  main.run(in.data(), result.data());
+  result.resize(p.first_call_input);
+  return result;
+}
+
+std::set<int> output_indices(const Program& p, int below) {
+  std::set<int> s;
+  for (const auto& o : p.outputs())
+    if (o.index < below) s.insert(o.index);
+  return s;
+}
+
+// The Newton-Euler pass and the composite-rigid-body M with repeated subtrees outlined (what the
+// headers' dynamics and forward_dynamics run) against the flat ones: the same values, and the
+// same structural zeros. The models with arms at other mounts (45 deg, a hexacopter's 60 deg)
+// are included.
 TEST(NewtonEuler, OutlinedSubtreesEqualTheFlatPass) {
-  const std::vector<std::array<std::string, 3>> cases = {{"twist_tilt", "full", "cad"}, {"twist_tilt", "spherical", "ideal"},
-                                                         {"twist_tilt", "quarter", "cad"}, {"double_pendulum", "two_links", "offset"},
-                                                         {"x_twist_tilt", "full", "cad"}, {"hexa_twist_tilt", "spherical", "ideal"}};
+  const std::vector<std::array<std::string, 3>> cases = {{"twist_tilt", "full", "cad"}, {"twist_tilt", "full", "ideal"},
+                                                         {"twist_tilt", "spherical", "ideal"}, {"twist_tilt", "quarter", "cad"},
+                                                         {"double_pendulum", "two_links", "offset"}, {"x_twist_tilt", "full", "cad"},
+                                                         {"hexa_twist_tilt", "spherical", "ideal"}};
   for (const auto& [file, variant, params] : cases) {
     const Derived r = derive_model(variant, "exact", params, false, file);
     const Model& model = *r.model;
     const int n = model.size();
     const GiNaC::exmap values = model.parameter_values();
-    const OutlinedNewtonEuler ne = newton_euler_outlined(model, r.d.kinematics, {false, true}, values);
+    const OutlinedProgram ne = newton_euler_outlined(model, r.d.kinematics, {false, true}, values),
+                          crb = composite_mass_matrix_outlined(model, r.d.kinematics, values);
     const bool arms = variant != "quarter" && file != "double_pendulum";
-    EXPECT_EQ(ne.calls.size(), !arms ? 0u : file == "hexa_twist_tilt" ? 6u : 4u) << file << "/" << variant;
-    std::map<std::string, int> slots = state_slots(model);
-    const int base = static_cast<int>(slots.size());
-    for (const auto& call : ne.calls)
-      for (const auto& out : call.outputs) slots.emplace(out.get_name(), static_cast<int>(slots.size()));
-    const CompiledProgram flat(newton_euler(model, r.d.kinematics, {false, true}, values), state_slots(model)),
-        main(ne.main, slots);
-    std::vector<CompiledProgram> helpers;
-    for (const auto& sub : ne.subtrees) {
-      std::map<std::string, int> in;
-      for (int i = 0; i < 9 + 3 * static_cast<int>(sub.coordinates.size()); ++i) in.emplace("in[" + std::to_string(i) + "]", i);
-      helpers.emplace_back(sub.program, in);
-    }
-    double worst = 0;
+    const size_t expected_calls = !arms ? 0u : file == "hexa_twist_tilt" ? 6u : 4u;
+    EXPECT_EQ(ne.calls.size(), expected_calls) << file << "/" << variant;
+    EXPECT_EQ(crb.calls.size(), expected_calls) << file << "/" << variant;
+    const Program flat_bias = newton_euler(model, r.d.kinematics, {false, true}, values),
+                  flat_M = composite_mass_matrix(model, r.d.kinematics, values);
+    // A zero the helper finds is a zero of main (name_call_outputs), so M keeps the flat pattern.
+    EXPECT_EQ(output_indices(crb.main, n * n), output_indices(flat_M, n * n)) << file << "/" << variant;
+    const CompiledProgram bias(flat_bias, state_slots(model)), M(flat_M, state_slots(model));
+    double worst_bias = 0, worst_M = 0;
     for (const State& s : sample_states(model, 10, 7u)) {
-      std::vector<double> in = state_array(model, s);
-      in.resize(slots.size(), 0.0);
-      int outputs = n;
-      for (const auto& call : ne.calls) outputs += static_cast<int>(call.inputs.size());
-      std::vector<double> first(outputs, 0.0), tau(outputs, 0.0), ref(n, 0.0);
-      main.run(in.data(), first.data());
-      int next_in = n, next_out = base;
-      for (const auto& call : ne.calls) {
-        std::vector<double> out(call.outputs.size(), 0.0);
-        helpers[call.subtree].run(first.data() + next_in, out.data());
-        next_in += static_cast<int>(call.inputs.size());
-        for (double v : out) in[next_out++] = v;
-      }
-      main.run(in.data(), tau.data());
-      flat.run(in.data(), ref.data());
-      tau.resize(n);
-      worst = std::max(worst, rel(tau, ref));
+      const std::vector<double> in = state_array(model, s);
+      std::vector<double> bias_ref(n, 0.0), M_ref(n * n, 0.0);
+      bias.run(in.data(), bias_ref.data());
+      M.run(in.data(), M_ref.data());
+      worst_bias = std::max(worst_bias, rel(run_outlined(ne, model, in), bias_ref));
+      worst_M = std::max(worst_M, rel(run_outlined(crb, model, in), M_ref));
     }
-    EXPECT_LT(worst, kOutlined) << file << "/" << variant << "/" << params;
-    std::printf("  [%s/%s/%s] %zu calls of %zu helpers, C qd + g within %.1e of the flat pass\n", file.c_str(),
-                variant.c_str(), params.c_str(), ne.calls.size(), ne.subtrees.size(), worst);
+    EXPECT_LT(worst_bias, kOutlined) << file << "/" << variant << "/" << params;
+    EXPECT_LT(worst_M, kOutlined) << file << "/" << variant << "/" << params;
+    std::printf("  [%s/%s/%s] %zu calls, C qd + g within %.1e and M within %.1e of the flat passes\n", file.c_str(),
+                variant.c_str(), params.c_str(), ne.calls.size(), worst_bias, worst_M);
   }
 }
 
