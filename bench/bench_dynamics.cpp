@@ -154,6 +154,37 @@ void BM_dynamics(benchmark::State& st) {
   }
 }
 
+// The 15 angles' sin and cos of an 18-DOF header, one at a time and as the generated functions
+// take them, over an array (the loop the compiler vectorizes).
+void BM_sin_cos_one_at_a_time(benchmark::State& st) {
+  const auto& s = samples();
+  double sine[N], cosine[N];
+  size_t i = 0;
+  for (auto _ : st) {
+    const Sample& x = s[i++ % kStates];
+    for (int k = 3; k < N; ++k) gen::twist_tilt_full_exact_cad::sin_cos(x.q[k], sine[k], cosine[k]);
+    benchmark::DoNotOptimize(sine);
+    benchmark::DoNotOptimize(cosine);
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_sin_cos_one_at_a_time)->Name("sin_cos/15_angles_one_at_a_time(256)");
+
+void BM_sin_cos_array(benchmark::State& st) {
+  const auto& s = samples();
+  double angles[N - 3], sine[N - 3], cosine[N - 3];
+  size_t i = 0;
+  for (auto _ : st) {
+    const Sample& x = s[i++ % kStates];
+    for (int k = 3; k < N; ++k) angles[k - 3] = x.q[k];
+    gen::twist_tilt_full_exact_cad::sin_cos(angles, sine, cosine);
+    benchmark::DoNotOptimize(sine);
+    benchmark::DoNotOptimize(cosine);
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_sin_cos_array)->Name("sin_cos/15_angles_array(256)");
+
 template <class G>
 void BM_inverse_dynamics(benchmark::State& st) {
   const auto& s = samples();

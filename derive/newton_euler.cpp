@@ -155,6 +155,15 @@ std::vector<GiNaC::symbol> helper_inputs(int count) {
   return in;
 }
 
+// A helper's program: the first member's definitions and outputs, its coordinates' symbols
+// replaced by the helper's inputs.
+Program helper_program(Intermediates& lets, std::vector<std::pair<int, ex>>& outputs, const GiNaC::exmap& to_inputs,
+                       const GiNaC::exmap& constants) {
+  for (auto& d : lets.definitions) d.value = d.value.subs(to_inputs);
+  for (auto& [index, e] : outputs) e = e.subs(to_inputs);
+  return Program(lets.definitions, outputs, constants);
+}
+
 // Names a call's outputs, and returns what main reads of them: the symbol, or 0 where the
 // helper's output is a structural zero (so that main keeps the zeros the flat pass has).
 std::vector<ex> name_call_outputs(OutlinedProgram::Call& call, int count, const Program& helper) {
@@ -240,9 +249,7 @@ OutlinedProgram newton_euler_outlined(const Model& model, const Kinematics& kin,
         n_B[body.parent] = n_B[body.parent] + n_P;
       }
     }
-    for (auto& d : sub_lets.definitions) d.value = d.value.subs(to_inputs);
-    for (auto& [index, e] : outputs) e = e.subs(to_inputs);
-    sub.program = Program(sub_lets.definitions, outputs, constants);
+    sub.program = helper_program(sub_lets, outputs, to_inputs, constants);
     sub.doc = "in: 0..2 the mount's angular velocity, 3..5 its derivative, 6..8 the pivot's acceleration (gravity "
               "included), in the mount's axes; then s, c and the speed of each coordinate. out: the joint torques, "
               "then the force and the moment about the pivot that the mount exerts on the subtree, in the mount's axes";
@@ -360,6 +367,21 @@ ex joint_component(const Body& body, const Vec3& a, const Vec3& f, const Vec3& m
 
 const int kInertiaIndex[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};  // J's upper entries xx, xy, xz, yy, yz, zz
 
+// Carries a joint's unit-speed momentum (f, m about body `start`'s origin, in its axes) up the tree
+// until body `stop` (the world: -1), projecting it on each ancestor's joint: entry(coordinate,
+// component). f and m end in `stop`'s axes.
+template <typename Entry>
+void carry_up(const Model& model, const Kinematics& kin, const JointGeometry& joints, Intermediates& lets, int start,
+              int stop, Vec3& f, Vec3& m, const Entry& entry) {
+  for (int j = start; j != stop && model.bodies[j].parent >= 0;) {
+    f = lets.let(kin.bodies[j].R_PB * f);
+    m = lets.let(kin.bodies[j].R_PB * m + cross(joints.r_PB[j], f));
+    j = model.bodies[j].parent;
+    const Body& ancestor = model.bodies[j];
+    if (ancestor.coordinate >= 0) entry(ancestor.coordinate, joint_component(ancestor, joints.axis[j], f, m));
+  }
+}
+
 }  // namespace
 
 Program composite_mass_matrix(const Model& model, const Kinematics& kin, const GiNaC::exmap& constants) {
@@ -389,15 +411,8 @@ Program composite_mass_matrix(const Model& model, const Kinematics& kin, const G
     joint_momentum(body, axis[b], mass[b], h[b], J[b], lets, f, m);
     const int k = body.coordinate;
     entries.emplace_back(k * n + k, joint_component(body, axis[b], f, m));
-    for (int j = static_cast<int>(b); model.bodies[j].parent >= 0;) {
-      f = lets.let(kin.bodies[j].R_PB * f);
-      m = lets.let(kin.bodies[j].R_PB * m + cross(r_PB[j], f));
-      j = model.bodies[j].parent;
-      const Body& ancestor = model.bodies[j];
-      if (ancestor.coordinate < 0) continue;
-      const int i = ancestor.coordinate;
-      entries.emplace_back(std::min(i, k) * n + std::max(i, k), joint_component(ancestor, axis[j], f, m));
-    }
+    carry_up(model, kin, joints, lets, static_cast<int>(b), -1, f, m,
+             [&](int i, const ex& e) { entries.emplace_back(std::min(i, k) * n + std::max(i, k), e); });
   }
   return Program(lets.definitions, entries, constants);
 }
@@ -461,21 +476,14 @@ OutlinedProgram composite_mass_matrix_outlined(const Model& model, const Kinemat
       Vec3 f, m;
       joint_momentum(body, axis[b], m_sub[b], h_sub[b], J_sub[b], lets, f, m);
       outputs.emplace_back(pair_index(k, k), joint_component(body, axis[b], f, m));
-      for (int j = b; j != root;) {
-        f = lets.let(kin.bodies[j].R_PB * f);
-        m = lets.let(kin.bodies[j].R_PB * m + cross(r_PB[j], f));
-        j = model.bodies[j].parent;
-        const Body& ancestor = model.bodies[j];
-        if (ancestor.coordinate < 0) continue;
-        const int i = local(ancestor.coordinate);
-        outputs.emplace_back(pair_index(std::min(i, k), std::max(i, k)), joint_component(ancestor, axis[j], f, m));
-      }
+      carry_up(model, kin, joints, lets, b, root, f, m, [&](int coordinate, const ex& e) {
+        const int i = local(coordinate);
+        outputs.emplace_back(pair_index(std::min(i, k), std::max(i, k)), e);
+      });
       const Vec3 f_mount = R_joint * f, m_mount = R_joint * m;
       for (int c = 0; c < 3; ++c) outputs.emplace_back(9 + 6 * k + c, f_mount[c]), outputs.emplace_back(12 + 6 * k + c, m_mount[c]);
     }
-    for (auto& d : lets.definitions) d.value = d.value.subs(to_inputs);
-    for (auto& [index, e] : outputs) e = e.subs(to_inputs);
-    sub.program = Program(lets.definitions, outputs, constants);
+    sub.program = helper_program(lets, outputs, to_inputs, constants);
     sub.doc = "in: s and c of each coordinate. out: 0..5 the subtree's inertia about the pivot (xx, xy, xz, yy, yz, zz), "
               "6..8 its first moment, in the mount's axes; then each joint's unit-speed momentum (force 3, moment 3) "
               "there; then the M entries among its own coordinates (upper triangle, by rows)";
@@ -513,16 +521,8 @@ OutlinedProgram composite_mass_matrix_outlined(const Model& model, const Kinemat
     if (body.parent >= 0) add_to_parent(mass[b], h[b], J[b], R, r_PB[b], lets, mass[body.parent], h[body.parent], J[body.parent]);
   }
   // Columns: the main bodies' joints, and each call's, from its mount up.
-  const auto carry_up = [&](int start, int k, Vec3 f, Vec3 m) {
-    for (int j = start; j >= 0 && model.bodies[j].parent >= 0;) {
-      f = lets.let(kin.bodies[j].R_PB * f);
-      m = lets.let(kin.bodies[j].R_PB * m + cross(r_PB[j], f));
-      j = model.bodies[j].parent;
-      const Body& ancestor = model.bodies[j];
-      if (ancestor.coordinate < 0) continue;
-      const int i = ancestor.coordinate;
-      entries.emplace_back(std::min(i, k) * n + std::max(i, k), joint_component(ancestor, axis[j], f, m));
-    }
+  const auto entry_of = [&](int k) {
+    return [&entries, k, n](int i, const ex& e) { entries.emplace_back(std::min(i, k) * n + std::max(i, k), e); };
   };
   for (size_t b = 0; b < bodies; ++b) {
     const Body& body = model.bodies[b];
@@ -530,22 +530,19 @@ OutlinedProgram composite_mass_matrix_outlined(const Model& model, const Kinemat
     Vec3 f, m;
     joint_momentum(body, axis[b], mass[b], h[b], J[b], lets, f, m);
     entries.emplace_back(body.coordinate * n + body.coordinate, joint_component(body, axis[b], f, m));
-    carry_up(static_cast<int>(b), body.coordinate, f, m);
+    carry_up(model, kin, joints, lets, static_cast<int>(b), -1, f, m, entry_of(body.coordinate));
   }
   for (size_t k = 0; k < result.calls.size(); ++k) {
     const OutlinedProgram::Call& call = result.calls[k];
     const Body& root = model.bodies[call.root];
     for (size_t j = 0; j < call.coordinates.size(); ++j) {
       // From the mount's axes to the parent's, then up from the parent.
-      const Vec3 f = lets.let(root.R_parent_mount * call_columns[k][j].first);
-      const Vec3 m = lets.let(root.R_parent_mount * call_columns[k][j].second + cross(r_PB[call.root], f));
+      Vec3 f = lets.let(root.R_parent_mount * call_columns[k][j].first);
+      Vec3 m = lets.let(root.R_parent_mount * call_columns[k][j].second + cross(r_PB[call.root], f));
       const int p = root.parent;
-      if (model.bodies[p].coordinate >= 0) {
-        const int i = model.bodies[p].coordinate;
-        entries.emplace_back(std::min(i, call.coordinates[j]) * n + std::max(i, call.coordinates[j]),
-                             joint_component(model.bodies[p], axis[p], f, m));
-      }
-      carry_up(p, call.coordinates[j], f, m);
+      const auto entry = entry_of(call.coordinates[j]);
+      if (model.bodies[p].coordinate >= 0) entry(model.bodies[p].coordinate, joint_component(model.bodies[p], axis[p], f, m));
+      carry_up(model, kin, joints, lets, p, -1, f, m, entry);
     }
   }
   result.first_call_input = n * n;
