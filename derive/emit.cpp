@@ -58,6 +58,7 @@ class CppPrinter {
   CppPrinter(const Program& p, bool runtime, const std::set<std::string>& params, const Syntax& syntax)
       : p_(p), runtime_(runtime), params_(params), syntax_(syntax) {}
 
+  bool runtime() const { return runtime_; }
   std::string name(int node) const { return "t" + std::to_string(temp_index_.at(node)); }
   void declare(int node) { temp_index_[node] = static_cast<int>(temp_index_.size()); }
   bool declared(int node) const { return temp_index_.count(node) > 0; }
@@ -152,7 +153,7 @@ struct CallSite {
 };
 
 FunctionBody program_body(const Program& program, CppPrinter& printer, const Model& model, const Syntax& syntax,
-                          const std::vector<CallSite>& calls = {}, bool runtime = false) {
+                          const std::vector<CallSite>& calls = {}) {
   FunctionBody b;
   const std::vector<std::string> used = program.inputs();
   const std::set<std::string> used_set(used.begin(), used.end());
@@ -218,7 +219,7 @@ FunctionBody program_body(const Program& program, CppPrinter& printer, const Mod
     for (const std::string& line :
          {"const " + r + " " + call.in + "[" + std::to_string(call.inputs.size()) + "] = {" + values + "};",
           r + " " + call.out + "[" + std::to_string(call.out_size) + "];",
-          call.function + "(" + call.in + ", " + (runtime ? "p, " : "") + call.out + ");"}) {
+          call.function + "(" + call.in + ", " + (printer.runtime() ? "p, " : "") + call.out + ");"}) {
       data t;
       t.set("raw", line);
       b.temporaries.push_back(t);
@@ -226,6 +227,31 @@ FunctionBody program_body(const Program& program, CppPrinter& printer, const Mod
   }
   temporaries(true);
   return b;
+}
+
+// A function's stores of its program's outputs into out[0..size-1]: each output, its mirror right
+// after it for a symmetric output (the value is still in a register), then the structural zeros,
+// one store each (a loop zeroing the whole array first was slower: about 10 % of the 18-DOF exact
+// dynamics, measured).
+data output_assignments(const Program& program, const CppPrinter& printer, const Syntax& syntax, int size, int cols,
+                        bool symmetric) {
+  data assignments{data::type::list};
+  std::vector<bool> written(size, false);
+  const auto assign = [&](int index, const std::string& expr) {
+    data a;
+    a.set("index", std::to_string(index));
+    a.set("expr", expr);
+    assignments.push_back(a);
+    written[index] = true;
+  };
+  for (const auto& o : program.outputs()) {
+    assign(o.index, printer.output(o));
+    const int i = o.index / cols, j = o.index % cols;
+    if (symmetric && i != j) assign(j * cols + i, "out[" + std::to_string(o.index) + "]");
+  }
+  for (int k = 0; k < size; ++k)
+    if (!written[k]) assign(k, syntax.constant(0));
+  return assignments;
 }
 
 std::string summary_text(const OpCount& ops, int trig, int temps, const std::string& tail) {
@@ -359,50 +385,34 @@ OpCount with_calls(OpCount ops, const std::vector<const OutlinedProgram*>& parts
 
 data helper_functions(const Model& model, const std::vector<const OutlinedProgram*>& parts, const Syntax& syntax,
                       bool runtime, const std::set<std::string>& param_names) {
+  const auto joined = [](const std::vector<std::string>& v) {
+    std::string t;
+    for (const auto& x : v) t += (t.empty() ? "" : ", ") + x;
+    return t;
+  };
   data helpers{data::type::list};
-  for (const OutlinedProgram* part : parts)
-  for (size_t g = 0; g < part->subtrees.size(); ++g) {
-    const auto& sub = part->subtrees[g];
-    const OutlinedProgram& ne = *part;
-    CppPrinter printer(sub.program, runtime, param_names, syntax);
-    const FunctionBody body = program_body(sub.program, printer, model, syntax);
-    std::vector<std::string> bodies, members;
-    for (int b : sub.bodies) bodies.push_back(model.bodies[b].name);
-    for (const auto& call : ne.calls)
-      if (call.subtree == static_cast<int>(g)) members.push_back(model.bodies[call.root].name);
-    const auto joined = [](const std::vector<std::string>& v) {
-      std::string t;
-      for (const auto& x : v) t += (t.empty() ? "" : ", ") + x;
-      return t;
-    };
-    int outputs = 0;
-    for (const auto& o : sub.program.outputs()) outputs = std::max(outputs, o.index + 1);
-    for (const auto& call : ne.calls)
-      if (call.subtree == static_cast<int>(g)) outputs = static_cast<int>(call.outputs.size());
-    data fn;
-    fn.set("name", (syntax.c ? syntax.prefix + "_" : "") + sub.function);
-    fn.set("doc", "One subtree (" + joined(bodies) + "), written for the first and called for each of " + joined(members) +
-                      ". " + sub.doc);
-    fn.set("op_summary", summary_text(sub.program.op_count(), 0, body.temps, std::to_string(outputs) + " outputs"));
-    body.set_on(fn);
-    data assignments{data::type::list};
-    std::vector<bool> written(outputs, false);
-    for (const auto& o : sub.program.outputs()) {
-      data a;
-      a.set("index", std::to_string(o.index));
-      a.set("expr", printer.output(o));
-      assignments.push_back(a);
-      written[o.index] = true;
+  for (const OutlinedProgram* part : parts) {
+    for (size_t g = 0; g < part->subtrees.size(); ++g) {
+      const auto& sub = part->subtrees[g];
+      std::vector<std::string> bodies, members;
+      for (int b : sub.bodies) bodies.push_back(model.bodies[b].name);
+      int outputs = 0;  // every call of a helper reads all its outputs
+      for (const auto& call : part->calls)
+        if (call.subtree == static_cast<int>(g)) {
+          members.push_back(model.bodies[call.root].name);
+          outputs = static_cast<int>(call.outputs.size());
+        }
+      CppPrinter printer(sub.program, runtime, param_names, syntax);
+      const FunctionBody body = program_body(sub.program, printer, model, syntax);
+      data fn;
+      fn.set("name", (syntax.c ? syntax.prefix + "_" : "") + sub.function);
+      fn.set("doc", "One subtree (" + joined(bodies) + "), written for the first and called for each of " +
+                        joined(members) + ". " + sub.doc);
+      fn.set("op_summary", summary_text(sub.program.op_count(), 0, body.temps, std::to_string(outputs) + " outputs"));
+      body.set_on(fn);
+      fn.set("assignments", output_assignments(sub.program, printer, syntax, outputs, outputs, false));
+      helpers.push_back(fn);
     }
-    for (int k = 0; k < outputs; ++k)
-      if (!written[k]) {
-        data a;
-        a.set("index", std::to_string(k));
-        a.set("expr", syntax.constant(0));
-        assignments.push_back(a);
-      }
-    fn.set("assignments", assignments);
-    helpers.push_back(fn);
   }
   return helpers;
 }
@@ -471,7 +481,7 @@ Fused fused_functions(const Model& model, const std::vector<Program>& programs, 
 
   {  // dynamics: M and bias = C qd + g
     CppPrinter printer(dyn, runtime, param_names, syntax);
-    const FunctionBody body = program_body(dyn, printer, model, syntax, calls, runtime);
+    const FunctionBody body = program_body(dyn, printer, model, syntax, calls);
     Statements st;
     std::vector<bool> written(n * n + n, false);
     for (const auto& o : dyn.outputs()) {
@@ -550,7 +560,7 @@ Fused fused_functions(const Model& model, const std::vector<Program>& programs, 
 
   {  // forward_dynamics: LDL^T of M over its nonzeros, then the two triangular solves
     CppPrinter printer(full, runtime, param_names, syntax);
-    const FunctionBody body = program_body(full, printer, model, syntax, calls, runtime);
+    const FunctionBody body = program_body(full, printer, model, syntax, calls);
     Statements st;
     OpCount ops = with_calls(full.op_count(), outlined);
     // a_i_j (i >= j): the lower triangle of M, overwritten by the factorization.
@@ -681,25 +691,7 @@ EmitResult render(const Derivation& d, const EmitOptions& options) {
     require_float_range(program, model.file, out.name);
     CppPrinter printer(program, options.runtime_parameters, param_names, syntax);
     const FunctionBody body = program_body(program, printer, model, syntax);
-    data assignments{data::type::list};
-    std::vector<bool> written(out.rows * out.cols, false);
-    const auto assign = [&](int index, const std::string& expr) {
-      data a;
-      a.set("index", std::to_string(index));
-      a.set("expr", expr);
-      assignments.push_back(a);
-      written[index] = true;
-    };
-    for (const auto& o : program.outputs()) {
-      assign(o.index, printer.output(o));
-      const int i = o.index / out.cols, j = o.index % out.cols;
-      // A symmetric output's mirror right after: the value is still in a register.
-      if (out.symmetric && i != j) assign(j * out.cols + i, "out[" + std::to_string(o.index) + "]");
-    }
-    // The structural zeros, one store each: a loop zeroing the whole array first was slower
-    // (about 10 % of the 18-DOF exact dynamics, measured).
-    for (int k = 0; k < out.rows * out.cols; ++k)
-      if (!written[k]) assign(k, syntax.constant(0));
+    const data assignments = output_assignments(program, printer, syntax, out.rows * out.cols, out.cols, out.symmetric);
     const OpCount ops = program.op_count();
     data f;
     f.set("name", out.name);

@@ -44,17 +44,21 @@ struct BodyMotion {
   Vec3 omega_BN, omega_dot_BN, a_B;  // in B axes: angular velocity, its derivative, origin acceleration
 };
 
+// The parent's motion carried to a frame at pivot r (in the parent's axes) with axes R_PB: its
+// angular velocity and derivative, and the pivot's acceleration, in those axes.
+BodyMotion carried_motion(const BodyMotion& parent, const Mat3& R_PB, const Vec3& r) {
+  return {transpose_times(R_PB, parent.omega_BN), transpose_times(R_PB, parent.omega_dot_BN),
+          transpose_times(R_PB, parent.a_B + cross(parent.omega_dot_BN, r) +
+                                    cross(parent.omega_BN, cross(parent.omega_BN, r)))};
+}
+
 // A body's motion from its parent's: B's axes in the parent's R_PB, its pivot r in the parent's
 // axes, its joint axis a.
 BodyMotion child_motion(const Model& model, const Body& body, const BodyMotion& parent, const Mat3& R_PB, const Vec3& r,
                         const Vec3& a, bool accelerations, Intermediates& lets) {
-  BodyMotion m;
-  const Vec3 omega_PN_B = lets.let(transpose_times(R_PB, parent.omega_BN));
+  BodyMotion m = carried_motion(parent, R_PB, r);
+  const Vec3 omega_PN_B = lets.let(m.omega_BN);
   m.omega_BN = omega_PN_B;
-  m.omega_dot_BN = transpose_times(R_PB, parent.omega_dot_BN);
-  // The pivot's acceleration, carried from the parent's origin.
-  m.a_B = transpose_times(
-      R_PB, parent.a_B + cross(parent.omega_dot_BN, r) + cross(parent.omega_BN, cross(parent.omega_BN, r)));
   if (body.coordinate >= 0) {
     const Coordinate& k = model.coordinates[body.coordinate];
     const ex qdd = accelerations ? ex(k.qdd) : ex(0);
@@ -201,20 +205,21 @@ OutlinedProgram newton_euler_outlined(const Model& model, const Kinematics& kin,
   if (outline) find_repeated_subtrees(model, "newton_euler", result, call_of, inside);
   else call_of.assign(bodies, -1), inside.assign(bodies, false);
 
-  // The helper of each group: the first subtree's pass, from its mount's motion (in[0..8]: angular
-  // velocity, its derivative, acceleration of the pivot, in the mount's axes) and s, c, qd of its
-  // coordinates (in[9 + 3j ...]); outputs the torques of its coordinates, then the force and the
-  // moment about the pivot that the parent exerts on it, in the mount's axes.
+  // The helper of each group: the first member's pass, from its mount's motion (the layout of
+  // in[] and out[] is newton_euler.hpp's).
+  const int per_coordinate = options.accelerations ? 4 : 3;  // s, c, qd (, qdd)
   for (OutlinedProgram::Subtree& sub : result.subtrees) {
     Intermediates sub_lets;
     GiNaC::exmap to_inputs;
-    const std::vector<GiNaC::symbol> in = helper_inputs(9 + 3 * static_cast<int>(sub.coordinates.size()));
+    const std::vector<GiNaC::symbol> in = helper_inputs(9 + per_coordinate * static_cast<int>(sub.coordinates.size()));
     const BodyMotion mount{{in[0], in[1], in[2]}, {in[3], in[4], in[5]}, {in[6], in[7], in[8]}};
     for (size_t j = 0; j < sub.coordinates.size(); ++j) {
       const Coordinate& k = model.coordinates[sub.coordinates[j]];
-      to_inputs[k.s] = in[9 + 3 * j];
-      to_inputs[k.c] = in[10 + 3 * j];
-      to_inputs[k.qd] = in[11 + 3 * j];
+      const size_t first = 9 + per_coordinate * j;
+      to_inputs[k.s] = in[first];
+      to_inputs[k.c] = in[first + 1];
+      to_inputs[k.qd] = in[first + 2];
+      if (options.accelerations) to_inputs[k.qdd] = in[first + 3];
     }
     std::map<int, BodyMotion> motion;
     std::map<int, Vec3> f_B, n_B;
@@ -224,7 +229,7 @@ OutlinedProgram newton_euler_outlined(const Model& model, const Kinematics& kin,
       const bool is_root = b == root;
       const BodyMotion& parent = is_root ? mount : motion.at(model.bodies[b].parent);
       motion[b] = child_motion(model, model.bodies[b], parent, is_root ? R_joint : kin.bodies[b].R_PB,
-                               is_root ? zero3() : r_PB[b], axis[b], false, sub_lets);
+                               is_root ? zero3() : r_PB[b], axis[b], options.accelerations, sub_lets);
       f_B[b] = n_B[b] = zero3();
       own_wrench(model.bodies[b], motion[b], sub_lets, f_B[b], n_B[b]);
     }
@@ -250,9 +255,11 @@ OutlinedProgram newton_euler_outlined(const Model& model, const Kinematics& kin,
       }
     }
     sub.program = helper_program(sub_lets, outputs, to_inputs, constants);
-    sub.doc = "in: 0..2 the mount's angular velocity, 3..5 its derivative, 6..8 the pivot's acceleration (gravity "
-              "included), in the mount's axes; then s, c and the speed of each coordinate. out: the joint torques, "
-              "then the force and the moment about the pivot that the mount exerts on the subtree, in the mount's axes";
+    sub.doc = std::string("in: 0..2 the mount's angular velocity, 3..5 its derivative, 6..8 the pivot's acceleration") +
+              (options.gravity ? " (gravity included)" : "") + ", in the mount's axes; then " +
+              (options.accelerations ? "s, c, the speed and the acceleration" : "s, c and the speed") +
+              " of each coordinate. out: the joint torques, then the force and the moment about the pivot that the "
+              "mount exerts on the subtree, in the mount's axes";
   }
 
   // Forward pass, parents before children: motion of each body from its parent's. A call's
@@ -264,14 +271,13 @@ OutlinedProgram newton_euler_outlined(const Model& model, const Kinematics& kin,
     const BodyMotion parent = body.parent >= 0 ? motion[body.parent] : BodyMotion{zero3(), zero3(), a_N};
     if (call_of[b] >= 0) {
       OutlinedProgram::Call& call = result.calls[call_of[b]];
-      const Mat3& R = body.R_parent_mount;
-      const Vec3& r = r_PB[b];
-      const Vec3 a_pivot = parent.a_B + cross(parent.omega_dot_BN, r) + cross(parent.omega_BN, cross(parent.omega_BN, r));
-      for (const Vec3& v : {transpose_times(R, parent.omega_BN), transpose_times(R, parent.omega_dot_BN), transpose_times(R, a_pivot)})
+      const BodyMotion mount = carried_motion(parent, body.R_parent_mount, r_PB[b]);
+      for (const Vec3& v : {mount.omega_BN, mount.omega_dot_BN, mount.a_B})
         for (const ex& e : v) call.inputs.push_back(lets.let(e));
       for (int c : call.coordinates) {
         const Coordinate& k = model.coordinates[c];
         call.inputs.insert(call.inputs.end(), {k.s, k.c, k.qd});
+        if (options.accelerations) call.inputs.push_back(k.qdd);
       }
       continue;
     }
@@ -281,7 +287,7 @@ OutlinedProgram newton_euler_outlined(const Model& model, const Kinematics& kin,
 
   // Backward pass, children before parents: the force f_B and moment n_B (about B's origin) the
   // parent exerts on B, in B axes, from B's own inertial wrench and its children's. A call's are
-  // its outputs, named call<k>_out[i] (symbols the emitter declares).
+  // its outputs (Call::outputs, the symbols the emitter declares).
   std::vector<Vec3> f_B(bodies, zero3()), n_B(bodies, zero3());
   for (size_t b = 0; b < bodies; ++b)
     if (!inside[b]) own_wrench(model.bodies[b], motion[b], lets, f_B[b], n_B[b]);
@@ -365,7 +371,23 @@ ex joint_component(const Body& body, const Vec3& a, const Vec3& f, const Vec3& m
   return dot(a, body.joint == JointType::Revolute ? m : f);
 }
 
-const int kInertiaIndex[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};  // J's upper entries xx, xy, xz, yy, yz, zz
+// Where a composite-inertia helper's outputs are, for a subtree of J coordinates
+// (newton_euler.hpp): the inertia's upper entries, the first moment, each joint's momentum at the
+// mount, then the M entries among its own coordinates, upper triangle by rows.
+struct CompositeLayout {
+  int J;
+  static int inertia(int i, int j) {
+    static const int index[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};  // xx, xy, xz, yy, yz, zz
+    return index[i][j];
+  }
+  static int first_moment(int i) { return 6 + i; }
+  static int force(int k, int i) { return 9 + 6 * k + i; }
+  static int moment(int k, int i) { return 12 + 6 * k + i; }
+  int entry(int i, int j) const {  // i <= j
+    return 9 + 6 * J + i * J - i * (i - 1) / 2 + (j - i);
+  }
+  int size() const { return 9 + 6 * J + J * (J + 1) / 2; }
+};
 
 // Carries a joint's unit-speed momentum (f, m about body `start`'s origin, in its axes) up the tree
 // until body `stop` (the world: -1), projecting it on each ancestor's joint: entry(coordinate,
@@ -462,26 +484,26 @@ OutlinedProgram composite_mass_matrix_outlined(const Model& model, const Kinemat
     Vec3 h_mount = zero3();
     Mat3 J_mount{zero3(), zero3(), zero3()};
     add_to_parent(m_sub[root], h_sub[root], J_sub[root], R_joint, zero3(), lets, mass_mount, h_mount, J_mount);
+    const CompositeLayout layout{Jn};
     for (int i = 0; i < 3; ++i)
-      for (int j = i; j < 3; ++j) outputs.emplace_back(kInertiaIndex[i][j], J_mount[i][j]);
-    for (int i = 0; i < 3; ++i) outputs.emplace_back(6 + i, h_mount[i]);
+      for (int j = i; j < 3; ++j) outputs.emplace_back(layout.inertia(i, j), J_mount[i][j]);
+    for (int i = 0; i < 3; ++i) outputs.emplace_back(layout.first_moment(i), h_mount[i]);
     const auto local = [&](int coordinate) {
       return static_cast<int>(std::find(sub.coordinates.begin(), sub.coordinates.end(), coordinate) - sub.coordinates.begin());
     };
-    const auto pair_index = [&](int i, int j) { return 9 + 6 * Jn + i * Jn - i * (i - 1) / 2 + (j - i); };
     for (int b : sub.bodies) {
       const Body& body = model.bodies[b];
       if (body.coordinate < 0) continue;
       const int k = local(body.coordinate);
       Vec3 f, m;
       joint_momentum(body, axis[b], m_sub[b], h_sub[b], J_sub[b], lets, f, m);
-      outputs.emplace_back(pair_index(k, k), joint_component(body, axis[b], f, m));
+      outputs.emplace_back(layout.entry(k, k), joint_component(body, axis[b], f, m));
       carry_up(model, kin, joints, lets, b, root, f, m, [&](int coordinate, const ex& e) {
         const int i = local(coordinate);
-        outputs.emplace_back(pair_index(std::min(i, k), std::max(i, k)), e);
+        outputs.emplace_back(layout.entry(std::min(i, k), std::max(i, k)), e);
       });
       const Vec3 f_mount = R_joint * f, m_mount = R_joint * m;
-      for (int c = 0; c < 3; ++c) outputs.emplace_back(9 + 6 * k + c, f_mount[c]), outputs.emplace_back(12 + 6 * k + c, m_mount[c]);
+      for (int c = 0; c < 3; ++c) outputs.emplace_back(layout.force(k, c), f_mount[c]), outputs.emplace_back(layout.moment(k, c), m_mount[c]);
     }
     sub.program = helper_program(lets, outputs, to_inputs, constants);
     sub.doc = "in: s and c of each coordinate. out: 0..5 the subtree's inertia about the pivot (xx, xy, xz, yy, yz, zz), "
@@ -496,21 +518,26 @@ OutlinedProgram composite_mass_matrix_outlined(const Model& model, const Kinemat
   for (size_t k = 0; k < result.calls.size(); ++k) {
     OutlinedProgram::Call& call = result.calls[k];
     const int Jn = static_cast<int>(call.coordinates.size());
-    const std::vector<ex> o = name_call_outputs(call, 9 + 6 * Jn + Jn * (Jn + 1) / 2, result.subtrees[call.subtree].program);
+    const CompositeLayout layout{Jn};
+    const std::vector<ex> o = name_call_outputs(call, layout.size(), result.subtrees[call.subtree].program);
     for (int c : call.coordinates) call.inputs.insert(call.inputs.end(), {model.coordinates[c].s, model.coordinates[c].c});
     ex member_mass = 0;
     for (int c : subtree_of(model, call.root)) member_mass += mass[c];
     const int b = call.root;
     mass[b] = member_mass;
-    h[b] = {o[6], o[7], o[8]};
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) J[b][i][j] = o[kInertiaIndex[i][j]];
-    for (int j = 0; j < Jn; ++j)
-      call_columns[k].push_back({{o[9 + 6 * j], o[10 + 6 * j], o[11 + 6 * j]}, {o[12 + 6 * j], o[13 + 6 * j], o[14 + 6 * j]}});
+    for (int i = 0; i < 3; ++i) {
+      h[b][i] = o[layout.first_moment(i)];
+      for (int j = 0; j < 3; ++j) J[b][i][j] = o[layout.inertia(i, j)];
+    }
+    for (int j = 0; j < Jn; ++j) {
+      Vec3 f, m;
+      for (int i = 0; i < 3; ++i) f[i] = o[layout.force(j, i)], m[i] = o[layout.moment(j, i)];
+      call_columns[k].push_back({f, m});
+    }
     for (int i = 0; i < Jn; ++i)
       for (int j = i; j < Jn; ++j) {
         const int ci = call.coordinates[i], cj = call.coordinates[j];
-        entries.emplace_back(std::min(ci, cj) * n + std::max(ci, cj), o[9 + 6 * Jn + i * Jn - i * (i - 1) / 2 + (j - i)]);
+        entries.emplace_back(std::min(ci, cj) * n + std::max(ci, cj), o[layout.entry(i, j)]);
       }
   }
   for (size_t b = bodies; b-- > 0;) {

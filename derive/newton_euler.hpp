@@ -53,9 +53,9 @@ struct OutlinedProgram {
 };
 
 // newton_euler outlined: outputs 0..n-1 (tau). A helper's in[0..8] is its mount's angular
-// velocity, its derivative and the pivot's acceleration, in the mount's axes, in[9 + 3j ..] s, c
-// and the speed of coordinate j; its out[] the J torques, then the force and the moment about the
-// pivot that the mount exerts on it, in the mount's axes.
+// velocity, its derivative and the pivot's acceleration, in the mount's axes, then per coordinate
+// s, c, the speed and, with options.accelerations, the acceleration; its out[] the J torques, then
+// the force and the moment about the pivot that the mount exerts on it, in the mount's axes.
 OutlinedProgram newton_euler_outlined(const Model& model, const Kinematics& kin, const NewtonEulerOptions& options,
                                       const GiNaC::exmap& constants, bool outline = true);
 

@@ -276,8 +276,7 @@ TEST(NewtonEuler, EqualsEulerLagrangeOnEveryExactModel) {
 // An outlined program (newton_euler.hpp), interpreted: main once for the calls' inputs (they do
 // not read the calls' outputs), each call's helper, then main again with their outputs. Returns
 // main's outputs below first_call_input.
-std::vector<double> run_outlined(const OutlinedProgram& p, const Model& model, const std::vector<double>& state) {
-  std::map<std::string, int> slots = state_slots(model);
+std::vector<double> run_outlined(const OutlinedProgram& p, std::map<std::string, int> slots, const std::vector<double>& state) {
   const int base = static_cast<int>(slots.size());
   for (const auto& call : p.calls)
     for (const auto& out : call.outputs) slots.emplace(out.get_name(), static_cast<int>(slots.size()));
@@ -333,20 +332,33 @@ TEST(NewtonEuler, OutlinedSubtreesEqualTheFlatPass) {
                   flat_M = composite_mass_matrix(model, r.d.kinematics, values);
     // A zero the helper finds is a zero of main (name_call_outputs), so M keeps the flat pattern.
     EXPECT_EQ(output_indices(crb.main, n * n), output_indices(flat_M, n * n)) << file << "/" << variant;
-    const CompiledProgram bias(flat_bias, state_slots(model)), M(flat_M, state_slots(model));
-    double worst_bias = 0, worst_M = 0;
+    // The inverse dynamics too (the helpers then take each coordinate's acceleration): the state's
+    // slots, then the accelerations'.
+    const OutlinedProgram ne_tau = newton_euler_outlined(model, r.d.kinematics, {true, true}, values);
+    std::map<std::string, int> slots = state_slots(model);
+    const int first_qdd = static_cast<int>(slots.size());
+    for (int i = 0; i < n; ++i) slots.emplace(model.coordinates[i].qdd.get_name(), first_qdd + i);
+    const CompiledProgram bias(flat_bias, slots), M(flat_M, slots),
+        tau(newton_euler(model, r.d.kinematics, {true, true}, values), slots);
+    std::mt19937 rng(9);
+    std::uniform_real_distribution<double> u(-5, 5);
+    double worst_bias = 0, worst_M = 0, worst_tau = 0;
     for (const State& s : sample_states(model, 10, 7u)) {
-      const std::vector<double> in = state_array(model, s);
-      std::vector<double> bias_ref(n, 0.0), M_ref(n * n, 0.0);
+      std::vector<double> in = state_array(model, s);
+      for (int i = 0; i < n; ++i) in.push_back(u(rng));
+      std::vector<double> bias_ref(n, 0.0), M_ref(n * n, 0.0), tau_ref(n, 0.0);
       bias.run(in.data(), bias_ref.data());
       M.run(in.data(), M_ref.data());
-      worst_bias = std::max(worst_bias, rel(run_outlined(ne, model, in), bias_ref));
-      worst_M = std::max(worst_M, rel(run_outlined(crb, model, in), M_ref));
+      tau.run(in.data(), tau_ref.data());
+      worst_bias = std::max(worst_bias, rel(run_outlined(ne, slots, in), bias_ref));
+      worst_M = std::max(worst_M, rel(run_outlined(crb, slots, in), M_ref));
+      worst_tau = std::max(worst_tau, rel(run_outlined(ne_tau, slots, in), tau_ref));
     }
     EXPECT_LT(worst_bias, kOutlined) << file << "/" << variant << "/" << params;
     EXPECT_LT(worst_M, kOutlined) << file << "/" << variant << "/" << params;
-    std::printf("  [%s/%s/%s] %zu calls, C qd + g within %.1e and M within %.1e of the flat passes\n", file.c_str(),
-                variant.c_str(), params.c_str(), ne.calls.size(), worst_bias, worst_M);
+    EXPECT_LT(worst_tau, kOutlined) << file << "/" << variant << "/" << params;
+    std::printf("  [%s/%s/%s] %zu calls, C qd + g within %.1e, M within %.1e, tau within %.1e of the flat passes\n",
+                file.c_str(), variant.c_str(), params.c_str(), ne.calls.size(), worst_bias, worst_M, worst_tau);
   }
 }
 
