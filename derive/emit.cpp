@@ -142,14 +142,16 @@ struct FunctionBody {
   }
 };
 
-// A call of an outlined subtree's helper (newton_euler.hpp) inside a function: its inputs are
-// outputs of the function's program (indices `inputs`), its outputs are inputs of it (the
-// symbols `<out>[i]`). The temporaries that read no call's output come before the calls.
+// A call of an outlined subtree's helper (newton_euler.hpp) inside a function, once for all its
+// lanes: lane k's inputs are outputs of the function's program (indices `inputs[k]`), its outputs
+// are inputs of it (the symbols `outputs`). The temporaries that read no call's output come before
+// the calls.
 struct CallSite {
-  std::string function;     // the helper as called
-  std::string in, out;      // the arrays passed
-  std::vector<int> inputs;  // the program's output indices of the values passed, in order
-  int out_size = 0;
+  std::string function;                  // the helper as called
+  std::string lanes_type;                // the struct of its lanes' inputs and outputs
+  std::string variable;                  // the function's local one
+  std::vector<std::vector<int>> inputs;  // per lane: the program's output indices of the values passed
+  std::vector<std::string> outputs;      // every lane's outputs, as main reads them
 };
 
 FunctionBody program_body(const Program& program, CppPrinter& printer, const Model& model, const Syntax& syntax,
@@ -186,8 +188,7 @@ FunctionBody program_body(const Program& program, CppPrinter& printer, const Mod
   // Which nodes read a call's output, directly or through their operands (nodes are in
   // topological order).
   std::set<std::string> call_outputs;
-  for (const CallSite& call : calls)
-    for (int i = 0; i < call.out_size; ++i) call_outputs.insert(call.out + "[" + std::to_string(i) + "]");
+  for (const CallSite& call : calls) call_outputs.insert(call.outputs.begin(), call.outputs.end());
   const auto& nodes = program.nodes();
   std::vector<bool> after_calls(nodes.size(), false);
   for (size_t k = 0; k < nodes.size(); ++k) {
@@ -209,21 +210,23 @@ FunctionBody program_body(const Program& program, CppPrinter& printer, const Mod
   temporaries(false);
   std::map<int, const ProgramOutput*> output_at;
   for (const ProgramOutput& o : program.outputs()) output_at[o.index] = &o;
-  for (const CallSite& call : calls) {
-    std::string values;
-    for (int index : call.inputs) {
-      const auto it = output_at.find(index);
-      values += (values.empty() ? "" : ", ") + (it == output_at.end() ? syntax.constant(0) : printer.output(*it->second));
+  const auto raw = [&](const std::string& line) {
+    data t;
+    t.set("raw", line);
+    b.temporaries.push_back(t);
+  };
+  for (const CallSite& call : calls) {  // the lanes' inputs, one line per input, then the call
+    raw(call.lanes_type + " " + call.variable + ";");
+    for (size_t i = 0; i < call.inputs[0].size(); ++i) {
+      std::string line;
+      for (size_t lane = 0; lane < call.inputs.size(); ++lane) {
+        const auto it = output_at.find(call.inputs[lane][i]);
+        line += (lane ? " " : "") + call.variable + ".in[" + std::to_string(i) + "][" + std::to_string(lane) +
+                "] = " + (it == output_at.end() ? syntax.constant(0) : printer.output(*it->second)) + ";";
+      }
+      raw(line);
     }
-    const std::string r = syntax.real();
-    for (const std::string& line :
-         {"const " + r + " " + call.in + "[" + std::to_string(call.inputs.size()) + "] = {" + values + "};",
-          r + " " + call.out + "[" + std::to_string(call.out_size) + "];",
-          call.function + "(" + call.in + ", " + (printer.runtime() ? "p, " : "") + call.out + ");"}) {
-      data t;
-      t.set("raw", line);
-      b.temporaries.push_back(t);
-    }
+    raw(call.function + "(" + (printer.runtime() ? "p, " : "") + "&" + call.variable + ");");
   }
   temporaries(true);
   return b;
@@ -356,18 +359,23 @@ std::vector<CallSite> call_sites(const std::vector<const OutlinedProgram*>& part
   std::vector<CallSite> sites;
   int next = first_input;
   for (const OutlinedProgram* part : parts) {
+    const size_t first_site = sites.size();
+    for (const auto& sub : part->subtrees) {
+      CallSite site;
+      site.function = (syntax.c ? syntax.prefix + "_" : "") + sub.function;
+      site.lanes_type = site.function + "_lanes" + (syntax.c ? "" : "<T>");
+      site.variable = lanes_variable(sub);
+      site.inputs.resize(sub.lanes);
+      sites.push_back(site);
+    }
     int local = part->first_call_input;
     for (const auto& call : part->calls) {
-      CallSite site;
-      site.function = (syntax.c ? syntax.prefix + "_" : "") + part->subtrees[call.subtree].function;
-      site.in = call.in;
-      site.out = call.out;
+      CallSite& site = sites[first_site + call.subtree];
       for (size_t i = 0; i < call.inputs.size(); ++i) {
         source[next] = {part, local++};
-        site.inputs.push_back(next++);
+        site.inputs[call.lane].push_back(next++);
       }
-      site.out_size = static_cast<int>(call.outputs.size());
-      sites.push_back(site);
+      for (const auto& o : call.outputs) site.outputs.push_back(o.get_name());
     }
   }
   return sites;
@@ -396,19 +404,23 @@ data helper_functions(const Model& model, const std::vector<const OutlinedProgra
       const auto& sub = part->subtrees[g];
       std::vector<std::string> bodies, members;
       for (int b : sub.bodies) bodies.push_back(model.bodies[b].name);
-      int outputs = 0;  // every call of a helper reads all its outputs
+      int inputs = 0, outputs = 0;  // every call of a helper passes all its inputs and reads all its outputs
       for (const auto& call : part->calls)
         if (call.subtree == static_cast<int>(g)) {
           members.push_back(model.bodies[call.root].name);
+          inputs = static_cast<int>(call.inputs.size());
           outputs = static_cast<int>(call.outputs.size());
         }
       CppPrinter printer(sub.program, runtime, param_names, syntax);
       const FunctionBody body = program_body(sub.program, printer, model, syntax);
       data fn;
       fn.set("name", (syntax.c ? syntax.prefix + "_" : "") + sub.function);
-      fn.set("doc", "One subtree (" + joined(bodies) + "), written for the first and called for each of " +
-                        joined(members) + ". " + sub.doc);
-      fn.set("op_summary", summary_text(sub.program.op_count(), 0, body.temps, std::to_string(outputs) + " outputs"));
+      fn.set("doc", "One subtree (" + joined(bodies) + "), written for the first and run for " + joined(members) +
+                        " side by side, one lane each (lane = the index in in[i][lane] and out[i][lane]). " + sub.doc);
+      fn.set("op_summary", summary_text(sub.program.op_count(), 0, body.temps, std::to_string(outputs) + " outputs, per lane"));
+      fn.set("lanes", std::to_string(sub.lanes));
+      fn.set("in_size", std::to_string(inputs));
+      fn.set("out_size", std::to_string(outputs));
       body.set_on(fn);
       fn.set("assignments", output_assignments(sub.program, printer, syntax, outputs, outputs, false));
       helpers.push_back(fn);
@@ -418,11 +430,9 @@ data helper_functions(const Model& model, const std::vector<const OutlinedProgra
 }
 
 std::string calls_text(const std::vector<CallSite>& calls) {
-  if (calls.empty()) return "";
-  std::map<std::string, int> count;
-  for (const CallSite& c : calls) ++count[c.function];
   std::string t;
-  for (const auto& [f, k] : count) t += ", " + std::to_string(k) + " calls of " + f + " (counted in)";
+  for (const CallSite& c : calls)
+    t += ", " + c.function + " over " + std::to_string(c.inputs.size()) + " lanes (counted in)";
   return t;
 }
 

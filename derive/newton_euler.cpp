@@ -135,13 +135,14 @@ void find_repeated_subtrees(const Model& model, const std::string& kind, Outline
         members.push_back(static_cast<int>(o));
     if (members.size() < 2) continue;
     const int group = static_cast<int>(result.subtrees.size());
-    OutlinedProgram::Subtree sub{"subtree" + std::to_string(group) + "_" + kind, "", subtree_of(model, static_cast<int>(b)), {}, Program({}, {})};
+    OutlinedProgram::Subtree sub{"subtree" + std::to_string(group) + "_" + kind, "", subtree_of(model, static_cast<int>(b)), {},
+                                 static_cast<int>(members.size()), Program({}, {})};
     for (int c : sub.bodies)
       if (model.bodies[c].coordinate >= 0) sub.coordinates.push_back(model.bodies[c].coordinate);
-    for (int m : members) {
-      const int k = static_cast<int>(result.calls.size());
-      call_of[m] = k;
-      OutlinedProgram::Call call{group, m, sub.function + "_in_" + std::to_string(k), sub.function + "_out_" + std::to_string(k), {}, {}, {}};
+    for (size_t lane = 0; lane < members.size(); ++lane) {
+      const int m = members[lane];
+      call_of[m] = static_cast<int>(result.calls.size());
+      OutlinedProgram::Call call{group, m, static_cast<int>(lane), {}, {}, {}};
       for (int c : subtree_of(model, m)) {
         inside[c] = true;
         if (model.bodies[c].coordinate >= 0) call.coordinates.push_back(model.bodies[c].coordinate);
@@ -152,10 +153,10 @@ void find_repeated_subtrees(const Model& model, const std::string& kind, Outline
   }
 }
 
-// The symbols in[0..count-1] of a helper's program.
+// The symbols helper_input(0 .. count-1) of a helper's program.
 std::vector<GiNaC::symbol> helper_inputs(int count) {
   std::vector<GiNaC::symbol> in;
-  for (int i = 0; i < count; ++i) in.emplace_back("in[" + std::to_string(i) + "]");
+  for (int i = 0; i < count; ++i) in.emplace_back(helper_input(i));
   return in;
 }
 
@@ -170,18 +171,24 @@ Program helper_program(Intermediates& lets, std::vector<std::pair<int, ex>>& out
 
 // Names a call's outputs, and returns what main reads of them: the symbol, or 0 where the
 // helper's output is a structural zero (so that main keeps the zeros the flat pass has).
-std::vector<ex> name_call_outputs(OutlinedProgram::Call& call, int count, const Program& helper) {
+std::vector<ex> name_call_outputs(OutlinedProgram::Call& call, int count, const OutlinedProgram::Subtree& helper) {
   std::vector<bool> nonzero(count, false);
-  for (const ProgramOutput& o : helper.outputs()) nonzero[o.index] = true;
+  for (const ProgramOutput& o : helper.program.outputs()) nonzero[o.index] = true;
   std::vector<ex> values;
   for (int i = 0; i < count; ++i) {
-    call.outputs.emplace_back(call.out + "[" + std::to_string(i) + "]");
+    call.outputs.emplace_back(call_output(helper, i, call.lane));
     values.push_back(nonzero[i] ? ex(call.outputs.back()) : ex(0));
   }
   return values;
 }
 
 }  // namespace
+
+std::string lanes_variable(const OutlinedProgram::Subtree& subtree) { return subtree.function + "_io"; }
+std::string helper_input(int i) { return "io->in[" + std::to_string(i) + "][lane]"; }
+std::string call_output(const OutlinedProgram::Subtree& subtree, int i, int lane) {
+  return lanes_variable(subtree) + ".out[" + std::to_string(i) + "][" + std::to_string(lane) + "]";
+}
 
 Program newton_euler(const Model& model, const Kinematics& kin, const NewtonEulerOptions& options,
                      const GiNaC::exmap& constants) {
@@ -298,7 +305,7 @@ OutlinedProgram newton_euler_outlined(const Model& model, const Kinematics& kin,
       const int k = call_of[b];
       OutlinedProgram::Call& call = result.calls[k];
       const int J = static_cast<int>(call.coordinates.size());
-      const std::vector<ex> out = name_call_outputs(call, J + 6, result.subtrees[call.subtree].program);
+      const std::vector<ex> out = name_call_outputs(call, J + 6, result.subtrees[call.subtree]);
       for (int j = 0; j < J; ++j) tau.emplace_back(call.coordinates[j], out[j]);
       const Mat3& R = body.R_parent_mount;
       const Vec3 f_P = lets.let(R * Vec3{out[J], out[J + 1], out[J + 2]});
@@ -519,7 +526,7 @@ OutlinedProgram composite_mass_matrix_outlined(const Model& model, const Kinemat
     OutlinedProgram::Call& call = result.calls[k];
     const int Jn = static_cast<int>(call.coordinates.size());
     const CompositeLayout layout{Jn};
-    const std::vector<ex> o = name_call_outputs(call, layout.size(), result.subtrees[call.subtree].program);
+    const std::vector<ex> o = name_call_outputs(call, layout.size(), result.subtrees[call.subtree]);
     for (int c : call.coordinates) call.inputs.insert(call.inputs.end(), {model.coordinates[c].s, model.coordinates[c].c});
     ex member_mass = 0;
     for (int c : subtree_of(model, call.root)) member_mass += mass[c];

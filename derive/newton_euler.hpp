@@ -27,30 +27,40 @@ Program newton_euler(const Model& model, const Kinematics& kin, const NewtonEule
 
 // A program with repeated subtrees outlined (the arms of a multirotor): where siblings' subtrees
 // are the same rigid bodies on the same revolute joints, one helper program computes such a
-// subtree's part, and the main program calls it once per sibling, so the emitted code holds one
-// arm instead of four. `main` has its own outputs, then each call's inputs in call order (from
-// `first_call_input` on); it reads the calls' outputs as the symbols `Call::outputs`.
+// subtree's part, and the main program calls it once for all the siblings, one lane each (the
+// emitted helper loops over the lanes, which the compiler vectorizes: the arms side by side), so
+// the emitted code holds one arm instead of four. `main` has its own outputs, then each call's
+// inputs in call order (from `first_call_input` on); it reads the calls' outputs as the symbols
+// `Call::outputs`.
 struct OutlinedProgram {
   struct Subtree {
     std::string function;          // the helper's name: subtree<g>_newton_euler, subtree<g>_composite_inertia
     std::string doc;               // what its in[] and out[] hold
     std::vector<int> bodies;       // the helper's bodies (the first member's), root first
     std::vector<int> coordinates;  // theirs, in body order
-    Program program;               // inputs in[i], outputs out[i]
+    int lanes = 0;                 // its calls, one lane each
+    Program program;               // inputs helper_input(i), outputs out[i]
   };
   struct Call {
     int subtree;                         // index into subtrees
     int root;                            // the member's root body
-    std::string in, out;                 // the arrays passed: <function>_in_<k>, <function>_out_<k>
+    int lane;                            // its lane in the helper's run: 0 .. lanes - 1
     std::vector<ex> inputs;              // the values passed, in the helper's input order
     std::vector<int> coordinates;        // the member's coordinates, in the helper's order
-    std::vector<GiNaC::symbol> outputs;  // what main reads: <out>[i]
+    std::vector<GiNaC::symbol> outputs;  // what main reads: call_output(...)
   };
   Program main{{}, {}};
   int first_call_input = 0;
   std::vector<Subtree> subtrees;
   std::vector<Call> calls;
 };
+
+// The names the emitted code gives a helper's data: one struct per helper holds every lane's
+// inputs and outputs, in[i][lane] and out[i][lane]; main fills a local one, lanes_variable, and
+// the helper reads it through the pointer io.
+std::string lanes_variable(const OutlinedProgram::Subtree& subtree);  // <function>_io
+std::string helper_input(int i);                                      // io->in[i][lane]
+std::string call_output(const OutlinedProgram::Subtree& subtree, int i, int lane);  // <function>_io.out[i][lane]
 
 // newton_euler outlined: outputs 0..n-1 (tau). A helper's in[0..8] is its mount's angular
 // velocity, its derivative and the pivot's acceleration, in the mount's axes, then per coordinate

@@ -289,7 +289,7 @@ std::vector<double> run_outlined(const OutlinedProgram& p, std::map<std::string,
   int next_in = p.first_call_input, next_out = base;
   for (const auto& call : p.calls) {
     std::map<std::string, int> helper_slots;
-    for (size_t i = 0; i < call.inputs.size(); ++i) helper_slots.emplace("in[" + std::to_string(i) + "]", static_cast<int>(i));
+    for (size_t i = 0; i < call.inputs.size(); ++i) helper_slots.emplace(helper_input(static_cast<int>(i)), static_cast<int>(i));
     const CompiledProgram helper(p.subtrees[call.subtree].program, helper_slots);
     std::vector<double> out(call.outputs.size(), 0.0);
     helper.run(first.data() + next_in, out.data());
