@@ -269,15 +269,44 @@ std::string summary_text(const OpCount& ops, int trig, int temps, const std::str
 class Statements {
  public:
   void add(const std::string& kind, const std::string& lhs, const std::string& op, const std::string& expr) {
-    data s;
-    s.set("const", kind == "const");
-    s.set("var", kind == "var");
-    s.set("lhs", lhs);
-    s.set("op", op);
-    s.set("expr", expr);
-    list_.push_back(s);
+    lines_.push_back({false, kind, lhs, op, expr, indent_});
   }
-  data list_{data::type::list};
+  // A line as it is (a declaration of arrays, a loop's head or end).
+  void raw(const std::string& line) { lines_.push_back({true, "", line, "", "", indent_}); }
+  // The statements after open() and before close() are a loop's body.
+  void open(const std::string& head) { raw(head), indent_ += "  "; }
+  void close() { indent_.resize(indent_.size() - 2), raw("}"); }
+  // Another list's statements, at this one's indentation.
+  void append(const Statements& other) {
+    for (Line line : other.lines_) line.indent = indent_ + line.indent, lines_.push_back(line);
+  }
+  data list() const {
+    data list{data::type::list};
+    for (const Line& line : lines_) {
+      data s;
+      s.set("indent", line.indent);
+      if (line.raw) {
+        s.set("raw", line.lhs);
+      } else {
+        s.set("raw", false);
+        s.set("const", line.kind == "const");
+        s.set("var", line.kind == "var");
+        s.set("lhs", line.lhs);
+        s.set("op", line.op);
+        s.set("expr", line.expr);
+      }
+      list.push_back(s);
+    }
+    return list;
+  }
+
+ private:
+  struct Line {
+    bool raw;
+    std::string kind, lhs, op, expr, indent;
+  };
+  std::vector<Line> lines_;
+  std::string indent_;
 };
 
 data names(const std::vector<std::string>& v) {
@@ -436,6 +465,346 @@ std::string calls_text(const std::vector<CallSite>& calls) {
   return t;
 }
 
+// forward_dynamics's lane blocks. Where M is outlined (composite_mass_matrix_outlined), each
+// repeated subtree's members are lanes whose coordinates couple in M only among themselves and to
+// coordinates outside every lane (the root's: the base's). Their blocks are eliminated side by
+// side, one loop over the lanes that the compiler vectorizes, before the root's; what they leave
+// the root (the Schur complement's terms, the right-hand side's) is summed over the lanes.
+struct LaneBlock {
+  std::string name;                     // subtree<g>: the prefix of its arrays
+  std::vector<std::string> members;     // the members' root bodies
+  std::vector<std::vector<int>> lanes;  // per lane, its coordinates in the helper's order
+  std::vector<int> root;                // the root coordinates they couple to, ascending
+};
+
+// The blocks, or none where M's pattern couples two lanes (it does not on a tree, but the check is
+// cheap and the flat factorization is always right).
+std::vector<LaneBlock> lane_blocks(const Model& model, const OutlinedProgram& mass, const std::vector<std::vector<bool>>& nz) {
+  const int n = model.size();
+  std::vector<LaneBlock> blocks;
+  std::vector<int> lane_id(n, -1);  // a lane's coordinates: block * 1000 + lane
+  for (const auto& sub : mass.subtrees) {
+    LaneBlock b;
+    b.name = sub.function.substr(0, sub.function.find('_'));
+    b.lanes.resize(sub.lanes);
+    blocks.push_back(b);
+  }
+  for (const auto& call : mass.calls) {
+    LaneBlock& b = blocks[call.subtree];
+    b.lanes[call.lane] = call.coordinates;
+    b.members.push_back(model.bodies[call.root].name);
+    for (int c : call.coordinates) lane_id[c] = call.subtree * 1000 + call.lane;
+  }
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      if (nz[i][j] && lane_id[i] >= 0 && lane_id[j] >= 0 && lane_id[i] != lane_id[j]) return {};
+  for (size_t g = 0; g < blocks.size(); ++g) {
+    std::set<int> root;
+    for (const auto& lane : blocks[g].lanes)
+      for (int c : lane)
+        for (int r = 0; r < n; ++r)
+          if (nz[c][r] && lane_id[r] < 0) root.insert(r);
+    blocks[g].root.assign(root.begin(), root.end());
+  }
+  return blocks;
+}
+
+std::string blocks_text(const std::vector<LaneBlock>& blocks) {
+  std::string t;
+  for (const LaneBlock& b : blocks)
+    t += ", the blocks of " + std::to_string(b.lanes.size()) + " lanes of " + std::to_string(b.lanes[0].size()) +
+         " coordinates side by side";
+  return t;
+}
+
+struct Factorization {
+  int l_count = 0, fill = 0;
+};
+
+// The factorization and the solves of forward_dynamics, as statements after its program's
+// temporaries. M = L^T D L with L unit lower triangular: the lanes' coordinates eliminated first
+// (each lane's last first), then the root's from the last. On a tree in parent-before-child order,
+// fill-in only lands between a coordinate's ancestors (the entries MuJoCo's mj_factorM keeps), e.g.
+// the base's x-y entry, zero in M; each fill-in entry gets a variable of its own. Then L^T z =
+// tau - h (the lanes' rows, then the root's from the last up) and L qdd = D^-1 z (the root's from
+// the first down, then the lanes'). Without blocks every coordinate is the root's.
+Factorization factorize(const Model& model, const Program& full, const CppPrinter& printer, const Syntax& syntax,
+                        std::vector<std::vector<bool>> nz, const std::vector<bool>& has_h,
+                        const std::vector<LaneBlock>& blocks, int first_call_input, Statements& st, OpCount& ops) {
+  const int n = model.size();
+  const std::string real = syntax.real();
+  const auto at = [](int i, int j) { return std::to_string(i) + "_" + std::to_string(j); };
+  const auto str = [](size_t k) { return std::to_string(k); };
+  const auto sum = [](const std::vector<std::string>& terms) {
+    std::string e;
+    for (const auto& t : terms) e += (e.empty() ? "" : " + ") + t;
+    return e;
+  };
+  Factorization f;
+  std::vector<int> block_of(n, -1), lane_of(n, -1), place_of(n, -1);  // -1: the root's
+  for (size_t g = 0; g < blocks.size(); ++g)
+    for (size_t lane = 0; lane < blocks[g].lanes.size(); ++lane)
+      for (size_t j = 0; j < blocks[g].lanes[lane].size(); ++j) {
+        const int c = blocks[g].lanes[lane][j];
+        block_of[c] = static_cast<int>(g), lane_of[c] = static_cast<int>(lane), place_of[c] = static_cast<int>(j);
+      }
+  const auto in_root = [&](int c) { return block_of[c] < 0; };
+
+  // A block's entries, the union of its lanes' patterns: (j, j2 <= j) among its coordinates, or
+  // (j, -1 - ri) coupling to its ri-th root coordinate. Its inputs <name>_block[slot][lane] are
+  // these entries, then the right-hand side tau - h of each coordinate. In its loops they are
+  // named as its first lane's entries.
+  struct Block {
+    std::vector<std::pair<int, int>> entries;
+    std::map<std::pair<int, int>, int> slot;
+    int J = 0, R = 0, lanes = 0, rhs = 0;  // rhs: the right-hand side's first slot
+  };
+  std::vector<Block> info(blocks.size());
+  for (size_t g = 0; g < blocks.size(); ++g) {
+    const LaneBlock& b = blocks[g];
+    Block& k = info[g];
+    k.J = static_cast<int>(b.lanes[0].size()), k.R = static_cast<int>(b.root.size()), k.lanes = static_cast<int>(b.lanes.size());
+    const auto any = [&](int j, int other) {  // other: a place in the lane, or -1 - ri
+      for (const auto& lane : b.lanes)
+        if (nz[lane[j]][other >= 0 ? lane[other] : b.root[-1 - other]]) return true;
+      return false;
+    };
+    for (int j = 0; j < k.J; ++j) {
+      for (int j2 = 0; j2 <= j; ++j2)
+        if (any(j, j2)) k.entries.push_back({j, j2});
+      for (int ri = 0; ri < k.R; ++ri)
+        if (any(j, -1 - ri)) k.entries.push_back({j, -1 - ri});
+    }
+    for (size_t e = 0; e < k.entries.size(); ++e) k.slot[k.entries[e]] = static_cast<int>(e);
+    k.rhs = static_cast<int>(k.entries.size());
+    st.raw(real + " " + b.name + "_block[" + str(k.rhs + k.J) + "][" + str(k.lanes) + "];");
+  }
+  const auto name = [&](int g, int j, int other) {
+    const std::vector<int>& first = blocks[g].lanes[0];
+    return at(first[j], other >= 0 ? first[other] : blocks[g].root[-1 - other]);
+  };
+  const auto array = [&](int g, const std::string& what, int slot, const std::string& lane) {
+    return blocks[g].name + "_" + what + "[" + str(slot) + "][" + lane + "]";
+  };
+
+  // M's entries and h: the root's as variables a_i_j (i >= j) and constants h_i, the lanes' into
+  // their blocks (a lane's own structural zeros as zeros).
+  std::set<std::pair<int, int>> stored;  // (coordinate, slot)
+  const auto store = [&](int c, int slot, const std::string& e) {
+    st.add("", array(block_of[c], "block", slot, str(lane_of[c])), "=", e);
+    stored.insert({c, slot});
+  };
+  for (const auto& o : full.outputs()) {
+    if (o.index >= first_call_input) continue;
+    if (o.index >= n * n) {
+      const int k = o.index - n * n;
+      if (in_root(k)) st.add("const", "h_" + str(k), "=", printer.output(o));
+      else store(k, info[block_of[k]].rhs + place_of[k], "tau[" + str(k) + "] - (" + printer.output(o) + ")"), ++ops.adds;
+      continue;
+    }
+    int i = o.index % n, j = o.index / n;  // i >= j
+    if (in_root(i) && in_root(j)) {
+      st.add("var", "a_" + at(i, j), "=", printer.output(o));
+      continue;
+    }
+    if (in_root(i) || (!in_root(j) && place_of[j] > place_of[i])) std::swap(i, j);  // i in a lane, after j
+    const auto& root = blocks[block_of[i]].root;
+    const int other = in_root(j) ? -1 - static_cast<int>(std::find(root.begin(), root.end(), j) - root.begin()) : place_of[j];
+    store(i, info[block_of[i]].slot.at({place_of[i], other}), printer.output(o));
+  }
+  for (size_t g = 0; g < blocks.size(); ++g)
+    for (const auto& lane : blocks[g].lanes)
+      for (int slot = 0; slot < info[g].rhs + info[g].J; ++slot) {
+        const int c = lane[slot >= info[g].rhs ? slot - info[g].rhs : info[g].entries[slot].first];
+        if (!stored.count({c, slot}))
+          store(c, slot, slot >= info[g].rhs ? "tau[" + str(c) + "]" : syntax.constant(0));
+      }
+
+  // Each block's lanes, side by side: its rows eliminated (the last first) within the lane and
+  // against the root, their z; what they leave the root's entries and right-hand side goes to
+  // <name>_schur[][lane] and <name>_rhs[][lane], and inv_d, L's rows and z to <name>_factor[][lane]
+  // for the second loop.
+  std::vector<std::map<std::pair<int, int>, int>> schur_slot(blocks.size());  // (ri, si) -> slot
+  std::vector<std::vector<std::string>> kept(blocks.size());
+  std::vector<std::vector<std::vector<bool>>> l_lane(blocks.size());  // [g][j][place or J + ri]
+  for (size_t g = 0; g < blocks.size(); ++g) {
+    const int G = static_cast<int>(g);
+    const LaneBlock& b = blocks[g];
+    const Block& k = info[g];
+    const int J = k.J, R = k.R;
+    // The pattern: [j][j2] among the lane's coordinates, [j][J + ri] to the root.
+    std::vector<std::vector<bool>> pat(J, std::vector<bool>(J + R, false));
+    for (const auto& [j, other] : k.entries)
+      if (other >= 0) pat[j][other] = pat[other][j] = true;
+      else pat[j][J - 1 - other] = true;
+    const auto nm = [&](int j, int col) { return name(G, j, col < J ? col : J - 1 - col); };
+    Statements body;  // the loop's statements, emitted after its outputs are declared
+    OpCount lane_ops;
+    int lane_l = 0, lane_fill = 0;
+    for (size_t e = 0; e < k.entries.size(); ++e)
+      body.add("var", "a_" + name(G, k.entries[e].first, k.entries[e].second), "=", array(G, "block", static_cast<int>(e), "lane"));
+    l_lane[g].assign(J, std::vector<bool>(J + R, false));
+    std::map<std::pair<int, int>, std::vector<std::string>> schur;
+    for (int row = J - 1; row >= 0; --row) {
+      if (!pat[row][row]) throw std::logic_error("M has a structural zero on its diagonal");
+      const std::string K = str(b.lanes[0][row]);
+      body.add("const", "inv_d_" + K, "=", syntax.constant(1) + "/a_" + nm(row, row));
+      kept[g].push_back("inv_d_" + K);
+      ++lane_ops.divs;
+      std::vector<int> cols;  // the row's columns before it: its lane's, then the root's
+      for (int c = 0; c < J + R; ++c)
+        if ((c < row || c >= J) && pat[row][c]) cols.push_back(c);
+      for (int c : cols) {
+        body.add("const", "l_" + nm(row, c), "=", "a_" + nm(row, c) + "*inv_d_" + K);
+        kept[g].push_back("l_" + nm(row, c));
+        l_lane[g][row][c] = true, ++lane_ops.muls, ++lane_l;
+      }
+      for (int c1 : cols)
+        for (int c2 : cols) {
+          // entry (c1, c2) with c1 after c2: in the lane (c1 < row), or the root's (c1 >= c2 >= J)
+          const bool in_lane = c1 < J;
+          if (in_lane ? !(c2 <= c1 || c2 >= J) : !(c2 >= J && c2 <= c1)) continue;
+          const std::string term = "l_" + nm(row, c1) + "*a_" + nm(row, c2);
+          ++lane_ops.muls;
+          if (!in_lane) {
+            schur[{c1 - J, c2 - J}].push_back(term);
+            continue;
+          }
+          const std::string target = "a_" + nm(c1, c2);
+          if (pat[c1][c2]) body.add("", target, "-=", term), ++lane_ops.adds;
+          else {
+            body.add("var", target, "=", "-" + term), ++lane_fill;
+            pat[c1][c2] = true;
+            if (c2 < J) pat[c2][c1] = true;
+          }
+        }
+    }
+    for (int row = J - 1; row >= 0; --row) {
+      std::string e = array(G, "block", k.rhs + row, "lane");
+      for (int i = row + 1; i < J; ++i)
+        if (l_lane[g][i][row]) e += " - l_" + nm(i, row) + "*z_" + str(b.lanes[0][i]), ++lane_ops.adds, ++lane_ops.muls;
+      body.add("const", "z_" + str(b.lanes[0][row]), "=", e);
+      kept[g].push_back("z_" + str(b.lanes[0][row]));
+    }
+    int slot = 0;
+    for (auto& [pair, terms] : schur) {
+      schur_slot[g][pair] = slot;
+      body.add("", array(G, "schur", slot++, "lane"), "=", sum(terms));
+      lane_ops.adds += static_cast<long>(terms.size()) - 1;
+    }
+    for (int ri = 0; ri < R; ++ri) {
+      std::vector<std::string> terms;
+      for (int row = 0; row < J; ++row)
+        if (l_lane[g][row][J + ri]) terms.push_back("l_" + nm(row, J + ri) + "*z_" + str(b.lanes[0][row])), ++lane_ops.muls;
+      lane_ops.adds += static_cast<long>(terms.size()) - 1;
+      body.add("", array(G, "rhs", ri, "lane"), "=", terms.empty() ? syntax.constant(0) : sum(terms));
+    }
+    for (size_t e = 0; e < kept[g].size(); ++e) body.add("", array(G, "factor", static_cast<int>(e), "lane"), "=", kept[g][e]);
+    const std::string L = str(k.lanes);
+    std::string arrays;  // the loop's outputs (a block with no root coordinate leaves the root nothing)
+    for (const auto& [what, size] : {std::pair<std::string, size_t>{"schur", slot}, {"rhs", R}, {"factor", kept[g].size()}})
+      if (size > 0) arrays += (arrays.empty() ? "" : ", ") + b.name + "_" + what + "[" + str(size) + "][" + L + "]";
+    st.raw(real + " " + arrays + ";");
+    std::string members;
+    for (const auto& m : b.members) members += (members.empty() ? "" : ", ") + m;
+    st.open("for (int lane = 0; lane < " + L + "; ++lane) {  // the blocks of " + members +
+            " side by side, written for the first");
+    st.append(body);
+    st.close();
+    ops.adds += lane_ops.adds * k.lanes, ops.muls += lane_ops.muls * k.lanes, ops.divs += lane_ops.divs * k.lanes;
+    f.l_count += lane_l * k.lanes, f.fill += lane_fill * k.lanes;
+  }
+
+  // The root's entries less the lanes' terms, then its own elimination.
+  const auto lanes_sum = [&](int g, const std::string& what, int slot) {
+    std::vector<std::string> terms;
+    for (int lane = 0; lane < info[g].lanes; ++lane) terms.push_back(array(g, what, slot, str(lane)));
+    ops.adds += static_cast<long>(terms.size()) - 1;
+    return terms.size() > 1 ? "(" + sum(terms) + ")" : sum(terms);
+  };
+  for (size_t g = 0; g < blocks.size(); ++g)
+    for (const auto& [pair, slot] : schur_slot[g]) {
+      const int r = blocks[g].root[pair.first], s = blocks[g].root[pair.second];
+      const std::string terms = lanes_sum(static_cast<int>(g), "schur", slot);
+      ++ops.adds;
+      if (nz[r][s]) st.add("", "a_" + at(r, s), "-=", terms);
+      else st.add("var", "a_" + at(r, s), "=", "-" + terms), nz[r][s] = nz[s][r] = true, ++f.fill, --ops.adds;
+    }
+  std::vector<int> root;
+  for (int c = 0; c < n; ++c)
+    if (in_root(c)) root.push_back(c);
+  std::vector<std::vector<bool>> l(n, std::vector<bool>(n, false));
+  for (auto kt = root.rbegin(); kt != root.rend(); ++kt) {
+    const int k = *kt;
+    if (!nz[k][k]) throw std::logic_error("M has a structural zero on its diagonal");
+    const std::string K = str(k);
+    st.add("const", "inv_d_" + K, "=", syntax.constant(1) + "/a_" + at(k, k));
+    ++ops.divs;
+    for (int i : root)
+      if (i < k && nz[k][i]) {
+        st.add("const", "l_" + at(k, i), "=", "a_" + at(k, i) + "*inv_d_" + K);
+        l[k][i] = true, ++ops.muls, ++f.l_count;
+      }
+    for (int i : root) {
+      if (i >= k || !nz[k][i]) continue;
+      for (int j : root) {
+        if (j > i || !nz[k][j]) continue;
+        ++ops.muls;
+        if (nz[i][j]) st.add("", "a_" + at(i, j), "-=", "l_" + at(k, i) + "*a_" + at(k, j)), ++ops.adds;
+        else st.add("var", "a_" + at(i, j), "=", "-l_" + at(k, i) + "*a_" + at(k, j)), nz[i][j] = nz[j][i] = true, ++f.fill;
+      }
+    }
+  }
+  // The solves: the root's z (the lanes' terms of its right-hand side summed), its qdd, then the
+  // lanes' qdd side by side.
+  for (auto kt = root.rbegin(); kt != root.rend(); ++kt) {
+    const int k = *kt;
+    std::string e = "tau[" + str(k) + "]";
+    if (has_h[k]) e += " - h_" + str(k), ++ops.adds;
+    for (size_t g = 0; g < blocks.size(); ++g) {
+      const auto& r = blocks[g].root;
+      const auto it = std::find(r.begin(), r.end(), k);
+      if (it != r.end()) e += " - " + lanes_sum(static_cast<int>(g), "rhs", static_cast<int>(it - r.begin())), ++ops.adds;
+    }
+    for (int i : root)
+      if (i > k && l[i][k]) e += " - l_" + at(i, k) + "*z_" + str(i), ++ops.adds, ++ops.muls;
+    st.add("const", "z_" + str(k), "=", e);
+  }
+  for (int k : root) {
+    std::string e = "z_" + str(k) + "*inv_d_" + str(k);
+    ++ops.muls;
+    for (int i : root)
+      if (i < k && l[k][i]) e += " - l_" + at(k, i) + "*qdd[" + str(i) + "]", ++ops.adds, ++ops.muls;
+    st.add("", "qdd[" + str(k) + "]", "=", e);
+  }
+  for (size_t g = 0; g < blocks.size(); ++g) {
+    const int G = static_cast<int>(g);
+    const LaneBlock& b = blocks[g];
+    const Block& k = info[g];
+    const std::string L = str(k.lanes);
+    st.raw(real + " " + b.name + "_qdd[" + str(k.J) + "][" + L + "];");
+    st.open("for (int lane = 0; lane < " + L + "; ++lane) {");
+    for (size_t e = 0; e < kept[g].size(); ++e) st.add("const", kept[g][e], "=", array(G, "factor", static_cast<int>(e), "lane"));
+    OpCount lane_ops;
+    for (int row = 0; row < k.J; ++row) {
+      std::string e = "z_" + str(b.lanes[0][row]) + "*inv_d_" + str(b.lanes[0][row]);
+      ++lane_ops.muls;
+      for (int ri = 0; ri < k.R; ++ri)
+        if (l_lane[g][row][k.J + ri])
+          e += " - l_" + name(G, row, -1 - ri) + "*qdd[" + str(b.root[ri]) + "]", ++lane_ops.adds, ++lane_ops.muls;
+      for (int i = 0; i < row; ++i)
+        if (l_lane[g][row][i]) e += " - l_" + name(G, row, i) + "*" + array(G, "qdd", i, "lane"), ++lane_ops.adds, ++lane_ops.muls;
+      st.add("", array(G, "qdd", row, "lane"), "=", e);
+    }
+    st.close();
+    ops.adds += lane_ops.adds * k.lanes, ops.muls += lane_ops.muls * k.lanes;
+    for (const auto& lane : b.lanes)
+      for (int row = 0; row < k.J; ++row)
+        st.add("", "qdd[" + str(lane[row]) + "]", "=", array(G, "qdd", row, str(lane_of[lane[row]])));
+  }
+  return f;
+}
+
 Fused fused_functions(const Model& model, const std::vector<Program>& programs, const NewtonEulerPrograms* ne,
                       const Syntax& syntax, bool runtime, const std::set<std::string>& param_names) {
   const int n = model.size();
@@ -484,7 +853,7 @@ Fused fused_functions(const Model& model, const std::vector<Program>& programs, 
     fn.set("inputs", names(inputs));
     fn.set("outputs", names(outputs));
     body.set_on(fn);
-    fn.set("statements", st.list_);
+    fn.set("statements", st.list());
     result.functions.push_back(fn);
     result.emitted.push_back({name, ops, body.temps, body.trig});
   };
@@ -573,69 +942,15 @@ Fused fused_functions(const Model& model, const std::vector<Program>& programs, 
     const FunctionBody body = program_body(full, printer, model, syntax, calls);
     Statements st;
     OpCount ops = with_calls(full.op_count(), outlined);
-    // a_i_j (i >= j): the lower triangle of M, overwritten by the factorization.
-    for (const auto& o : full.outputs()) {
-      if (o.index >= first_call_input) continue;
-      if (o.index < n * n) st.add("var", "a_" + at(o.index % n, o.index / n), "=", printer.output(o));
-      else st.add("const", "h_" + std::to_string(o.index - n * n), "=", printer.output(o));
-    }
-    // M = L^T D L with L unit lower triangular, eliminating the last coordinate first: on a tree
-    // in parent-before-child order, fill-in only lands between a coordinate's ancestors (the
-    // entries MuJoCo's mj_factorM keeps), e.g. the base's x-y entry, zero in M; each fill-in
-    // entry gets a variable of its own.
-    std::vector<std::vector<bool>> l(n, std::vector<bool>(n, false));
-    int fill = 0;
-    for (int k = n - 1; k >= 0; --k) {
-      if (!nz[k][k]) throw std::logic_error("M has a structural zero on its diagonal");
-      const std::string K = std::to_string(k);
-      st.add("const", "inv_d_" + K, "=", syntax.constant(1) + "/a_" + at(k, k));
-      ++ops.divs;
-      for (int i = 0; i < k; ++i)
-        if (nz[k][i]) {
-          st.add("const", "l_" + at(k, i), "=", "a_" + at(k, i) + "*inv_d_" + K);
-          l[k][i] = true;
-          ++ops.muls;
-        }
-      for (int i = 0; i < k; ++i) {
-        if (!nz[k][i]) continue;
-        for (int j = 0; j <= i; ++j) {
-          if (!nz[k][j]) continue;
-          ++ops.muls;
-          if (nz[i][j]) {
-            st.add("", "a_" + at(i, j), "-=", "l_" + at(k, i) + "*a_" + at(k, j));
-            ++ops.adds;
-          } else {
-            st.add("var", "a_" + at(i, j), "=", "-l_" + at(k, i) + "*a_" + at(k, j));
-            nz[i][j] = nz[j][i] = true;
-            ++fill;
-          }
-        }
-      }
-    }
-    // L^T z = tau - h (from the last coordinate up), then L qdd = D^-1 z (from the first down).
-    for (int k = n - 1; k >= 0; --k) {
-      std::string e = "tau[" + std::to_string(k) + "]";
-      if (has_h[k]) e += " - h_" + std::to_string(k), ++ops.adds;
-      for (int i = k + 1; i < n; ++i)
-        if (l[i][k]) e += " - l_" + at(i, k) + "*z_" + std::to_string(i), ++ops.adds, ++ops.muls;
-      st.add("const", "z_" + std::to_string(k), "=", e);
-    }
-    for (int k = 0; k < n; ++k) {
-      std::string e = "z_" + std::to_string(k) + "*inv_d_" + std::to_string(k);
-      ++ops.muls;
-      for (int i = 0; i < k; ++i)
-        if (l[k][i]) e += " - l_" + at(k, i) + "*qdd[" + std::to_string(i) + "]", ++ops.adds, ++ops.muls;
-      st.add("", "qdd[" + std::to_string(k) + "]", "=", e);
-    }
-    int l_count = 0;
-    for (const auto& row : l)
-      for (bool b : row) l_count += b;
+    const std::vector<LaneBlock> blocks = outlined_mass ? lane_blocks(model, ne->mass, nz) : std::vector<LaneBlock>{};
+    const Factorization f = factorize(model, full, printer, syntax, nz, has_h, blocks, first_call_input, st, ops);
     add("forward_dynamics",
-        "qdd solving M(q) qdd = tau - h, " + h_doc +
-            ": M = L^T D L unrolled over M's structural nonzeros (the last coordinate eliminated first, as "
-            "MuJoCo's mj_factorM), then two triangular solves",
+        "qdd solving M(q) qdd = tau - h, " + h_doc + ": M = L^T D L unrolled over M's structural nonzeros (" +
+            (blocks.empty() ? "" : "the repeated subtrees' blocks first, side by side, then ") +
+            "the last coordinate eliminated first, as MuJoCo's mj_factorM), then two triangular solves",
         {"q", "qd", "tau"}, {"qdd"}, body, st, ops,
-        std::to_string(l_count) + " off-diagonal factor entries, " + std::to_string(fill) + " fill-in" + calls_text(calls));
+        std::to_string(f.l_count) + " off-diagonal factor entries, " + std::to_string(f.fill) + " fill-in" +
+            calls_text(calls) + blocks_text(blocks));
   }
   return result;
 }

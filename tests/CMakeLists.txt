@@ -56,9 +56,29 @@ ttgen_test(test_attitude)
 target_link_libraries(test_attitude PRIVATE ttgen_experiments mujoco)
 ttgen_test(test_flight)
 target_link_libraries(test_flight PRIVATE ttgen_experiments mujoco)
-# The fused functions (dynamics, inverse_dynamics, forward_dynamics) of the committed headers.
+# The fused functions (dynamics, inverse_dynamics, forward_dynamics) of the committed headers, and
+# of two other model files' headers, derived at build time (into the build tree): the arms at 45 deg
+# (x_twist_tilt) and a hexacopter's six at 60 deg (hexa_twist_tilt), whose repeated subtrees run in
+# 4 and 6 lanes.
+set(ttgen_other_dir ${CMAKE_CURRENT_BINARY_DIR}/other_models)
+set(ttgen_other_headers)
+foreach(model x_twist_tilt hexa_twist_tilt)
+  set(header ${ttgen_other_dir}/${model}_full_exact_cad.hpp)
+  add_custom_command(
+    OUTPUT ${header}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${ttgen_other_dir}
+    COMMAND $<TARGET_FILE:ttgen> derive --model ${CMAKE_SOURCE_DIR}/models/${model}.yaml --variant full --rules exact
+            --params cad --out ${ttgen_other_dir}
+    DEPENDS ttgen ${CMAKE_SOURCE_DIR}/models/${model}.yaml ${CMAKE_SOURCE_DIR}/templates/dynamics.hpp.mustache
+    COMMENT "ttgen derive: ${model} full exact cad"
+    VERBATIM)
+  list(APPEND ttgen_other_headers ${header})
+endforeach()
+add_custom_target(ttgen_other_headers DEPENDS ${ttgen_other_headers})
 ttgen_test(test_dynamics)
 target_link_libraries(test_dynamics PRIVATE ttgen_experiments)
+add_dependencies(test_dynamics ttgen_other_headers)
+target_include_directories(test_dynamics PRIVATE ${ttgen_other_dir})
 
 # C99 output: ttgen derive --language c at build time (into the build tree; the committed headers
 # stay C++), compiled as strict C99 in double, and compared with the committed C++ headers.

@@ -24,6 +24,9 @@
 #include "twist_tilt_quarter_thesis_ch3_ideal.hpp"
 #include "twist_tilt_quarter_thesis_ch3_ideal_runtime.hpp"
 #include "twist_tilt_spherical_thesis_ideal.hpp"
+// Derived at build time from other model files (tests/CMakeLists.txt).
+#include "hexa_twist_tilt_full_exact_cad.hpp"
+#include "x_twist_tilt_full_exact_cad.hpp"
 
 #include <gtest/gtest.h>
 #include <mujoco/mujoco.h>
@@ -173,6 +176,12 @@ TEST(FusedFunctions, FullExactIdeal) {
 }
 TEST(FusedFunctions, FullExactCad) {
   check_separate<gen::twist_tilt_full_exact_cad::Equations>("twist_tilt", "full", "exact", "cad");
+}
+TEST(FusedFunctions, XFullExactCad) {
+  check_separate<gen::x_twist_tilt_full_exact_cad::Equations>("x_twist_tilt", "full", "exact", "cad");
+}
+TEST(FusedFunctions, HexaFullExactCad) {
+  check_separate<gen::hexa_twist_tilt_full_exact_cad::Equations>("hexa_twist_tilt", "full", "exact", "cad");
 }
 TEST(FusedFunctions, DoublePendulumExactOffset) {
   check_separate<gen::double_pendulum_two_links_exact_offset::Equations>("double_pendulum", "two_links", "exact",
@@ -419,6 +428,10 @@ TEST(FusedMujoco, QuarterExactIdeal) {
 TEST(FusedMujoco, QuarterExactCad) { check_mujoco<gen::twist_tilt_quarter_exact_cad::Equations>("twist_tilt", "quarter", "cad"); }
 TEST(FusedMujoco, FullExactIdeal) { check_mujoco<gen::twist_tilt_full_exact_ideal::Equations>("twist_tilt", "full", "ideal"); }
 TEST(FusedMujoco, FullExactCad) { check_mujoco<gen::twist_tilt_full_exact_cad::Equations>("twist_tilt", "full", "cad"); }
+TEST(FusedMujoco, XFullExactCad) { check_mujoco<gen::x_twist_tilt_full_exact_cad::Equations>("x_twist_tilt", "full", "cad"); }
+TEST(FusedMujoco, HexaFullExactCad) {
+  check_mujoco<gen::hexa_twist_tilt_full_exact_cad::Equations>("hexa_twist_tilt", "full", "cad");
+}
 TEST(FusedMujoco, DoublePendulumExactOffset) {
   check_mujoco<gen::double_pendulum_two_links_exact_offset::Equations>("double_pendulum", "two_links", "offset");
 }
@@ -447,6 +460,8 @@ TEST(FusedFunctions, ForwardDynamicsFactorsOnlyTheNonzeros) {
   ASSERT_TRUE(std::regex_search(header, match, std::regex("([0-9]+) off-diagonal factor entries, ([0-9]+) fill-in")));
   const int entries = std::stoi(match[1]), fill = std::stoi(match[2]);
   EXPECT_EQ(entries, below + fill);
+  // The arms' blocks are eliminated side by side, one lane each.
+  EXPECT_NE(header.find("the blocks of 4 lanes of 3 coordinates side by side"), std::string::npos);
   EXPECT_LE(fill, 6 * 5 / 2);
   EXPECT_LT(entries, n * (n - 1) / 2);
   std::printf("  full/exact/cad: %d off-diagonal factor entries (%d fill-in) of %d dense\n", entries, fill, n * (n - 1) / 2);
