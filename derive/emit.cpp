@@ -45,6 +45,10 @@ struct Syntax {
     return (c ? "TTGEN_" + upper(f) : "std::" + f) + "(" + arg + ")";
   }
   std::string coordinate(const std::string& name) const { return (c ? prefix + "_k_" : "k_") + name; }
+  // A local array of the lanes' data, aligned as the lanes' structs (the templates say why).
+  std::string lanes_array(const std::string& declarator) const {
+    return c ? real() + " " + declarator + " TTGEN_LANES_ALIGNED;" : "alignas(64) " + real() + " " + declarator + ";";
+  }
   static std::string upper(std::string s) {
     for (char& ch : s) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
     return s;
@@ -532,7 +536,6 @@ Factorization factorize(const Model& model, const Program& full, const CppPrinte
                         std::vector<std::vector<bool>> nz, const std::vector<bool>& has_h,
                         const std::vector<LaneBlock>& blocks, int first_call_input, Statements& st, OpCount& ops) {
   const int n = model.size();
-  const std::string real = syntax.real();
   const auto at = [](int i, int j) { return std::to_string(i) + "_" + std::to_string(j); };
   const auto str = [](size_t k) { return std::to_string(k); };
   const auto sum = [](const std::vector<std::string>& terms) {
@@ -577,7 +580,7 @@ Factorization factorize(const Model& model, const Program& full, const CppPrinte
     }
     for (size_t e = 0; e < k.entries.size(); ++e) k.slot[k.entries[e]] = static_cast<int>(e);
     k.rhs = static_cast<int>(k.entries.size());
-    st.raw(real + " " + b.name + "_block[" + str(k.rhs + k.J) + "][" + str(k.lanes) + "];");
+    st.raw(syntax.lanes_array(b.name + "_block[" + str(k.rhs + k.J) + "][" + str(k.lanes) + "]"));
   }
   const auto name = [&](int g, int j, int other) {
     const std::vector<int>& first = blocks[g].lanes[0];
@@ -701,10 +704,9 @@ Factorization factorize(const Model& model, const Program& full, const CppPrinte
     }
     for (size_t e = 0; e < kept[g].size(); ++e) body.add("", array(G, "factor", static_cast<int>(e), "lane"), "=", kept[g][e]);
     const std::string L = str(k.lanes);
-    std::string arrays;  // the loop's outputs (a block with no root coordinate leaves the root nothing)
+    // The loop's outputs (a block with no root coordinate leaves the root nothing).
     for (const auto& [what, size] : {std::pair<std::string, size_t>{"schur", slot}, {"rhs", R}, {"factor", kept[g].size()}})
-      if (size > 0) arrays += (arrays.empty() ? "" : ", ") + b.name + "_" + what + "[" + str(size) + "][" + L + "]";
-    st.raw(real + " " + arrays + ";");
+      if (size > 0) st.raw(syntax.lanes_array(b.name + "_" + what + "[" + str(size) + "][" + L + "]"));
     std::string members;
     for (const auto& m : b.members) members += (members.empty() ? "" : ", ") + m;
     st.open("for (int lane = 0; lane < " + L + "; ++lane) {  // the blocks of " + members +
@@ -782,7 +784,7 @@ Factorization factorize(const Model& model, const Program& full, const CppPrinte
     const LaneBlock& b = blocks[g];
     const Block& k = info[g];
     const std::string L = str(k.lanes);
-    st.raw(real + " " + b.name + "_qdd[" + str(k.J) + "][" + L + "];");
+    st.raw(syntax.lanes_array(b.name + "_qdd[" + str(k.J) + "][" + L + "]"));
     st.open("for (int lane = 0; lane < " + L + "; ++lane) {");
     for (size_t e = 0; e < kept[g].size(); ++e) st.add("const", kept[g][e], "=", array(G, "factor", static_cast<int>(e), "lane"));
     OpCount lane_ops;

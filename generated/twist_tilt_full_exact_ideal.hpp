@@ -2768,9 +2768,11 @@ inline void gravity([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T
   out[17] = T(0);
 }
 
-// The inputs and outputs of subtree0_composite_inertia, one lane per member: in[i][lane], out[i][lane].
+// The inputs and outputs of subtree0_composite_inertia, one lane per member: in[i][lane], out[i][lane]. Aligned
+// to a cache line, as forward_dynamics's blocks: the loops over the lanes vectorize, and a vector
+// load that straddles two lines costs up to twice the function (measured on x86-64).
 template <typename T>
-struct subtree0_composite_inertia_lanes {
+struct alignas(64) subtree0_composite_inertia_lanes {
   T in[6][4];
   T out[33][4];
 };
@@ -2841,9 +2843,11 @@ inline void subtree0_composite_inertia(subtree0_composite_inertia_lanes<T>* io) 
   }
 }
 
-// The inputs and outputs of subtree0_newton_euler, one lane per member: in[i][lane], out[i][lane].
+// The inputs and outputs of subtree0_newton_euler, one lane per member: in[i][lane], out[i][lane]. Aligned
+// to a cache line, as forward_dynamics's blocks: the loops over the lanes vectorize, and a vector
+// load that straddles two lines costs up to twice the function (measured on x86-64).
 template <typename T>
-struct subtree0_newton_euler_lanes {
+struct alignas(64) subtree0_newton_euler_lanes {
   T in[18][4];
   T out[9][4];
 };
@@ -3967,7 +3971,7 @@ inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
   const T t116 = subtree0_newton_euler_io.out[6][0] + subtree0_newton_euler_io.out[7][3] - subtree0_newton_euler_io.out[6][2] - T(0.12926468)*t19*t20 - subtree0_newton_euler_io.out[7][1] - T(0.143700546)*t21;
   const T t117 = subtree0_newton_euler_io.out[6][1] + subtree0_newton_euler_io.out[7][0] - subtree0_newton_euler_io.out[6][3] + T(0.12926468)*t23*t20 - subtree0_newton_euler_io.out[7][2] - T(0.143700546)*t25;
   const T t118 = subtree0_newton_euler_io.out[8][0] + subtree0_newton_euler_io.out[8][1] + subtree0_newton_euler_io.out[8][2] + subtree0_newton_euler_io.out[8][3] - T(0.272965226)*t26;
-  T subtree0_block[23][4];
+  alignas(64) T subtree0_block[23][4];
   T a_0_0 = T(2.75315);
   T a_3_0 = -(s_psi*t50 + c_psi*t52);
   T a_4_0 = c_psi*t54;
@@ -4083,7 +4087,9 @@ inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
   subtree0_block[20][3] = tau[15] - (subtree0_newton_euler_io.out[0][3] + t32);
   subtree0_block[21][3] = tau[16] - (subtree0_newton_euler_io.out[1][3]);
   subtree0_block[22][3] = tau[17] - (subtree0_newton_euler_io.out[2][3] + T(4.04e-06)*gamma4_dot*t29);
-  T subtree0_schur[21][4], subtree0_rhs[6][4], subtree0_factor[23][4];
+  alignas(64) T subtree0_schur[21][4];
+  alignas(64) T subtree0_rhs[6][4];
+  alignas(64) T subtree0_factor[23][4];
   for (int lane = 0; lane < 4; ++lane) {  // the blocks of arc1, arc2, arc3, arc4 side by side, written for the first
     T a_6_6 = subtree0_block[0][lane];
     T a_6_0 = subtree0_block[1][lane];
@@ -4279,7 +4285,7 @@ inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
   qdd[3] = z_3*inv_d_3 - l_3_0*qdd[0] - l_3_1*qdd[1] - l_3_2*qdd[2];
   qdd[4] = z_4*inv_d_4 - l_4_0*qdd[0] - l_4_1*qdd[1] - l_4_2*qdd[2] - l_4_3*qdd[3];
   qdd[5] = z_5*inv_d_5 - l_5_0*qdd[0] - l_5_1*qdd[1] - l_5_2*qdd[2] - l_5_3*qdd[3] - l_5_4*qdd[4];
-  T subtree0_qdd[3][4];
+  alignas(64) T subtree0_qdd[3][4];
   for (int lane = 0; lane < 4; ++lane) {
     const T inv_d_8 = subtree0_factor[0][lane];
     const T l_8_6 = subtree0_factor[1][lane];

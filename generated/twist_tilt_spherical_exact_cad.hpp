@@ -3420,9 +3420,11 @@ inline void gravity([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T
   out[0] = T(0);
 }
 
-// The inputs and outputs of subtree0_composite_inertia, one lane per member: in[i][lane], out[i][lane].
+// The inputs and outputs of subtree0_composite_inertia, one lane per member: in[i][lane], out[i][lane]. Aligned
+// to a cache line, as forward_dynamics's blocks: the loops over the lanes vectorize, and a vector
+// load that straddles two lines costs up to twice the function (measured on x86-64).
 template <typename T>
-struct subtree0_composite_inertia_lanes {
+struct alignas(64) subtree0_composite_inertia_lanes {
   T in[6][4];
   T out[33][4];
 };
@@ -3520,9 +3522,11 @@ inline void subtree0_composite_inertia(subtree0_composite_inertia_lanes<T>* io) 
   }
 }
 
-// The inputs and outputs of subtree0_newton_euler, one lane per member: in[i][lane], out[i][lane].
+// The inputs and outputs of subtree0_newton_euler, one lane per member: in[i][lane], out[i][lane]. Aligned
+// to a cache line, as forward_dynamics's blocks: the loops over the lanes vectorize, and a vector
+// load that straddles two lines costs up to twice the function (measured on x86-64).
 template <typename T>
-struct subtree0_newton_euler_lanes {
+struct alignas(64) subtree0_newton_euler_lanes {
   T in[18][4];
   T out[9][4];
 };
@@ -4494,7 +4498,7 @@ inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
   const T t59 = subtree0_newton_euler_io.out[6][0] + subtree0_newton_euler_io.out[7][3] - subtree0_newton_euler_io.out[6][2] - T(0.12926468)*t9*t10 - subtree0_newton_euler_io.out[7][1] - T(0.143700546)*t11;
   const T t60 = subtree0_newton_euler_io.out[6][1] + subtree0_newton_euler_io.out[7][0] - subtree0_newton_euler_io.out[6][3] + T(0.12926468)*t13*t10 - subtree0_newton_euler_io.out[7][2] - T(0.143700546)*t15;
   const T t61 = subtree0_newton_euler_io.out[8][0] + subtree0_newton_euler_io.out[8][1] + subtree0_newton_euler_io.out[8][2] + subtree0_newton_euler_io.out[8][3] - T(0.272965226)*t16;
-  T subtree0_block[18][4];
+  alignas(64) T subtree0_block[18][4];
   T a_0_0 = t38*s_theta*s_theta - c_theta*(T(2)*s_theta*t41 - c_theta*(c_phi*(t43 + c_phi*t44) + t0*t45));
   T a_1_0 = -(c_theta*(t0*t42 - c_phi*(c_phi*t42 - s_phi*(t44 - t45))) - s_theta*t46);
   T a_2_0 = -(s_theta*t38 - c_theta*t41);
@@ -4576,7 +4580,9 @@ inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
   subtree0_block[15][3] = tau[12] - (subtree0_newton_euler_io.out[0][3] + t22);
   subtree0_block[16][3] = tau[13] - (subtree0_newton_euler_io.out[1][3]);
   subtree0_block[17][3] = tau[14] - (subtree0_newton_euler_io.out[2][3] + T(4.04e-06)*gamma4_dot*t19);
-  T subtree0_schur[6][4], subtree0_rhs[3][4], subtree0_factor[18][4];
+  alignas(64) T subtree0_schur[6][4];
+  alignas(64) T subtree0_rhs[3][4];
+  alignas(64) T subtree0_factor[18][4];
   for (int lane = 0; lane < 4; ++lane) {  // the blocks of arc1, arc2, arc3, arc4 side by side, written for the first
     T a_3_3 = subtree0_block[0][lane];
     T a_3_0 = subtree0_block[1][lane];
@@ -4674,7 +4680,7 @@ inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
   qdd[0] = z_0*inv_d_0;
   qdd[1] = z_1*inv_d_1 - l_1_0*qdd[0];
   qdd[2] = z_2*inv_d_2 - l_2_0*qdd[0] - l_2_1*qdd[1];
-  T subtree0_qdd[3][4];
+  alignas(64) T subtree0_qdd[3][4];
   for (int lane = 0; lane < 4; ++lane) {
     const T inv_d_5 = subtree0_factor[0][lane];
     const T l_5_3 = subtree0_factor[1][lane];
