@@ -557,30 +557,30 @@ Factorization factorize(const Model& model, const Program& full, const CppPrinte
   // (j, -1 - ri) coupling to its ri-th root coordinate. Its inputs <name>_block[slot][lane] are
   // these entries, then the right-hand side tau - h of each coordinate. In its loops they are
   // named as its first lane's entries.
-  struct Block {
+  struct Layout {
     std::vector<std::pair<int, int>> entries;
     std::map<std::pair<int, int>, int> slot;
     int J = 0, R = 0, lanes = 0, rhs = 0;  // rhs: the right-hand side's first slot
   };
-  std::vector<Block> info(blocks.size());
+  std::vector<Layout> layouts(blocks.size());
   for (size_t g = 0; g < blocks.size(); ++g) {
     const LaneBlock& b = blocks[g];
-    Block& k = info[g];
-    k.J = static_cast<int>(b.lanes[0].size()), k.R = static_cast<int>(b.root.size()), k.lanes = static_cast<int>(b.lanes.size());
+    Layout& layout = layouts[g];
+    layout.J = static_cast<int>(b.lanes[0].size()), layout.R = static_cast<int>(b.root.size()), layout.lanes = static_cast<int>(b.lanes.size());
     const auto any = [&](int j, int other) {  // other: a place in the lane, or -1 - ri
       for (const auto& lane : b.lanes)
         if (nz[lane[j]][other >= 0 ? lane[other] : b.root[-1 - other]]) return true;
       return false;
     };
-    for (int j = 0; j < k.J; ++j) {
+    for (int j = 0; j < layout.J; ++j) {
       for (int j2 = 0; j2 <= j; ++j2)
-        if (any(j, j2)) k.entries.push_back({j, j2});
-      for (int ri = 0; ri < k.R; ++ri)
-        if (any(j, -1 - ri)) k.entries.push_back({j, -1 - ri});
+        if (any(j, j2)) layout.entries.push_back({j, j2});
+      for (int ri = 0; ri < layout.R; ++ri)
+        if (any(j, -1 - ri)) layout.entries.push_back({j, -1 - ri});
     }
-    for (size_t e = 0; e < k.entries.size(); ++e) k.slot[k.entries[e]] = static_cast<int>(e);
-    k.rhs = static_cast<int>(k.entries.size());
-    st.raw(syntax.lanes_array(b.name + "_block[" + str(k.rhs + k.J) + "][" + str(k.lanes) + "]"));
+    for (size_t e = 0; e < layout.entries.size(); ++e) layout.slot[layout.entries[e]] = static_cast<int>(e);
+    layout.rhs = static_cast<int>(layout.entries.size());
+    st.raw(syntax.lanes_array(b.name + "_block[" + str(layout.rhs + layout.J) + "][" + str(layout.lanes) + "]"));
   }
   const auto name = [&](int g, int j, int other) {
     const std::vector<int>& first = blocks[g].lanes[0];
@@ -602,7 +602,7 @@ Factorization factorize(const Model& model, const Program& full, const CppPrinte
     if (o.index >= n * n) {
       const int k = o.index - n * n;
       if (in_root(k)) st.add("const", "h_" + str(k), "=", printer.output(o));
-      else store(k, info[block_of[k]].rhs + place_of[k], "tau[" + str(k) + "] - (" + printer.output(o) + ")"), ++ops.adds;
+      else store(k, layouts[block_of[k]].rhs + place_of[k], "tau[" + str(k) + "] - (" + printer.output(o) + ")"), ++ops.adds;
       continue;
     }
     int i = o.index % n, j = o.index / n;  // i >= j
@@ -613,14 +613,14 @@ Factorization factorize(const Model& model, const Program& full, const CppPrinte
     if (in_root(i) || (!in_root(j) && place_of[j] > place_of[i])) std::swap(i, j);  // i in a lane, after j
     const auto& root = blocks[block_of[i]].root;
     const int other = in_root(j) ? -1 - static_cast<int>(std::find(root.begin(), root.end(), j) - root.begin()) : place_of[j];
-    store(i, info[block_of[i]].slot.at({place_of[i], other}), printer.output(o));
+    store(i, layouts[block_of[i]].slot.at({place_of[i], other}), printer.output(o));
   }
   for (size_t g = 0; g < blocks.size(); ++g)
     for (const auto& lane : blocks[g].lanes)
-      for (int slot = 0; slot < info[g].rhs + info[g].J; ++slot) {
-        const int c = lane[slot >= info[g].rhs ? slot - info[g].rhs : info[g].entries[slot].first];
+      for (int slot = 0; slot < layouts[g].rhs + layouts[g].J; ++slot) {
+        const int c = lane[slot >= layouts[g].rhs ? slot - layouts[g].rhs : layouts[g].entries[slot].first];
         if (!stored.count({c, slot}))
-          store(c, slot, slot >= info[g].rhs ? "tau[" + str(c) + "]" : syntax.constant(0));
+          store(c, slot, slot >= layouts[g].rhs ? "tau[" + str(c) + "]" : syntax.constant(0));
       }
 
   // Each block's lanes, side by side: its rows eliminated (the last first) within the lane and
@@ -633,19 +633,19 @@ Factorization factorize(const Model& model, const Program& full, const CppPrinte
   for (size_t g = 0; g < blocks.size(); ++g) {
     const int G = static_cast<int>(g);
     const LaneBlock& b = blocks[g];
-    const Block& k = info[g];
-    const int J = k.J, R = k.R;
+    const Layout& layout = layouts[g];
+    const int J = layout.J, R = layout.R;
     // The pattern: [j][j2] among the lane's coordinates, [j][J + ri] to the root.
     std::vector<std::vector<bool>> pat(J, std::vector<bool>(J + R, false));
-    for (const auto& [j, other] : k.entries)
+    for (const auto& [j, other] : layout.entries)
       if (other >= 0) pat[j][other] = pat[other][j] = true;
       else pat[j][J - 1 - other] = true;
     const auto nm = [&](int j, int col) { return name(G, j, col < J ? col : J - 1 - col); };
     Statements body;  // the loop's statements, emitted after its outputs are declared
     OpCount lane_ops;
     int lane_l = 0, lane_fill = 0;
-    for (size_t e = 0; e < k.entries.size(); ++e)
-      body.add("var", "a_" + name(G, k.entries[e].first, k.entries[e].second), "=", array(G, "block", static_cast<int>(e), "lane"));
+    for (size_t e = 0; e < layout.entries.size(); ++e)
+      body.add("var", "a_" + name(G, layout.entries[e].first, layout.entries[e].second), "=", array(G, "block", static_cast<int>(e), "lane"));
     l_lane[g].assign(J, std::vector<bool>(J + R, false));
     std::map<std::pair<int, int>, std::vector<std::string>> schur;
     for (int row = J - 1; row >= 0; --row) {
@@ -683,7 +683,7 @@ Factorization factorize(const Model& model, const Program& full, const CppPrinte
         }
     }
     for (int row = J - 1; row >= 0; --row) {
-      std::string e = array(G, "block", k.rhs + row, "lane");
+      std::string e = array(G, "block", layout.rhs + row, "lane");
       for (int i = row + 1; i < J; ++i)
         if (l_lane[g][i][row]) e += " - l_" + nm(i, row) + "*z_" + str(b.lanes[0][i]), ++lane_ops.adds, ++lane_ops.muls;
       body.add("const", "z_" + str(b.lanes[0][row]), "=", e);
@@ -703,7 +703,7 @@ Factorization factorize(const Model& model, const Program& full, const CppPrinte
       body.add("", array(G, "rhs", ri, "lane"), "=", terms.empty() ? syntax.constant(0) : sum(terms));
     }
     for (size_t e = 0; e < kept[g].size(); ++e) body.add("", array(G, "factor", static_cast<int>(e), "lane"), "=", kept[g][e]);
-    const std::string L = str(k.lanes);
+    const std::string L = str(layout.lanes);
     // The loop's outputs (a block with no root coordinate leaves the root nothing).
     for (const auto& [what, size] : {std::pair<std::string, size_t>{"schur", slot}, {"rhs", R}, {"factor", kept[g].size()}})
       if (size > 0) st.raw(syntax.lanes_array(b.name + "_" + what + "[" + str(size) + "][" + L + "]"));
@@ -713,14 +713,14 @@ Factorization factorize(const Model& model, const Program& full, const CppPrinte
             " side by side, written for the first");
     st.append(body);
     st.close();
-    ops.adds += lane_ops.adds * k.lanes, ops.muls += lane_ops.muls * k.lanes, ops.divs += lane_ops.divs * k.lanes;
-    f.l_count += lane_l * k.lanes, f.fill += lane_fill * k.lanes;
+    ops.adds += lane_ops.adds * layout.lanes, ops.muls += lane_ops.muls * layout.lanes, ops.divs += lane_ops.divs * layout.lanes;
+    f.l_count += lane_l * layout.lanes, f.fill += lane_fill * layout.lanes;
   }
 
   // The root's entries less the lanes' terms, then its own elimination.
   const auto lanes_sum = [&](int g, const std::string& what, int slot) {
     std::vector<std::string> terms;
-    for (int lane = 0; lane < info[g].lanes; ++lane) terms.push_back(array(g, what, slot, str(lane)));
+    for (int lane = 0; lane < layouts[g].lanes; ++lane) terms.push_back(array(g, what, slot, str(lane)));
     ops.adds += static_cast<long>(terms.size()) - 1;
     return terms.size() > 1 ? "(" + sum(terms) + ")" : sum(terms);
   };
@@ -782,26 +782,26 @@ Factorization factorize(const Model& model, const Program& full, const CppPrinte
   for (size_t g = 0; g < blocks.size(); ++g) {
     const int G = static_cast<int>(g);
     const LaneBlock& b = blocks[g];
-    const Block& k = info[g];
-    const std::string L = str(k.lanes);
-    st.raw(syntax.lanes_array(b.name + "_qdd[" + str(k.J) + "][" + L + "]"));
+    const Layout& layout = layouts[g];
+    const std::string L = str(layout.lanes);
+    st.raw(syntax.lanes_array(b.name + "_qdd[" + str(layout.J) + "][" + L + "]"));
     st.open("for (int lane = 0; lane < " + L + "; ++lane) {");
     for (size_t e = 0; e < kept[g].size(); ++e) st.add("const", kept[g][e], "=", array(G, "factor", static_cast<int>(e), "lane"));
     OpCount lane_ops;
-    for (int row = 0; row < k.J; ++row) {
+    for (int row = 0; row < layout.J; ++row) {
       std::string e = "z_" + str(b.lanes[0][row]) + "*inv_d_" + str(b.lanes[0][row]);
       ++lane_ops.muls;
-      for (int ri = 0; ri < k.R; ++ri)
-        if (l_lane[g][row][k.J + ri])
+      for (int ri = 0; ri < layout.R; ++ri)
+        if (l_lane[g][row][layout.J + ri])
           e += " - l_" + name(G, row, -1 - ri) + "*qdd[" + str(b.root[ri]) + "]", ++lane_ops.adds, ++lane_ops.muls;
       for (int i = 0; i < row; ++i)
         if (l_lane[g][row][i]) e += " - l_" + name(G, row, i) + "*" + array(G, "qdd", i, "lane"), ++lane_ops.adds, ++lane_ops.muls;
       st.add("", array(G, "qdd", row, "lane"), "=", e);
     }
     st.close();
-    ops.adds += lane_ops.adds * k.lanes, ops.muls += lane_ops.muls * k.lanes;
+    ops.adds += lane_ops.adds * layout.lanes, ops.muls += lane_ops.muls * layout.lanes;
     for (const auto& lane : b.lanes)
-      for (int row = 0; row < k.J; ++row)
+      for (int row = 0; row < layout.J; ++row)
         st.add("", "qdd[" + str(lane[row]) + "]", "=", array(G, "qdd", row, str(lane_of[lane[row]])));
   }
   return f;
