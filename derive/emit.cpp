@@ -592,6 +592,9 @@ Factorization factorize(const Model& model, const Program& full, const CppPrinte
 
   // M's entries and h: the root's as variables a_i_j (i >= j) and constants h_i, the lanes' into
   // their blocks (a lane's own structural zeros as zeros).
+  if (!blocks.empty())
+    st.raw("// M's entries and h: the base's as a_i_j and h_i, each lane's entries and tau - h into its block "
+           "(the loop below names the slots)");
   std::set<std::pair<int, int>> stored;  // (coordinate, slot)
   const auto store = [&](int c, int slot, const std::string& e) {
     st.add("", array(block_of[c], "block", slot, str(lane_of[c])), "=", e);
@@ -718,6 +721,7 @@ Factorization factorize(const Model& model, const Program& full, const CppPrinte
   }
 
   // The root's entries less the lanes' terms, then its own elimination.
+  if (!blocks.empty()) st.raw("// The base's block less the lanes' terms, then its own factorization and solves");
   const auto lanes_sum = [&](int g, const std::string& what, int slot) {
     std::vector<std::string> terms;
     for (int lane = 0; lane < layouts[g].lanes; ++lane) terms.push_back(array(g, what, slot, str(lane)));
@@ -785,7 +789,7 @@ Factorization factorize(const Model& model, const Program& full, const CppPrinte
     const Layout& layout = layouts[g];
     const std::string L = str(layout.lanes);
     st.raw(syntax.lanes_array(b.name + "_qdd[" + str(layout.J) + "][" + L + "]"));
-    st.open("for (int lane = 0; lane < " + L + "; ++lane) {");
+    st.open("for (int lane = 0; lane < " + L + "; ++lane) {  // the lanes' qdd from the base's");
     for (size_t e = 0; e < kept[g].size(); ++e) st.add("const", kept[g][e], "=", array(G, "factor", static_cast<int>(e), "lane"));
     OpCount lane_ops;
     for (int row = 0; row < layout.J; ++row) {

@@ -7905,6 +7905,7 @@ inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
   const T t138 = t30*t29*(p.I_B_yy - p.I_B_xx) + subtree0_newton_euler_io.out[8][0] + subtree0_newton_euler_io.out[8][1] + subtree0_newton_euler_io.out[8][2] + subtree0_newton_euler_io.out[8][3] - p.I_B_zz*t31;
   const T t139 = subtree0_newton_euler_io.out[6][0] + subtree0_newton_euler_io.out[7][3] - subtree0_newton_euler_io.out[6][2] - subtree0_newton_euler_io.out[7][1] - p.I_B_xx*t32 - t30*(p.I_B_zz - p.I_B_yy)*t27;
   alignas(64) T subtree0_block[27][4];
+  // M's entries and h: the base's as a_i_j and h_i, each lane's entries and tau - h into its block (the loop below names the slots)
   T a_0_0 = t0;
   T a_3_0 = -(s_psi*t55 + c_psi*t57);
   T a_4_0 = c_psi*t59;
@@ -8168,6 +8169,7 @@ inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
     subtree0_factor[25][lane] = z_7;
     subtree0_factor[26][lane] = z_6;
   }
+  // The base's block less the lanes' terms, then its own factorization and solves
   a_0_0 -= (subtree0_schur[0][0] + subtree0_schur[0][1] + subtree0_schur[0][2] + subtree0_schur[0][3]);
   T a_1_0 = -(subtree0_schur[1][0] + subtree0_schur[1][1] + subtree0_schur[1][2] + subtree0_schur[1][3]);
   a_1_1 -= (subtree0_schur[2][0] + subtree0_schur[2][1] + subtree0_schur[2][2] + subtree0_schur[2][3]);
@@ -8258,7 +8260,7 @@ inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
   qdd[4] = z_4*inv_d_4 - l_4_0*qdd[0] - l_4_1*qdd[1] - l_4_2*qdd[2] - l_4_3*qdd[3];
   qdd[5] = z_5*inv_d_5 - l_5_0*qdd[0] - l_5_1*qdd[1] - l_5_2*qdd[2] - l_5_3*qdd[3] - l_5_4*qdd[4];
   alignas(64) T subtree0_qdd[3][4];
-  for (int lane = 0; lane < 4; ++lane) {
+  for (int lane = 0; lane < 4; ++lane) {  // the lanes' qdd from the base's
     const T inv_d_8 = subtree0_factor[0][lane];
     const T l_8_6 = subtree0_factor[1][lane];
     const T l_8_7 = subtree0_factor[2][lane];

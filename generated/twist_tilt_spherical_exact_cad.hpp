@@ -4499,6 +4499,7 @@ inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
   const T t60 = subtree0_newton_euler_io.out[6][1] + subtree0_newton_euler_io.out[7][0] - subtree0_newton_euler_io.out[6][3] + T(0.12926468)*t13*t10 - subtree0_newton_euler_io.out[7][2] - T(0.143700546)*t15;
   const T t61 = subtree0_newton_euler_io.out[8][0] + subtree0_newton_euler_io.out[8][1] + subtree0_newton_euler_io.out[8][2] + subtree0_newton_euler_io.out[8][3] - T(0.272965226)*t16;
   alignas(64) T subtree0_block[18][4];
+  // M's entries and h: the base's as a_i_j and h_i, each lane's entries and tau - h into its block (the loop below names the slots)
   T a_0_0 = t38*s_theta*s_theta - c_theta*(T(2)*s_theta*t41 - c_theta*(c_phi*(t43 + c_phi*t44) + t0*t45));
   T a_1_0 = -(c_theta*(t0*t42 - c_phi*(c_phi*t42 - s_phi*(t44 - t45))) - s_theta*t46);
   T a_2_0 = -(s_theta*t38 - c_theta*t41);
@@ -4658,6 +4659,7 @@ inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
     subtree0_factor[16][lane] = z_4;
     subtree0_factor[17][lane] = z_3;
   }
+  // The base's block less the lanes' terms, then its own factorization and solves
   a_0_0 -= (subtree0_schur[0][0] + subtree0_schur[0][1] + subtree0_schur[0][2] + subtree0_schur[0][3]);
   a_1_0 -= (subtree0_schur[1][0] + subtree0_schur[1][1] + subtree0_schur[1][2] + subtree0_schur[1][3]);
   a_1_1 -= (subtree0_schur[2][0] + subtree0_schur[2][1] + subtree0_schur[2][2] + subtree0_schur[2][3]);
@@ -4681,7 +4683,7 @@ inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
   qdd[1] = z_1*inv_d_1 - l_1_0*qdd[0];
   qdd[2] = z_2*inv_d_2 - l_2_0*qdd[0] - l_2_1*qdd[1];
   alignas(64) T subtree0_qdd[3][4];
-  for (int lane = 0; lane < 4; ++lane) {
+  for (int lane = 0; lane < 4; ++lane) {  // the lanes' qdd from the base's
     const T inv_d_5 = subtree0_factor[0][lane];
     const T l_5_3 = subtree0_factor[1][lane];
     const T l_5_4 = subtree0_factor[2][lane];

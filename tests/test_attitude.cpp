@@ -34,7 +34,7 @@ const std::string kSource = TTGEN_SOURCE_DIR;
 // 0.503 / 2.647: it costs a factor 5 in the arm error, which these limits catch.
 constexpr double kFullAttitudeLimitDeg = 1.0, kFullArmLimitDeg = 1.0;
 constexpr double kThesisAttitudeLimitDeg = 4.0, kThesisArmLimitDeg = 2.0;
-constexpr double kMujocoLimitDeg = 1e-9;  // measured 3.4e-14 deg
+constexpr double kMujocoLimitDeg = 4e-13;  // measured 4.3e-14 deg (3.4e-14 before the lanes changed the round-off)
 
 at::Copter copter(const std::string& file = "models/twist_tilt.yaml") {
   const ttgen::Model m = ttgen::load_model(kSource + "/" + file, "spherical", "cad");
