@@ -26,6 +26,13 @@ namespace {
 using mustache = kainjow::mustache::mustache;
 using data = kainjow::mustache::data;
 
+// The strings with `separator` between them.
+std::string join(const std::vector<std::string>& items, const std::string& separator) {
+  std::string text;
+  for (const auto& item : items) text += (text.empty() ? "" : separator) + item;
+  return text;
+}
+
 // Shortest decimal that round-trips the double.
 std::string number(double v) {
   char buf[64];
@@ -237,11 +244,12 @@ FunctionBody program_body(const Program& program, CppPrinter& printer, const Mod
 }
 
 // A function's stores of its program's outputs into out[0..size-1]: each output, its mirror right
-// after it for a symmetric output (the value is still in a register), then the structural zeros,
-// one store each (a loop zeroing the whole array first was slower: about 10 % of the 18-DOF exact
-// dynamics, measured).
+// after it for a symmetric output (the value is still in a register), then, with `zeros`, the
+// structural zeros, one store each (a loop zeroing the whole array first was slower: about 10 % of
+// the 18-DOF exact dynamics, measured). A helper stores none: its callers read its structural
+// zeros as 0 (name_call_outputs), never from its out[].
 data output_assignments(const Program& program, const CppPrinter& printer, const Syntax& syntax, int size, int cols,
-                        bool symmetric) {
+                        bool symmetric, bool zeros) {
   data assignments{data::type::list};
   std::vector<bool> written(size, false);
   const auto assign = [&](int index, const std::string& expr) {
@@ -256,7 +264,7 @@ data output_assignments(const Program& program, const CppPrinter& printer, const
     const int i = o.index / cols, j = o.index % cols;
     if (symmetric && i != j) assign(j * cols + i, "out[" + std::to_string(o.index) + "]");
   }
-  for (int k = 0; k < size; ++k)
+  for (int k = 0; zeros && k < size; ++k)
     if (!written[k]) assign(k, syntax.constant(0));
   return assignments;
 }
@@ -426,11 +434,6 @@ OpCount with_calls(OpCount ops, const std::vector<const OutlinedProgram*>& parts
 
 data helper_functions(const Model& model, const std::vector<const OutlinedProgram*>& parts, const Syntax& syntax,
                       bool runtime, const std::set<std::string>& param_names) {
-  const auto joined = [](const std::vector<std::string>& v) {
-    std::string t;
-    for (const auto& x : v) t += (t.empty() ? "" : ", ") + x;
-    return t;
-  };
   data helpers{data::type::list};
   for (const OutlinedProgram* part : parts) {
     for (size_t g = 0; g < part->subtrees.size(); ++g) {
@@ -448,14 +451,14 @@ data helper_functions(const Model& model, const std::vector<const OutlinedProgra
       const FunctionBody body = program_body(sub.program, printer, model, syntax);
       data fn;
       fn.set("name", (syntax.c ? syntax.prefix + "_" : "") + sub.function);
-      fn.set("doc", "One subtree (" + joined(bodies) + "), written for the first and run for " + joined(members) +
+      fn.set("doc", "One subtree (" + join(bodies, ", ") + "), written for the first and run for " + join(members, ", ") +
                         " side by side, one lane each (lane = the index in in[i][lane] and out[i][lane]). " + sub.doc);
       fn.set("op_summary", summary_text(sub.program.op_count(), 0, body.temps, std::to_string(outputs) + " outputs, per lane"));
       fn.set("lanes", std::to_string(sub.lanes));
       fn.set("in_size", std::to_string(inputs));
       fn.set("out_size", std::to_string(outputs));
       body.set_on(fn);
-      fn.set("assignments", output_assignments(sub.program, printer, syntax, outputs, outputs, false));
+      fn.set("assignments", output_assignments(sub.program, printer, syntax, outputs, outputs, false, false));
       helpers.push_back(fn);
     }
   }
@@ -479,6 +482,9 @@ struct LaneBlock {
   std::vector<std::string> members;     // the members' root bodies
   std::vector<std::vector<int>> lanes;  // per lane, its coordinates in the helper's order
   std::vector<int> root;                // the root coordinates they couple to, ascending
+  int lane_count() const { return static_cast<int>(lanes.size()); }
+  int lane_size() const { return static_cast<int>(lanes[0].size()); }  // coordinates per lane
+  int root_size() const { return static_cast<int>(root.size()); }
 };
 
 // The blocks, or none where M's pattern couples two lanes (it does not on a tree, but the check is
@@ -486,7 +492,7 @@ struct LaneBlock {
 std::vector<LaneBlock> lane_blocks(const Model& model, const OutlinedProgram& mass, const std::vector<std::vector<bool>>& nz) {
   const int n = model.size();
   std::vector<LaneBlock> blocks;
-  std::vector<int> lane_id(n, -1);  // a lane's coordinates: block * 1000 + lane
+  std::vector<std::pair<int, int>> lane_of(n, {-1, -1});  // a coordinate's (block, lane), or none
   for (const auto& sub : mass.subtrees) {
     LaneBlock b;
     b.name = sub.function.substr(0, sub.function.find('_'));
@@ -497,17 +503,17 @@ std::vector<LaneBlock> lane_blocks(const Model& model, const OutlinedProgram& ma
     LaneBlock& b = blocks[call.subtree];
     b.lanes[call.lane] = call.coordinates;
     b.members.push_back(model.bodies[call.root].name);
-    for (int c : call.coordinates) lane_id[c] = call.subtree * 1000 + call.lane;
+    for (int c : call.coordinates) lane_of[c] = {call.subtree, call.lane};
   }
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j)
-      if (nz[i][j] && lane_id[i] >= 0 && lane_id[j] >= 0 && lane_id[i] != lane_id[j]) return {};
+      if (nz[i][j] && lane_of[i].first >= 0 && lane_of[j].first >= 0 && lane_of[i] != lane_of[j]) return {};
   for (size_t g = 0; g < blocks.size(); ++g) {
     std::set<int> root;
     for (const auto& lane : blocks[g].lanes)
       for (int c : lane)
         for (int r = 0; r < n; ++r)
-          if (nz[c][r] && lane_id[r] < 0) root.insert(r);
+          if (nz[c][r] && lane_of[r].first < 0) root.insert(r);
     blocks[g].root.assign(root.begin(), root.end());
   }
   return blocks;
@@ -538,11 +544,7 @@ Factorization factorize(const Model& model, const Program& full, const CppPrinte
   const int n = model.size();
   const auto at = [](int i, int j) { return std::to_string(i) + "_" + std::to_string(j); };
   const auto str = [](size_t k) { return std::to_string(k); };
-  const auto sum = [](const std::vector<std::string>& terms) {
-    std::string e;
-    for (const auto& t : terms) e += (e.empty() ? "" : " + ") + t;
-    return e;
-  };
+  const auto sum = [&](const std::vector<std::string>& terms) { return join(terms, " + "); };
   Factorization f;
   std::vector<int> block_of(n, -1), lane_of(n, -1), place_of(n, -1);  // -1: the root's
   for (size_t g = 0; g < blocks.size(); ++g)
@@ -560,27 +562,25 @@ Factorization factorize(const Model& model, const Program& full, const CppPrinte
   struct Layout {
     std::vector<std::pair<int, int>> entries;
     std::map<std::pair<int, int>, int> slot;
-    int J = 0, R = 0, lanes = 0, rhs = 0;  // rhs: the right-hand side's first slot
+    int rhs() const { return static_cast<int>(entries.size()); }  // the right-hand side's first slot
   };
   std::vector<Layout> layouts(blocks.size());
   for (size_t g = 0; g < blocks.size(); ++g) {
     const LaneBlock& b = blocks[g];
     Layout& layout = layouts[g];
-    layout.J = static_cast<int>(b.lanes[0].size()), layout.R = static_cast<int>(b.root.size()), layout.lanes = static_cast<int>(b.lanes.size());
     const auto any = [&](int j, int other) {  // other: a place in the lane, or -1 - ri
       for (const auto& lane : b.lanes)
         if (nz[lane[j]][other >= 0 ? lane[other] : b.root[-1 - other]]) return true;
       return false;
     };
-    for (int j = 0; j < layout.J; ++j) {
+    for (int j = 0; j < b.lane_size(); ++j) {
       for (int j2 = 0; j2 <= j; ++j2)
         if (any(j, j2)) layout.entries.push_back({j, j2});
-      for (int ri = 0; ri < layout.R; ++ri)
+      for (int ri = 0; ri < b.root_size(); ++ri)
         if (any(j, -1 - ri)) layout.entries.push_back({j, -1 - ri});
     }
     for (size_t e = 0; e < layout.entries.size(); ++e) layout.slot[layout.entries[e]] = static_cast<int>(e);
-    layout.rhs = static_cast<int>(layout.entries.size());
-    st.raw(syntax.lanes_array(b.name + "_block[" + str(layout.rhs + layout.J) + "][" + str(layout.lanes) + "]"));
+    st.raw(syntax.lanes_array(b.name + "_block[" + str(layout.rhs() + b.lane_size()) + "][" + str(b.lane_count()) + "]"));
   }
   const auto name = [&](int g, int j, int other) {
     const std::vector<int>& first = blocks[g].lanes[0];
@@ -605,7 +605,7 @@ Factorization factorize(const Model& model, const Program& full, const CppPrinte
     if (o.index >= n * n) {
       const int k = o.index - n * n;
       if (in_root(k)) st.add("const", "h_" + str(k), "=", printer.output(o));
-      else store(k, layouts[block_of[k]].rhs + place_of[k], "tau[" + str(k) + "] - (" + printer.output(o) + ")"), ++ops.adds;
+      else store(k, layouts[block_of[k]].rhs() + place_of[k], "tau[" + str(k) + "] - (" + printer.output(o) + ")"), ++ops.adds;
       continue;
     }
     int i = o.index % n, j = o.index / n;  // i >= j
@@ -620,10 +620,10 @@ Factorization factorize(const Model& model, const Program& full, const CppPrinte
   }
   for (size_t g = 0; g < blocks.size(); ++g)
     for (const auto& lane : blocks[g].lanes)
-      for (int slot = 0; slot < layouts[g].rhs + layouts[g].J; ++slot) {
-        const int c = lane[slot >= layouts[g].rhs ? slot - layouts[g].rhs : layouts[g].entries[slot].first];
+      for (int slot = 0; slot < layouts[g].rhs() + blocks[g].lane_size(); ++slot) {
+        const int c = lane[slot >= layouts[g].rhs() ? slot - layouts[g].rhs() : layouts[g].entries[slot].first];
         if (!stored.count({c, slot}))
-          store(c, slot, slot >= layouts[g].rhs ? "tau[" + str(c) + "]" : syntax.constant(0));
+          store(c, slot, slot >= layouts[g].rhs() ? "tau[" + str(c) + "]" : syntax.constant(0));
       }
 
   // Each block's lanes, side by side: its rows eliminated (the last first) within the lane and
@@ -637,7 +637,7 @@ Factorization factorize(const Model& model, const Program& full, const CppPrinte
     const int G = static_cast<int>(g);
     const LaneBlock& b = blocks[g];
     const Layout& layout = layouts[g];
-    const int J = layout.J, R = layout.R;
+    const int J = b.lane_size(), R = b.root_size();
     // The pattern: [j][j2] among the lane's coordinates, [j][J + ri] to the root.
     std::vector<std::vector<bool>> pat(J, std::vector<bool>(J + R, false));
     for (const auto& [j, other] : layout.entries)
@@ -686,7 +686,7 @@ Factorization factorize(const Model& model, const Program& full, const CppPrinte
         }
     }
     for (int row = J - 1; row >= 0; --row) {
-      std::string e = array(G, "block", layout.rhs + row, "lane");
+      std::string e = array(G, "block", layout.rhs() + row, "lane");
       for (int i = row + 1; i < J; ++i)
         if (l_lane[g][i][row]) e += " - l_" + nm(i, row) + "*z_" + str(b.lanes[0][i]), ++lane_ops.adds, ++lane_ops.muls;
       body.add("const", "z_" + str(b.lanes[0][row]), "=", e);
@@ -706,25 +706,23 @@ Factorization factorize(const Model& model, const Program& full, const CppPrinte
       body.add("", array(G, "rhs", ri, "lane"), "=", terms.empty() ? syntax.constant(0) : sum(terms));
     }
     for (size_t e = 0; e < kept[g].size(); ++e) body.add("", array(G, "factor", static_cast<int>(e), "lane"), "=", kept[g][e]);
-    const std::string L = str(layout.lanes);
+    const std::string L = str(b.lane_count());
     // The loop's outputs (a block with no root coordinate leaves the root nothing).
     for (const auto& [what, size] : {std::pair<std::string, size_t>{"schur", slot}, {"rhs", R}, {"factor", kept[g].size()}})
       if (size > 0) st.raw(syntax.lanes_array(b.name + "_" + what + "[" + str(size) + "][" + L + "]"));
-    std::string members;
-    for (const auto& m : b.members) members += (members.empty() ? "" : ", ") + m;
-    st.open("for (int lane = 0; lane < " + L + "; ++lane) {  // the blocks of " + members +
+    st.open("for (int lane = 0; lane < " + L + "; ++lane) {  // the blocks of " + join(b.members, ", ") +
             " side by side, written for the first");
     st.append(body);
     st.close();
-    ops.adds += lane_ops.adds * layout.lanes, ops.muls += lane_ops.muls * layout.lanes, ops.divs += lane_ops.divs * layout.lanes;
-    f.l_count += lane_l * layout.lanes, f.fill += lane_fill * layout.lanes;
+    ops.adds += lane_ops.adds * b.lane_count(), ops.muls += lane_ops.muls * b.lane_count(), ops.divs += lane_ops.divs * b.lane_count();
+    f.l_count += lane_l * b.lane_count(), f.fill += lane_fill * b.lane_count();
   }
 
   // The root's entries less the lanes' terms, then its own elimination.
   if (!blocks.empty()) st.raw("// The base's block less the lanes' terms, then its own factorization and solves");
   const auto lanes_sum = [&](int g, const std::string& what, int slot) {
     std::vector<std::string> terms;
-    for (int lane = 0; lane < layouts[g].lanes; ++lane) terms.push_back(array(g, what, slot, str(lane)));
+    for (int lane = 0; lane < blocks[g].lane_count(); ++lane) terms.push_back(array(g, what, slot, str(lane)));
     ops.adds += static_cast<long>(terms.size()) - 1;
     return terms.size() > 1 ? "(" + sum(terms) + ")" : sum(terms);
   };
@@ -786,26 +784,25 @@ Factorization factorize(const Model& model, const Program& full, const CppPrinte
   for (size_t g = 0; g < blocks.size(); ++g) {
     const int G = static_cast<int>(g);
     const LaneBlock& b = blocks[g];
-    const Layout& layout = layouts[g];
-    const std::string L = str(layout.lanes);
-    st.raw(syntax.lanes_array(b.name + "_qdd[" + str(layout.J) + "][" + L + "]"));
+    const std::string L = str(b.lane_count());
+    st.raw(syntax.lanes_array(b.name + "_qdd[" + str(b.lane_size()) + "][" + L + "]"));
     st.open("for (int lane = 0; lane < " + L + "; ++lane) {  // the lanes' qdd from the base's");
     for (size_t e = 0; e < kept[g].size(); ++e) st.add("const", kept[g][e], "=", array(G, "factor", static_cast<int>(e), "lane"));
     OpCount lane_ops;
-    for (int row = 0; row < layout.J; ++row) {
+    for (int row = 0; row < b.lane_size(); ++row) {
       std::string e = "z_" + str(b.lanes[0][row]) + "*inv_d_" + str(b.lanes[0][row]);
       ++lane_ops.muls;
-      for (int ri = 0; ri < layout.R; ++ri)
-        if (l_lane[g][row][layout.J + ri])
+      for (int ri = 0; ri < b.root_size(); ++ri)
+        if (l_lane[g][row][b.lane_size() + ri])
           e += " - l_" + name(G, row, -1 - ri) + "*qdd[" + str(b.root[ri]) + "]", ++lane_ops.adds, ++lane_ops.muls;
       for (int i = 0; i < row; ++i)
         if (l_lane[g][row][i]) e += " - l_" + name(G, row, i) + "*" + array(G, "qdd", i, "lane"), ++lane_ops.adds, ++lane_ops.muls;
       st.add("", array(G, "qdd", row, "lane"), "=", e);
     }
     st.close();
-    ops.adds += lane_ops.adds * layout.lanes, ops.muls += lane_ops.muls * layout.lanes;
+    ops.adds += lane_ops.adds * b.lane_count(), ops.muls += lane_ops.muls * b.lane_count();
     for (const auto& lane : b.lanes)
-      for (int row = 0; row < layout.J; ++row)
+      for (int row = 0; row < b.lane_size(); ++row)
         st.add("", "qdd[" + str(lane[row]) + "]", "=", array(G, "qdd", row, str(lane_of[lane[row]])));
   }
   return f;
@@ -933,8 +930,7 @@ Fused fused_functions(const Model& model, const std::vector<Program>& programs, 
           terms.push_back("m_" + at(std::min(i, j), std::max(i, j)) + "*qdd[" + std::to_string(j) + "]");
           ++ops.muls;
         }
-      std::string e;
-      for (const auto& t : terms) e += (e.empty() ? "" : " + ") + t;
+      const std::string e = join(terms, " + ");
       ops.adds += terms.empty() ? 0 : static_cast<long>(terms.size()) - 1;
       st.add("", "tau[" + std::to_string(i) + "]", "=", e.empty() ? syntax.constant(0) : e);
     }
@@ -1022,7 +1018,7 @@ EmitResult render(const Derivation& d, const EmitOptions& options) {
     require_float_range(program, model.file, out.name);
     CppPrinter printer(program, options.runtime_parameters, param_names, syntax);
     const FunctionBody body = program_body(program, printer, model, syntax);
-    const data assignments = output_assignments(program, printer, syntax, out.rows * out.cols, out.cols, out.symmetric);
+    const data assignments = output_assignments(program, printer, syntax, out.rows * out.cols, out.cols, out.symmetric, true);
     const OpCount ops = program.op_count();
     data f;
     f.set("name", out.name);

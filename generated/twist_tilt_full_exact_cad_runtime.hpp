@@ -6634,7 +6634,6 @@ inline void subtree0_composite_inertia([[maybe_unused]] const Params<T>& p, subt
     io->out[25][lane] = -(io->in[0][lane]*t62 - io->in[1][lane]*t63);
     io->out[23][lane] = io->in[1][lane]*t61 + io->in[0][lane]*t1;
     io->out[26][lane] = io->in[0][lane]*t63 + io->in[1][lane]*t62;
-    io->out[9][lane] = T(0);
   }
 }
 

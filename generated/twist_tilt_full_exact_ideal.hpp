@@ -2835,11 +2835,6 @@ inline void subtree0_composite_inertia(subtree0_composite_inertia_lanes<T>* io) 
     io->out[24][lane] = t23;
     io->out[25][lane] = -io->in[0][lane]*t24;
     io->out[26][lane] = io->in[1][lane]*t24;
-    io->out[9][lane] = T(0);
-    io->out[21][lane] = T(0);
-    io->out[22][lane] = T(0);
-    io->out[23][lane] = T(0);
-    io->out[31][lane] = T(0);
   }
 }
 

@@ -3518,7 +3518,6 @@ inline void subtree0_composite_inertia(subtree0_composite_inertia_lanes<T>* io) 
     io->out[25][lane] = -(io->in[0][lane]*t50 + io->in[1][lane]*t51);
     io->out[23][lane] = io->in[1][lane]*t49 + io->in[0][lane]*t5;
     io->out[26][lane] = io->in[1][lane]*t50 - io->in[0][lane]*t51;
-    io->out[9][lane] = T(0);
   }
 }
 
