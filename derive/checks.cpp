@@ -4,7 +4,6 @@
 
 #include <Eigen/Dense>
 #include <cmath>
-#include <complex>
 #include <sstream>
 
 namespace ttgen {
@@ -49,6 +48,25 @@ std::map<std::string, int> state_slots(const Model& model) {
   return slots;
 }
 
+bool cheap_to_expand(const Model& model) {
+  std::vector<int> depth(model.bodies.size(), 0);  // revolute joints from the world down to each body
+  int deepest = 0;
+  for (size_t b = 0; b < model.bodies.size(); ++b) {
+    const Body& body = model.bodies[b];
+    depth[b] = (body.parent >= 0 ? depth[body.parent] : 0) + (body.joint == JointType::Revolute ? 1 : 0);
+    deepest = std::max(deepest, depth[b]);
+  }
+  return model.size() <= 6 && deepest <= 3;
+}
+
+std::map<std::string, ex> input_symbols(const Model& model) {
+  std::map<std::string, ex> symbols;
+  for (const auto& [name, symbol] : model.parameters) symbols[name] = symbol;
+  for (const auto& k : model.coordinates)
+    for (const GiNaC::realsymbol& s : {k.q, k.qd, k.s, k.c, k.qdd}) symbols[s.get_name()] = s;
+  return symbols;
+}
+
 std::vector<double> state_array(const Model& model, const State& s) {
   std::vector<double> in;
   for (int i = 0; i < model.size(); ++i) in.insert(in.end(), {s.q[i], s.qd[i], std::sin(s.q[i]), std::cos(s.q[i])});
@@ -58,20 +76,43 @@ std::vector<double> state_array(const Model& model, const State& s) {
 namespace {
 
 // The n x n matrix of a compiled program at given inputs (mirrored if only the upper triangle).
-template <typename S>
-Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic> matrix_of(const BasicCompiledProgram<S>& p, int n,
-                                                          const std::vector<S>& in, bool symmetric) {
-  Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> m =
-      Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>::Zero(n, n);
-  p.run(in.data(), m.data());
-  if (symmetric) m.template triangularView<Eigen::StrictlyLower>() = m.transpose().template triangularView<Eigen::StrictlyLower>();
+// part(x) reads the double of interest from a program's scalar (the value, or a dual's derivative).
+template <typename S, typename Part>
+Eigen::MatrixXd matrix_of(const BasicCompiledProgram<S>& p, int n, const std::vector<S>& in, bool symmetric, Part part) {
+  std::vector<S> out(n * n, S(0));
+  p.run(in.data(), out.data());
+  Eigen::MatrixXd m(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) m(i, j) = part(out[symmetric && j < i ? j * n + i : i * n + j]);
   return m;
+}
+Eigen::MatrixXd matrix_of(const CompiledProgram& p, int n, const std::vector<double>& in, bool symmetric) {
+  return matrix_of(p, n, in, symmetric, [](double x) { return x; });
+}
+
+// Mdot - 2C skew, exactly: every entry of 2 Mdot - 2 C - 2 C^T in canonical form, from the
+// programs read back as expressions in the state and the parameters.
+bool skew_symbolically(const Model& model, const Program& M_upper, const Program& C) {
+  const int n = model.size();
+  const std::map<std::string, ex> symbols = input_symbols(model);
+  const std::map<int, ex> M = M_upper.expressions(symbols), Cx = C.expressions(symbols);
+  const auto at = [](const std::map<int, ex>& m, int index) {
+    const auto it = m.find(index);
+    return it == m.end() ? ex(0) : it->second;
+  };
+  for (int i = 0; i < n; ++i)
+    for (int j = i; j < n; ++j) {
+      const ex M_ij = at(M, i * n + j);
+      ex Mdot_ij = 0;
+      for (const auto& k : model.coordinates) Mdot_ij += d_dq(M_ij, k) * k.qd;
+      if (!trig_canonical(2 * Mdot_ij - 2 * at(Cx, i * n + j) - 2 * at(Cx, j * n + i), model).is_zero()) return false;
+    }
+  return true;
 }
 
 }  // namespace
 
-CheckReport run_checks(const Model& model, const Equations& eq, const Program& M_upper, const Program& C_program,
-                       int samples) {
+CheckReport run_checks(const Model& model, const CheckedPrograms& programs, int samples) {
   const int n = model.size();
   CheckReport r;
   r.samples = samples;
@@ -80,25 +121,27 @@ CheckReport run_checks(const Model& model, const Equations& eq, const Program& M
   // terms only their symmetric part is needed, whose program is the smaller: for Christoffel
   // terms C_ij + C_ji = sum_k dM_ij/dq_k qd_k, the triple sums cancel.
   std::vector<std::pair<int, ex>> dropped_entries;
-  const GiNaC::exmap values = model.parameter_values();
-  for (int i = 0; i < n; ++i)
-    for (int j = i; j < n; ++j) dropped_entries.emplace_back(i * n + j, eq.C_dropped[i][j] + eq.C_dropped[j][i]);
-  const Program dropped_program(dropped_entries, values);
-  const double h = 1e-30;  // complex step: no subtraction, so no cancellation error
+  if (programs.C_dropped) {
+    const ExMatrix& dropped = *programs.C_dropped;
+    for (int i = 0; i < n; ++i)
+      for (int j = i; j < n; ++j) dropped_entries.emplace_back(i * n + j, dropped[i][j] + dropped[j][i]);
+  }
+  const Program dropped_program(dropped_entries, model.parameter_values());
   r.M_min_eigenvalue = INFINITY;
   double worst = 0, match = 0;
   const std::map<std::string, int> slots = state_slots(model);
-  const CompiledProgram M_run(M_upper, slots), C_run(C_program, slots), dropped_run(dropped_program, slots);
-  const BasicCompiledProgram<std::complex<double>> M_step(M_upper, slots);
+  const CompiledProgram M_run(*programs.M_upper, slots), C_run(*programs.C, slots), dropped_run(dropped_program, slots);
+  const BasicCompiledProgram<Dual> M_along_qd(*programs.M_upper, slots);
   for (const auto& st : sample_states(model, samples, 12345u)) {
     const std::vector<double> in = state_array(model, st);
-    std::vector<std::complex<double>> in_step;
+    // Inputs moving along qd: d/dt of q, sin q, cos q is qd, cos q qd, -sin q qd.
+    std::vector<Dual> in_moving;
     for (int k = 0; k < n; ++k) {
-      const std::complex<double> q(st.q[k], h * st.qd[k]);
-      in_step.insert(in_step.end(), {q, st.qd[k], std::sin(q), std::cos(q)});
+      const double q = st.q[k], qd = st.qd[k];
+      in_moving.insert(in_moving.end(), {Dual(q, qd), Dual(qd), Dual(std::sin(q), std::cos(q) * qd), Dual(std::cos(q), -std::sin(q) * qd)});
     }
     const Eigen::MatrixXd M = matrix_of(M_run, n, in, true);
-    const Eigen::MatrixXd Md = matrix_of(M_step, n, in_step, true).imag() / h;
+    const Eigen::MatrixXd Md = matrix_of(M_along_qd, n, in_moving, true, [](const Dual& x) { return x.dx; });
     const Eigen::MatrixXd C = matrix_of(C_run, n, in, false), Cd_sym = matrix_of(dropped_run, n, in, true);
     r.M_min_eigenvalue = std::min(r.M_min_eigenvalue, Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(M).eigenvalues().minCoeff());
     const double scale = std::max(Md.cwiseAbs().maxCoeff(), 1e-300);
@@ -115,16 +158,8 @@ CheckReport run_checks(const Model& model, const Equations& eq, const Program& M
   r.skew_residual = worst;
   r.residual_from_dropped_terms = worst > 1e-12 && match < 1e-12;
 
-  if (n <= 6) {
-    // Small enough to settle exactly: every entry of the symmetric part in canonical form.
-    const ExMatrix Mdot = mass_matrix_derivative(model, eq);
-    ExMatrix S(n, ExVector(n));
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j) S[i][j] = 2 * Mdot[i][j] - 2 * eq.C[i][j] - 2 * eq.C[j][i];
-    bool zero = true;
-    for (int i = 0; i < n && zero; ++i)
-      for (int j = i; j < n && zero; ++j) zero = trig_canonical(S[i][j], model).is_zero();
-    r.skew = zero;
+  if (programs.M_upper_symbolic && programs.C_symbolic) {
+    r.skew = skew_symbolically(model, *programs.M_upper_symbolic, *programs.C_symbolic);
     r.skew_method = "symbolic";
   } else {
     r.skew = worst < 1e-12;

@@ -1,9 +1,12 @@
 // Stage 5: structural checks of the derived equations.
 //   M positive definite (smallest eigenvalue at sample states; M is symmetric by construction:
 //   its upper triangle is assembled and mirrored, so that is not checked);
-//   Mdot - 2C skew-symmetric: proved symbolically (trigonometric canonical form) for small
-//   models, otherwise by evaluating the symmetric part at sample states. Where it is not skew,
-//   the residual is compared with what gyro-dominant-coupling dropped, which is its origin.
+//   Mdot - 2C skew-symmetric: evaluated at sample states on every model, with Mdot from the M
+//   program by forward-mode differentiation (dual numbers); proved symbolically (trigonometric
+//   canonical form) where that is cheap, on small models. Where it is not skew, the residual is
+//   compared with what gyro-dominant-coupling dropped, which is its origin.
+// The checks read only the compiled programs, whichever stage made them (the recursive tree
+// passes or the rule-rewritten Euler-Lagrange entries).
 #pragma once
 
 #include "equations.hpp"
@@ -29,6 +32,9 @@ std::map<std::string, double> state_inputs(const Model& model, const State& s);
 // and a state's values in that order.
 std::map<std::string, int> state_slots(const Model& model);
 std::vector<double> state_array(const Model& model, const State& s);
+// Every symbol a program of the model can read, by name: the parameters and each coordinate's
+// q, qd, qdd, sin q and cos q (to read a program back as expressions: Program::expressions).
+std::map<std::string, ex> input_symbols(const Model& model);
 
 struct CheckReport {
   bool M_positive_definite = false;
@@ -41,9 +47,24 @@ struct CheckReport {
   int samples = 0;
 };
 
-// M_upper and C: the compiled mass matrix (upper triangle) and Coriolis matrix, parameters baked.
-// Mdot is evaluated exactly by a complex step through M_upper: Mdot = Im M(q + i h qd) / h.
-CheckReport run_checks(const Model& model, const Equations& eq, const Program& M_upper, const Program& C,
-                       int samples = 20);
+// What the checks read: the mass matrix (upper triangle) and Coriolis matrix programs with the
+// parameters baked in; optionally the same with the parameters as symbols, for the exact proof;
+// and the terms gyro-dominant-coupling removed from C, if any.
+struct CheckedPrograms {
+  const Program* M_upper = nullptr;
+  const Program* C = nullptr;
+  const Program* M_upper_symbolic = nullptr;  // both or neither: the skew property is then proved exactly
+  const Program* C_symbolic = nullptr;
+  const ExMatrix* C_dropped = nullptr;
+};
+
+// A model whose entries are cheap to expand: at most 6 coordinates and at most 3 revolute joints
+// on any path from the world. Every angle on a path multiplies the expanded size of the entries
+// below it (its sine and cosine enter every term), so the expansion grows exponentially with the
+// depth: a 4-link spatial chain takes 0.5 s, 6 links 28 s. Only such models are proved
+// symbolically and have their programs expanded where smaller.
+bool cheap_to_expand(const Model& model);
+
+CheckReport run_checks(const Model& model, const CheckedPrograms& programs, int samples = 20);
 
 }  // namespace ttgen

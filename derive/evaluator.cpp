@@ -6,18 +6,15 @@ namespace ttgen {
 
 namespace {
 
+// One program of all the derivation's compiled ones (values folded in), with one CSE across them.
 Program equations_program(const Derivation& d) {
-  const Equations& eq = d.equations;
   const int n = d.model->size();
-  std::vector<std::pair<int, GiNaC::ex>> outputs;
+  std::vector<Program::Sum> outputs;
   for (int i = 0; i < n; ++i)
-    for (int j = i; j < n; ++j) outputs.emplace_back(i * n + j, eq.M[i][j]);
-  int k = 0;
-  for (const ExVector* v : {&eq.Cqd, &eq.f, &eq.d, &eq.g}) {
-    for (int i = 0; i < n; ++i) outputs.emplace_back(n * n + k * n + i, (*v)[i]);
-    ++k;
-  }
-  return Program(outputs, d.model->parameter_values());  // values folded into the coefficients
+    for (int j = i; j < n; ++j) outputs.push_back({i * n + j, {{&d.compiled[0], i * n + j}}});
+  for (int k = 0; k < 4; ++k)  // C qd, f, d, g
+    for (int i = 0; i < n; ++i) outputs.push_back({n * n + k * n + i, {{&d.compiled[2 + k], i}}});
+  return Program::combine(outputs);
 }
 
 }  // namespace

@@ -1,44 +1,12 @@
 #include "newton_euler.hpp"
 
+#include "spatial.hpp"
+
 #include <algorithm>
 #include <string>
 
 namespace ttgen {
 namespace {
-
-// Hands out the named intermediates: every component that is not already an atom becomes one.
-class Intermediates {
- public:
-  ex let(const ex& value) {
-    if (GiNaC::is_a<GiNaC::numeric>(value) || GiNaC::is_a<GiNaC::symbol>(value)) return value;
-    // `__` names are reserved in model files, so they cannot meet a parameter or coordinate.
-    GiNaC::symbol s("__ne" + std::to_string(definitions.size()));
-    definitions.push_back({s, value});
-    return s;
-  }
-  Vec3 let(const Vec3& v) { return {let(v[0]), let(v[1]), let(v[2])}; }
-  std::vector<Program::Definition> definitions;
-};
-
-// Each body's joint axis (exact entries) and its pivot in the parent's axes (a prismatic joint
-// slides it along the mounted axis), as compute_kinematics places them.
-struct JointGeometry {
-  std::vector<Vec3> axis, r_PB;
-};
-
-JointGeometry joint_geometry(const Model& model) {
-  JointGeometry g;
-  for (const Body& body : model.bodies) {
-    Vec3 a;
-    for (int i = 0; i < 3; ++i) a[i] = exact_decimal(body.axis[i]);
-    Vec3 r = body.origin;
-    if (body.coordinate >= 0 && body.joint == JointType::Prismatic)
-      r = r + model.coordinates[body.coordinate].q * (body.R_parent_mount * a);
-    g.axis.push_back(a);
-    g.r_PB.push_back(r);
-  }
-  return g;
-}
 
 struct BodyMotion {
   Vec3 omega_BN, omega_dot_BN, a_B;  // in B axes: angular velocity, its derivative, origin acceleration
@@ -55,14 +23,14 @@ BodyMotion carried_motion(const BodyMotion& parent, const Mat3& R_PB, const Vec3
 // A body's motion from its parent's: B's axes in the parent's R_PB, its pivot r in the parent's
 // axes, its joint axis a.
 BodyMotion child_motion(const Model& model, const Body& body, const BodyMotion& parent, const Mat3& R_PB, const Vec3& r,
-                        const Vec3& a, bool accelerations, Intermediates& lets) {
+                        const Vec3& a, const NewtonEulerOptions& options, Intermediates& lets) {
   BodyMotion m = carried_motion(parent, R_PB, r);
   const Vec3 omega_PN_B = lets.let(m.omega_BN);
   m.omega_BN = omega_PN_B;
   if (body.coordinate >= 0) {
     const Coordinate& k = model.coordinates[body.coordinate];
-    const ex qdd = accelerations ? ex(k.qdd) : ex(0);
-    const Vec3 a_joint = k.qd * a;
+    const ex qdd = options.accelerations ? ex(k.qdd) : ex(0);
+    const Vec3 a_joint = (options.velocities ? ex(k.qd) : ex(0)) * a;
     if (body.joint == JointType::Revolute) {
       m.omega_BN = omega_PN_B + a_joint;
       m.omega_dot_BN = m.omega_dot_BN + qdd * a + cross(omega_PN_B, a_joint);
@@ -236,7 +204,7 @@ OutlinedProgram newton_euler_outlined(const Model& model, const Kinematics& kin,
       const bool is_root = b == root;
       const BodyMotion& parent = is_root ? mount : motion.at(model.bodies[b].parent);
       motion[b] = child_motion(model, model.bodies[b], parent, is_root ? R_joint : kin.bodies[b].R_PB,
-                               is_root ? zero3() : r_PB[b], axis[b], options.accelerations, sub_lets);
+                               is_root ? zero3() : r_PB[b], axis[b], options, sub_lets);
       f_B[b] = n_B[b] = zero3();
       own_wrench(model.bodies[b], motion[b], sub_lets, f_B[b], n_B[b]);
     }
@@ -289,7 +257,7 @@ OutlinedProgram newton_euler_outlined(const Model& model, const Kinematics& kin,
       continue;
     }
     if (inside[b]) continue;
-    motion[b] = child_motion(model, body, parent, kin.bodies[b].R_PB, r_PB[b], axis[b], options.accelerations, lets);
+    motion[b] = child_motion(model, body, parent, kin.bodies[b].R_PB, r_PB[b], axis[b], options, lets);
   }
 
   // Backward pass, children before parents: the force f_B and moment n_B (about B's origin) the
@@ -334,36 +302,6 @@ OutlinedProgram newton_euler_outlined(const Model& model, const Kinematics& kin,
 }
 
 namespace {
-
-// A body's own mass, first moment h = m c and inertia about its origin J = I + m (|c|^2 E - c c^T).
-void own_inertia(const Body& body, ex& mass, Vec3& h, Mat3& J) {
-  if (body.massless) return;
-  const Vec3& c = body.com;
-  mass = body.mass;
-  h = body.mass * c;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) J[i][j] = body.inertia[i][j] + body.mass * ((i == j ? dot(c, c) : ex(0)) - c[i] * c[j]);
-}
-
-// A composite (mass, h, J about B's origin, in B's axes) moved to the parent's origin and axes and
-// added to the parent's: J' = R J R^T + m (|r|^2 E - r r^T) + 2 (r.h) E - r h^T - h r^T.
-void add_to_parent(const ex& mass, const Vec3& h, const Mat3& J, const Mat3& R, const Vec3& r, Intermediates& lets,
-                   ex& mass_P, Vec3& h_P_sum, Mat3& J_P) {
-  const Vec3 h_P = lets.let(R * h);
-  const Mat3 RJRt = R * J * transpose(R);
-  mass_P += mass;
-  h_P_sum = h_P_sum + h_P + mass * r;
-  for (int i = 0; i < 3; ++i)
-    for (int j = i; j < 3; ++j)
-      J_P[i][j] = J_P[j][i] = J_P[i][j] + RJRt[i][j] + mass * ((i == j ? dot(r, r) : ex(0)) - r[i] * r[j]) +
-                              (i == j ? 2 * dot(r, h_P) : ex(0)) - r[i] * h_P[j] - h_P[i] * r[j];
-}
-
-void let_composite(Intermediates& lets, Vec3& h, Mat3& J) {
-  h = lets.let(h);
-  for (int i = 0; i < 3; ++i)
-    for (int j = i; j < 3; ++j) J[i][j] = J[j][i] = lets.let(J[i][j]);
-}
 
 // A joint's unit-speed momentum (force, moment about its origin) in its body's axes, from the
 // composite of its subtree.
@@ -585,6 +523,30 @@ OutlinedProgram composite_mass_matrix_outlined(const Model& model, const Kinemat
     for (const ex& e : call.inputs) entries.emplace_back(next++, e);
   result.main = Program(lets.definitions, entries, constants);
   return result;
+}
+
+Program propeller_forces(const Model& model, const Kinematics& kin, PropellerForce which, const GiNaC::exmap& constants) {
+  const size_t bodies = model.bodies.size();
+  Intermediates lets;
+  const JointGeometry joints = joint_geometry(model);
+  // Each propeller's wrench at its hub (its frame's origin), in its axes, then each subtree's total
+  // at its root, leaves to root.
+  std::vector<Force> W(bodies, Force{zero3(), zero3()});
+  for (size_t b = 0; b < bodies; ++b) {
+    const Body& body = model.bodies[b];
+    if (!body.propeller || body.coordinate < 0) continue;
+    const ex& qd = model.coordinates[body.coordinate].qd;
+    if (which == PropellerForce::Thrust) W[b].f = (body.propeller->thrust * GiNaC::pow(qd, 2)) * joints.axis[b];
+    else W[b].n = (-body.propeller->drag * qd * GiNaC::abs(qd)) * joints.axis[b];
+  }
+  std::vector<std::pair<int, ex>> outputs;
+  for (size_t b = bodies; b-- > 0;) {
+    const Body& body = model.bodies[b];
+    W[b] = let(lets, W[b]);
+    if (body.coordinate >= 0) outputs.emplace_back(body.coordinate, -dot(joint_motion(body, joints.axis[b]), W[b]));
+    if (body.parent >= 0) W[body.parent] = W[body.parent] + to_parent(W[b], kin.bodies[b].R_PB, joints.r_PB[b]);
+  }
+  return Program(lets.definitions, outputs, constants);
 }
 
 }  // namespace ttgen

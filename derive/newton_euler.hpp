@@ -17,6 +17,7 @@ namespace ttgen {
 struct NewtonEulerOptions {
   bool accelerations = true;  // qdd enters (inverse dynamics); false: qdd = 0 (the bias)
   bool gravity = true;        // g0 enters as an upward acceleration of the world
+  bool velocities = true;     // qd enters; false: qd = 0 (with gravity alone: g)
 };
 
 // tau = M qdd + C qd + g (or parts of it, per the options) as a Program with outputs 0..n-1.
@@ -24,6 +25,12 @@ struct NewtonEulerOptions {
 // constants: as for Program (the parameter values to fold in, or none for run-time parameters).
 Program newton_euler(const Model& model, const Kinematics& kin, const NewtonEulerOptions& options,
                      const GiNaC::exmap& constants);
+
+// The propellers' thrust (c_p qd^2 along the spin axis, at the hub) or drag torque (-c_t qd |qd|
+// about it), as the equations' f or d: minus their generalized force, by one backward pass of
+// the wrenches from the propellers to the root. Outputs 0..n-1.
+enum class PropellerForce { Thrust, Drag };
+Program propeller_forces(const Model& model, const Kinematics& kin, PropellerForce which, const GiNaC::exmap& constants);
 
 // A program with repeated subtrees outlined (the arms of a multirotor): where siblings' subtrees
 // are the same rigid bodies on the same revolute joints, one helper program computes such a

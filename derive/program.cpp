@@ -1,5 +1,7 @@
 #include "program.hpp"
 
+#include "model.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -415,6 +417,34 @@ OpCount Program::op_count() const {
     }
   }
   return c;
+}
+
+std::map<int, GiNaC::ex> Program::expressions(const std::map<std::string, GiNaC::ex>& symbols) const {
+  std::vector<GiNaC::ex> value(nodes_.size());
+  for (size_t i = 0; i < nodes_.size(); ++i) {  // operands come before the nodes that use them
+    const ProgramNode& n = nodes_[i];
+    switch (n.op) {
+      case ProgramNode::Op::Const: value[i] = exact_decimal(n.value); break;
+      case ProgramNode::Op::Input: value[i] = symbols.at(n.name); break;
+      case ProgramNode::Op::Add: {
+        GiNaC::ex sum = 0;
+        for (size_t k = 0; k < n.args.size(); ++k) sum += n.signs[k] * value[n.args[k]];
+        value[i] = sum;
+        break;
+      }
+      case ProgramNode::Op::Mul: {
+        GiNaC::ex product = exact_decimal(n.value);
+        for (int a : n.args) product *= value[a];
+        value[i] = product;
+        break;
+      }
+      case ProgramNode::Op::Pow: value[i] = GiNaC::pow(value[n.args[0]], n.exponent); break;
+      case ProgramNode::Op::Abs: value[i] = GiNaC::abs(value[n.args[0]]); break;
+    }
+  }
+  std::map<int, GiNaC::ex> out;
+  for (const ProgramOutput& o : outputs_) out[o.index] = o.sign * value[o.node];
+  return out;
 }
 
 }  // namespace ttgen

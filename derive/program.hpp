@@ -67,6 +67,10 @@ class Program {
   static Program combine(const std::vector<Sum>& outputs);
 
   const std::vector<ProgramNode>& nodes() const { return nodes_; }
+  // The outputs as expressions again (flat index -> expression), every node's number read back
+  // as its shortest decimal; `symbols` names each input. For exact proofs on small programs built
+  // with their parameters as symbols (checks.hpp).
+  std::map<int, GiNaC::ex> expressions(const std::map<std::string, GiNaC::ex>& symbols) const;
   const std::vector<ProgramOutput>& outputs() const { return outputs_; }
   std::vector<std::string> inputs() const;  // symbol names used, sorted
   // A node worth a named temporary: used more than once and not an atom.
@@ -90,10 +94,28 @@ class Program {
   std::map<std::string, int> defined_;  // while constructing: definition name -> its node
 };
 
+// A dual number x + dx eps with eps^2 = 0: run through a compiled program, it carries the
+// directional derivative of every node exactly (forward-mode differentiation).
+struct Dual {
+  double x = 0, dx = 0;
+  Dual() = default;
+  Dual(double value, double derivative = 0) : x(value), dx(derivative) {}
+};
+inline Dual operator+(Dual a, Dual b) { return {a.x + b.x, a.dx + b.dx}; }
+inline Dual operator-(Dual a) { return {-a.x, -a.dx}; }
+inline Dual operator*(Dual a, Dual b) { return {a.x * b.x, a.x * b.dx + a.dx * b.x}; }
+inline Dual operator*(double s, Dual a) { return {s * a.x, s * a.dx}; }
+inline Dual operator/(Dual a, Dual b) { return {a.x / b.x, (a.dx * b.x - a.x * b.dx) / (b.x * b.x)}; }
+inline Dual& operator+=(Dual& a, Dual b) { return a = a + b; }
+inline Dual& operator*=(Dual& a, Dual b) { return a = a * b; }
+inline double real_part(double x) { return x; }
+inline double real_part(const std::complex<double>& x) { return x.real(); }
+inline double real_part(const Dual& x) { return x.x; }
+
 // A Program ready to run: its nodes flattened into one array and its inputs resolved to slots once,
 // at construction, so a run is a single pass with no lookups and no allocation. This is the one
 // numeric evaluator of derived equations (eval, the checks, simulate, compare, the tests).
-// S is double, or std::complex<double> for complex-step derivatives (|x| continues as
+// S is double, Dual for forward-mode derivatives, or std::complex<double> for complex-step derivatives (|x| continues as
 // sign(Re x) x there, the analytic continuation away from 0).
 template <typename S>
 class BasicCompiledProgram {
@@ -154,7 +176,7 @@ class BasicCompiledProgram {
         }
         case ProgramNode::Op::Abs: {
           const S& x = v[args_[n.begin]];
-          v[i] = std::real(x) < 0 ? -x : x;
+          v[i] = real_part(x) < 0 ? -x : x;
           break;
         }
       }

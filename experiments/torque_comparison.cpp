@@ -64,14 +64,14 @@ ModelTorques::ModelTorques(const std::string& model_file, const std::string& var
   const auto t0 = clock_type::now();
   const Model model = load_model(model_file, variant, params);
   const Derivation d = derive(model, parse_rule_set(rules), /*run_checks=*/false);
-  const Equations& eq = d.equations;
   const int n = model.size();
-  const GiNaC::exmap values = model.parameter_values();
-  std::vector<std::pair<int, GiNaC::ex>> outputs;
+  // M (upper) and b = C qd + f + d + g from the derivation's programs, one CSE over them.
+  std::vector<Program::Sum> outputs;
   for (int i = 0; i < n; ++i)
-    for (int j = i; j < n; ++j) outputs.emplace_back(i * n + j, eq.M[i][j]);
-  for (int i = 0; i < n; ++i) outputs.emplace_back(n * n + i, eq.Cqd[i] + eq.f[i] + eq.d[i] + eq.g[i]);
-  const Program program(outputs, values);  // values folded into the coefficients, no subs
+    for (int j = i; j < n; ++j) outputs.push_back({i * n + j, {{&d.compiled[0], i * n + j}}});
+  for (int i = 0; i < n; ++i)
+    outputs.push_back({n * n + i, {{&d.compiled[2], i}, {&d.compiled[3], i}, {&d.compiled[4], i}, {&d.compiled[5], i}}});
+  const Program program = Program::combine(outputs);
   impl_->n = n;
   impl_->program = std::make_unique<CompiledProgram>(program, state_slots(model));
   impl_->in.assign(4 * n, 0.0);

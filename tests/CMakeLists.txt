@@ -23,6 +23,22 @@ ttgen_test(test_independent)
 ttgen_test(test_lqr)
 ttgen_test(test_mujoco)
 target_link_libraries(test_mujoco PRIVATE ttgen_experiments)
+# Deep trees the tests derive: spatial chains from the generator (scripts/chain-model).
+set(TTGEN_CHAIN_DIR ${CMAKE_BINARY_DIR}/chains)
+foreach(links 5 12 30)
+  add_custom_command(OUTPUT ${TTGEN_CHAIN_DIR}/chain${links}.yaml
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${TTGEN_CHAIN_DIR}
+    COMMAND python3 ${CMAKE_SOURCE_DIR}/scripts/chain-model ${links} --out ${TTGEN_CHAIN_DIR}/chain${links}.yaml
+    DEPENDS ${CMAKE_SOURCE_DIR}/scripts/chain-model)
+  list(APPEND TTGEN_CHAINS ${TTGEN_CHAIN_DIR}/chain${links}.yaml)
+endforeach()
+add_custom_target(ttgen_chain_models DEPENDS ${TTGEN_CHAINS})
+ttgen_test(test_tree)
+add_dependencies(test_mujoco ttgen_chain_models)
+add_dependencies(test_tree ttgen_chain_models)
+foreach(t test_mujoco test_tree)
+  target_compile_definitions(${t} PRIVATE TTGEN_CHAIN_DIR="${TTGEN_CHAIN_DIR}")
+endforeach()
 ttgen_test(reference_dynamics_selftest)
 ttgen_test(test_thesis_ch3)
 ttgen_test(test_rules)

@@ -8,23 +8,38 @@
 namespace ttgen::test {
 namespace {
 
-// The double pendulum's exact equations, whose Mdot - 2C is skew (2 DOF: settled symbolically).
+// The double pendulum's exact equations (the Euler-Lagrange reference, whose entries can be
+// edited), whose Mdot - 2C is skew (2 DOF: settled symbolically).
 struct Fixture {
   Derived r = derive_model("two_links", "exact", "offset", false, "double_pendulum");
-  Equations eq = r.d.equations;
+  Equations eq = euler_lagrange_reference(r.d);
   int n = r.model->size();
 
   CheckReport check() const {
-    const GiNaC::exmap values = r.model->parameter_values();
     std::vector<std::pair<int, GiNaC::ex>> M_upper, C;
     for (int i = 0; i < n; ++i)
       for (int j = 0; j < n; ++j) {
         if (j >= i) M_upper.emplace_back(i * n + j, eq.M[i][j]);
         C.emplace_back(i * n + j, eq.C[i][j]);
       }
-    return run_checks(*r.model, eq, Program(M_upper, values), Program(C, values));
+    const GiNaC::exmap values = r.model->parameter_values();
+    const Program M(M_upper, values), C_baked(C, values), M_symbolic(M_upper), C_symbolic(C);
+    return run_checks(*r.model, {&M, &C_baked, &M_symbolic, &C_symbolic, &eq.C_dropped});
   }
 };
+
+// The derivation's own programs (the tree passes) pass, proved symbolically on a small model and
+// numerically on a deep one.
+TEST(Checks, TreeProgramsPass) {
+  const Derived small = derive_model("two_links", "exact", "offset", true, "double_pendulum");
+  EXPECT_TRUE(small.d.checks.skew);
+  EXPECT_EQ(small.d.checks.skew_method, "symbolic");
+  const Derived deep = derive_model("full", "exact", "cad", true);
+  EXPECT_TRUE(deep.d.checks.M_positive_definite);
+  EXPECT_TRUE(deep.d.checks.skew);
+  EXPECT_EQ(deep.d.checks.skew_method, "numeric, 20 states");
+  EXPECT_LT(deep.d.checks.skew_residual, 2e-14);  // measured 1.8e-15
+}
 
 TEST(Checks, ExactPendulumPasses) {
   const CheckReport c = Fixture().check();
@@ -93,12 +108,12 @@ TEST(Checks, NumericVerdictFailsForANonSkewCoriolisMatrix) {
     return std::make_pair(Program(M_upper, values), Program(C, values));
   };
   auto [M0, C0] = programs();
-  const CheckReport good = run_checks(*r.model, eq, M0, C0);
+  const CheckReport good = run_checks(*r.model, {&M0, &C0, nullptr, nullptr, &eq.C_dropped});
   EXPECT_TRUE(good.skew);
   EXPECT_EQ(good.skew_method, "numeric, 20 states");
   eq.C[0][1] = eq.C[0][1] + 2 * eq.C[0][1];  // (psi, theta) tripled
   auto [M1, C1] = programs();
-  const CheckReport bad = run_checks(*r.model, eq, M1, C1);
+  const CheckReport bad = run_checks(*r.model, {&M1, &C1, nullptr, nullptr, &eq.C_dropped});
   EXPECT_FALSE(bad.skew);
   EXPECT_FALSE(bad.residual_from_dropped_terms);
 }

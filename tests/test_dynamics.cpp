@@ -255,7 +255,7 @@ TEST(NewtonEuler, EqualsEulerLagrangeOnEveryExactModel) {
         bias_ne(newton_euler(model, r.d.kinematics, {false, true}, values), slots);
     // The Euler-Lagrange programs of the equations (the derivation itself compiles the tree ones).
     EXPECT_NE(r.d.methods[2].find("Newton-Euler"), std::string::npos);
-    const auto outputs = equation_outputs(r.d);
+    const auto outputs = equation_outputs(r.d, euler_lagrange_reference(r.d));
     const CompiledProgram M_lagrange(compile_output(outputs[0], values), slots),
         Cqd_lagrange(compile_output(outputs[2], values), slots), g_lagrange(compile_output(outputs[5], values), slots);
     double eM = 0, eC = 0, eb = 0;

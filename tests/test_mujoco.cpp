@@ -12,6 +12,7 @@
 #include "mjcf.hpp"
 #include "mujoco_model.hpp"
 #include "program.hpp"
+#include "spatial.hpp"
 
 #include <gtest/gtest.h>
 #include <mujoco/mujoco.h>
@@ -20,6 +21,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -27,10 +29,10 @@ namespace {
 
 // Per quantity, about 10x the largest error measured over every model file, variant and set:
 // M agrees to round-off; C qd + g carries MuJoCo's own round-off in its RNE pass.
-constexpr double kToleranceM = 1e-14;         // measured 1.3e-15
+constexpr double kToleranceM = 2e-14;         // measured 2.2e-15 (iiwa_arm)
 constexpr double kToleranceBias = 3e-11;     // measured 3.2e-12 (quarter/ideal)
 constexpr double kToleranceForces = 1e-13;   // measured 9.1e-15
-constexpr double kToleranceFrames = 1e-14;   // measured 8.7e-16
+constexpr double kToleranceFrames = 1e-14;   // measured 1.0e-15
 constexpr int kStates = 60;
 constexpr unsigned kSeed = 20210611u;
 
@@ -40,9 +42,12 @@ struct Case {
 };
 
 std::vector<Case> all_cases() {
+  std::vector<std::string> paths;
+  for (const char* file : {"twist_tilt", "hexa_twist_tilt", "x_twist_tilt", "double_pendulum", "iiwa_arm", "quadruped"})
+    paths.push_back(std::string(TTGEN_SOURCE_DIR "/models/") + file + ".yaml");
+  paths.push_back(TTGEN_CHAIN_DIR "/chain12.yaml");  // scripts/chain-model 12
   std::vector<Case> cases;
-  for (const char* file : {"twist_tilt", "hexa_twist_tilt", "x_twist_tilt", "double_pendulum"}) {
-    const std::string path = std::string(TTGEN_SOURCE_DIR "/models/") + file + ".yaml";
+  for (const std::string& path : paths) {
     const ttgen::Model any = ttgen::load_model(path);
     for (const auto& variant : any.variant_names)
       for (const auto& set : any.parameter_set_names) cases.push_back({path, any.name, variant, set});
@@ -58,25 +63,35 @@ std::string case_name(const testing::TestParamInfo<Case>& info) {
 }
 
 
-// A numeric evaluator for a list of expressions (parameters substituted), flat index -> value,
-// on a state's input array (ttgen::state_array).
+// The sum of some of a derivation's compiled programs (ttgen::Program::combine), flat index ->
+// value, on a state's input array (ttgen::state_array); a symmetric program's upper triangle is
+// mirrored.
 class Evaluator {
  public:
-  Evaluator(const std::vector<GiNaC::ex>& entries, const GiNaC::exmap& values, const std::map<std::string, int>& slots)
-      : size_(entries.size()), program_(ttgen::Program(pairs(entries), values), slots) {}
+  Evaluator(const std::vector<const ttgen::Program*>& parts, const std::map<std::string, int>& slots, int size,
+            int cols = 1, bool symmetric = false)
+      : size_(size), cols_(cols), symmetric_(symmetric), program_(sum(parts, size), slots) {}
   Eigen::VectorXd operator()(const std::vector<double>& in) const {
-    Eigen::VectorXd out = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(size_));
+    Eigen::VectorXd out = Eigen::VectorXd::Zero(size_);
     program_.run(in.data(), out.data());
+    if (symmetric_)
+      for (int i = 0; i < size_ / cols_; ++i)
+        for (int j = 0; j < i; ++j) out[i * cols_ + j] = out[j * cols_ + i];
     return out;
   }
 
  private:
-  static std::vector<std::pair<int, GiNaC::ex>> pairs(const std::vector<GiNaC::ex>& entries) {
-    std::vector<std::pair<int, GiNaC::ex>> out;
-    for (size_t k = 0; k < entries.size(); ++k) out.emplace_back(static_cast<int>(k), entries[k]);
-    return out;
+  static ttgen::Program sum(const std::vector<const ttgen::Program*>& parts, int size) {
+    std::vector<ttgen::Program::Sum> outputs;
+    for (int k = 0; k < size; ++k) {
+      ttgen::Program::Sum s{k, {}};
+      for (const ttgen::Program* p : parts) s.terms.push_back({p, k});
+      outputs.push_back(s);
+    }
+    return ttgen::Program::combine(outputs);
   }
-  size_t size_;
+  int size_, cols_;
+  bool symmetric_;
   ttgen::CompiledProgram program_;
 };
 
@@ -93,7 +108,6 @@ TEST_P(MujocoEquivalence, MatchesDerivedEquations) {
   const ttgen::Model model = ttgen::load_model(c.model_file, c.variant, c.set);
   // The structural checks are not what this test is about; skip them to keep it fast.
   const ttgen::Derivation der = ttgen::derive(model, ttgen::parse_rule_set("exact"), /*run_checks=*/false);
-  const ttgen::Equations& eq = der.equations;
   const int n = model.size();
   const GiNaC::exmap values = model.parameter_values();
 
@@ -118,20 +132,26 @@ TEST_P(MujocoEquivalence, MatchesDerivedEquations) {
     EXPECT_EQ(m->dof_frictionloss[i], 0);
   }
 
-  // Symbolic quantities to evaluate.
-  std::vector<GiNaC::ex> M_flat, bias, forces;
-  for (int i = 0; i < n; ++i) {
-    for (int j = 0; j < n; ++j) M_flat.push_back(eq.M[i][j]);
-    bias.push_back(eq.Cqd[i] + eq.g[i]);
-    forces.push_back(eq.f[i] + eq.d[i]);
-  }
+  // The derivation's own programs: what the emitted code computes.
   const std::map<std::string, int> slots = ttgen::state_slots(model);
-  const Evaluator M_of(M_flat, values, slots), bias_of(bias, values, slots), forces_of(forces, values, slots);
+  const std::vector<ttgen::Program>& p = der.compiled;  // M, C, C qd, f, d, g
+  const Evaluator M_of({&p[0]}, slots, n * n, n, true), bias_of({&p[2], &p[5]}, slots, n), forces_of({&p[3], &p[4]}, slots, n);
 
-  // Body frames present in MuJoCo (merged massless frames are not): R_NB and p_NB.
+  // Body frames present in MuJoCo (merged massless frames are not): R_NB and p_NB, composed body by
+  // body from each joint's own rotation and pivot (the expanded R_NB of a deep tree is exponential).
+  const ttgen::JointGeometry joints = ttgen::joint_geometry(model);
+  std::vector<std::unique_ptr<ttgen::CompiledProgram>> local_programs;  // per body: R_PB (row-major), its pivot
+  for (size_t b = 0; b < model.bodies.size(); ++b) {
+    const auto& bk = der.kinematics.bodies[b];
+    const ttgen::Vec3& r = joints.r_PB[b];
+    std::vector<std::pair<int, GiNaC::ex>> e;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) e.emplace_back(3 * i + j, bk.R_PB[i][j]);
+    for (int i = 0; i < 3; ++i) e.emplace_back(9 + i, r[i]);
+    local_programs.push_back(std::make_unique<ttgen::CompiledProgram>(ttgen::Program(e, values), slots));
+  }
   struct Frame {
-    int mj_body;
-    Evaluator pose;  // 9 entries of R_NB (row-major), then 3 of p_NB
+    int body, mj_body;
   };
   std::vector<Frame> frames;
   for (size_t b = 0; b < model.bodies.size(); ++b) {
@@ -140,13 +160,21 @@ TEST_P(MujocoEquivalence, MatchesDerivedEquations) {
       EXPECT_TRUE(model.bodies[b].massless) << model.bodies[b].name << " missing in the MJCF";
       continue;
     }
-    const auto& bk = der.kinematics.bodies[b];
-    std::vector<GiNaC::ex> e;
-    for (int r = 0; r < 3; ++r)
-      for (int s = 0; s < 3; ++s) e.push_back(bk.R_NB[r][s]);
-    for (int r = 0; r < 3; ++r) e.push_back(bk.p_NB[r]);
-    frames.push_back({id, Evaluator(e, values, slots)});
+    frames.push_back({static_cast<int>(b), id});
   }
+  const auto poses = [&](const std::vector<double>& in) {  // per body: R_NB, p_NB
+    std::vector<std::pair<Eigen::Matrix3d, Eigen::Vector3d>> pose(model.bodies.size());
+    for (size_t b = 0; b < model.bodies.size(); ++b) {
+      double v[12] = {0};
+      local_programs[b]->run(in.data(), v);
+      const Eigen::Matrix3d R_PB = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(v);
+      const Eigen::Vector3d r(v[9], v[10], v[11]);
+      const int parent = model.bodies[b].parent;
+      if (parent < 0) pose[b] = {R_PB, r};
+      else pose[b] = {pose[parent].first * R_PB, pose[parent].second + pose[parent].first * r};
+    }
+    return pose;
+  };
 
   // Propellers: each has its hub site (where the thrust acts).
   for (const auto& body : model.bodies)
@@ -192,11 +220,12 @@ TEST_P(MujocoEquivalence, MatchesDerivedEquations) {
                               << "\nmujoco: " << f_theirs.transpose();
 
     // Frames (absolute: rotations are O(1), positions O(1 m)).
+    const auto pose = poses(in);
     for (const Frame& fr : frames) {
-      const Eigen::VectorXd pose = fr.pose(in);
+      const auto& [R_NB, p_NB] = pose[fr.body];
       double e = 0;
-      for (int r = 0; r < 9; ++r) e = std::max(e, std::abs(pose[r] - d->xmat[9 * fr.mj_body + r]));
-      for (int r = 0; r < 3; ++r) e = std::max(e, std::abs(pose[9 + r] - d->xpos[3 * fr.mj_body + r]));
+      for (int r = 0; r < 9; ++r) e = std::max(e, std::abs(R_NB(r / 3, r % 3) - d->xmat[9 * fr.mj_body + r]));
+      for (int r = 0; r < 3; ++r) e = std::max(e, std::abs(p_NB[r] - d->xpos[3 * fr.mj_body + r]));
       err_frames = std::max(err_frames, e);
       EXPECT_LT(e, kToleranceFrames) << "frame of body " << mj_id2name(m, mjOBJ_BODY, fr.mj_body) << " at state " << s;
     }

@@ -35,12 +35,13 @@ TEST(Polynomial, FromExIsTrigCanonical) {
 TEST(Polynomial, DerivativesEqualGiNaCs) {
   const Model m = load_model(model_path(), "spherical", "cad");
   const Derivation d = derive(m, parse_rule_set("exact"), false);
+  const Equations eq = euler_lagrange_reference(d);
   std::vector<const ex*> entries;
-  for (const auto& row : d.equations.M)
+  for (const auto& row : eq.M)
     for (const ex& e : row) entries.push_back(&e);
   const Ring ring(m, entries);
   int nonzero = 0;
-  for (const auto& row : d.equations.M)
+  for (const auto& row : eq.M)
     for (const ex& e : row)
       for (const auto& k : m.coordinates) {
         const ex ours = ring.to_ex(ring.d_dq(ring.from_ex(e), k));
@@ -64,8 +65,9 @@ TEST(Polynomial, PrismaticDerivative) {
 TEST(Polynomial, ChristoffelMatrixEqualsTheExpressionTreeSums) {
   const Model m = load_model(model_path(), "spherical", "cad");
   const Derivation d = derive(m, parse_rule_set("exact"), false);
+  const Equations eq = euler_lagrange_reference(d);
   const int n = m.size();
-  const auto& M = d.equations.M;
+  const auto& M = eq.M;
   int nonzero = 0;
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) {
@@ -74,8 +76,8 @@ TEST(Polynomial, ChristoffelMatrixEqualsTheExpressionTreeSums) {
         const auto& q = m.coordinates;
         c += (d_dq(M[i][j], q[k]) + d_dq(M[i][k], q[j]) - d_dq(M[j][k], q[i])) / 2 * q[k].qd;
       }
-      EXPECT_TRUE(same(d.equations.C[i][j], c, m)) << i << "," << j;
-      nonzero += !d.equations.C[i][j].is_zero();
+      EXPECT_TRUE(same(eq.C[i][j], c, m)) << i << "," << j;
+      nonzero += !eq.C[i][j].is_zero();
     }
   EXPECT_GT(nonzero, 20);
 }

@@ -29,10 +29,11 @@ TEST(Rules, ParsingNamesAndCanonicalOrder) {
 TEST(Rules, AveragedRotorRemovesThePropellerAngles) {
   for (const char* params : {"ideal", "cad"}) {
     const Derived exact = derive_model("spherical", "exact", params);
+    const Equations exact_eq = euler_lagrange_reference(exact.d);
     const Derived averaged = derive_model("spherical", "averaged-rotor", params);
     for (const auto& k : exact.model->coordinates) {
       if (!k.fast) continue;
-      EXPECT_TRUE(depends_on_angle(exact.d.equations.M, k)) << k.name << " " << params;
+      EXPECT_TRUE(depends_on_angle(exact_eq.M, k)) << k.name << " " << params;
       const Equations& eq = averaged.d.equations;
       EXPECT_FALSE(depends_on_angle(eq.M, k) || depends_on_angle(eq.C, k) || depends_on_angle(eq.g, k) ||
                    depends_on_angle(eq.f, k) || depends_on_angle(eq.d, k))
@@ -85,8 +86,9 @@ TEST(Rules, GyroDominantCouplingKeepsOnlyProductsWithAPropellerSpeed) {
   for (const auto& e : r.d.equations.Cqd) EXPECT_TRUE(trig_canonical(e.subs(slow_only), m).is_zero());
   // ...while the exact model has such products.
   const Derived exact = derive_model("spherical", "exact", "ideal");
+  const Equations exact_eq = euler_lagrange_reference(exact.d);
   bool any = false;
-  for (const auto& e : exact.d.equations.Cqd) any = any || !trig_canonical(e.subs(slow_only), m).is_zero();
+  for (const auto& e : exact_eq.Cqd) any = any || !trig_canonical(e.subs(slow_only), m).is_zero();
   EXPECT_TRUE(any);
 }
 
@@ -94,6 +96,7 @@ TEST(Rules, GyroDominantCouplingKeepsOnlyProductsWithAPropellerSpeed) {
 TEST(Rules, SymmetricShaftReplacesIszzByIsxx) {
   const Derived r = derive_model("spherical", "symmetric-shaft", "cad");
   const Derived exact = derive_model("spherical", "exact", "cad");
+  const Equations exact_eq = euler_lagrange_reference(exact.d);
   const GiNaC::realsymbol& I_S_zz = r.model->parameters.at("I_S_zz");
   const GiNaC::realsymbol& I_S_xx = r.model->parameters.at("I_S_xx");
   const GiNaC::realsymbol& I_S_zz_exact = exact.model->parameters.at("I_S_zz");
@@ -104,7 +107,7 @@ TEST(Rules, SymmetricShaftReplacesIszzByIsxx) {
     for (int j = i; j < n; ++j) {
       const GiNaC::ex& e = r.d.equations.M[i][j];
       EXPECT_FALSE(e.has(I_S_zz));
-      const GiNaC::ex& x = exact.d.equations.M[i][j];
+      const GiNaC::ex& x = exact_eq.M[i][j];
       if (!x.has(I_S_zz_exact)) continue;
       ++entries_with_I_S_zz;
       // The two derivations have their own symbols: compare in the exact one's.
@@ -134,8 +137,9 @@ TEST(Rules, DropPropellerTranslationKeepsThePropellerMassInTranslation) {
           << "M(" << i << "," << j << ") = " << r.d.equations.M[i][j];
   // Exact: the propellers' relative motion couples translation and rotation.
   const Derived exact = derive_model("full", "exact", "ideal");
+  const Equations exact_eq = euler_lagrange_reference(exact.d);
   bool coupled = false;
-  for (int j = 3; j < m.size(); ++j) coupled = coupled || !exact.d.equations.M[0][j].is_zero();
+  for (int j = 3; j < m.size(); ++j) coupled = coupled || !exact_eq.M[0][j].is_zero();
   EXPECT_TRUE(coupled);
 }
 
