@@ -1,6 +1,8 @@
 // ttgen: derives the twist-tilt copter's equations of motion and emits C++ (see README.md).
 #include "commands.hpp"
 #include "emit.hpp"
+#include "progress.hpp"
+#include "trajectory.hpp"
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -26,13 +28,42 @@ struct ModelFlags {
   std::string variant;
   std::string rules = "exact";
   std::string params;
+  std::string max_memory;     // empty: progress::default_max_memory_bytes()
+  double progress_after = 2;  // seconds
 };
+
+// "512M", "8G", "1500000000": bytes; InputError naming the flag otherwise.
+double parse_bytes(const std::string& flag, const std::string& text) {
+  std::size_t end = 0;
+  double v = 0;
+  try {
+    v = std::stod(text, &end);
+  } catch (const std::exception&) {
+    end = 0;
+  }
+  const std::string suffix = end ? text.substr(end) : "";
+  const double unit = suffix.empty() ? 1 : suffix == "K" ? 1024.0 : suffix == "M" ? 1024.0 * 1024 : suffix == "G" ? 1024.0 * 1024 * 1024 : -1;
+  if (end == 0 || unit < 0 || !(v > 0) || !std::isfinite(v))
+    throw InputError(flag + ": '" + text + "' is not a size: expected a positive number of bytes, or one with K, M or G (512M, 8G)");
+  return v * unit;
+}
+
+// Progress on stderr and the memory limit, for the commands that derive.
+void start_progress(const ModelFlags& f) {
+  if (!(f.progress_after >= 0)) throw InputError("--progress-after: expected seconds >= 0");
+  progress::start({f.progress_after, f.max_memory.empty() ? progress::default_max_memory_bytes() : parse_bytes("--max-memory", f.max_memory)});
+}
 
 void add_model_flags(CLI::App* cmd, ModelFlags& f) {
   cmd->add_option("--model", f.model, "model file")->capture_default_str();
   cmd->add_option("--variant", f.variant, "variant defined in the model file (default: the file's default)");
   cmd->add_option("--rules", f.rules, "exact | thesis-ch3 | thesis | RULE[,RULE...]")->capture_default_str();
   cmd->add_option("--params", f.params, "parameter set defined in the model file (default: the file's default)");
+  cmd->add_option("--max-memory", f.max_memory,
+                  "stop with an error when the derivation's memory passes this (512M, 8G; default: half the machine's "
+                  "memory, at most 8G)");
+  cmd->add_option("--progress-after", f.progress_after, "show the stage on stderr once deriving takes longer (seconds)")
+      ->capture_default_str();
 }
 
 std::string template_dir_for(const std::string& flag) {
@@ -113,10 +144,12 @@ int run_derive(const ModelFlags& f, const std::string& out_dir, bool runtime, co
   const std::string command = "ttgen derive --model " + f.model + " --variant " + model.variant + " --rules " +
                               f.rules + " --params " + model.parameter_set.name + (runtime ? " --runtime-params" : "") +
                               (language == Language::C ? " --language c" : "");
+  start_progress(f);
   const Derivation d = derive(model, rules);
   const auto t0 = clock::now();
   EmitOptions opts{runtime, template_dir_for(template_dir), command, language};
   const EmitResult r = render(d, opts);
+  progress::stop();
   // C: the source first, so a header never names a definition file that is not there.
   if (!r.source_name.empty()) write_atomically(out_dir + "/" + r.source_name, r.source_text);
   write_atomically(out_dir + "/" + r.file_name, r.text);
@@ -178,41 +211,109 @@ int run_check_table(const std::string& model_file, std::vector<std::string> vari
   return 0;
 }
 
-int run_eval(const ModelFlags& f, const std::string& q_text, const std::string& qd_text) {
+// eval's six outputs at many states from one derivation: JSON a line (each as the single-state
+// output) or CSV (a header naming each entry by its coordinates, then a row a state).
+class Evaluation {
+ public:
+  Evaluation(const Model& model, const Derivation& d) : model_(model), outputs_(equation_outputs(d)) {
+    const std::map<std::string, int> slots = state_slots(model);
+    for (size_t k = 0; k < outputs_.size(); ++k) programs_.emplace_back(d.compiled[k], slots);
+  }
+
+  // where: names the state in errors ("--q, --qd" or "--states FILE: line L").
+  std::vector<std::vector<double>> values(const State& st, const std::string& where) const {
+    const std::vector<double> in = state_array(model_, st);
+    std::vector<std::vector<double>> all;
+    for (size_t k = 0; k < outputs_.size(); ++k) {
+      std::vector<double> v = evaluate_output(outputs_[k], programs_[k], in);
+      for (double& x : v) x += 0.0;  // -0 (a product with a zero speed) prints as 0
+      // JSON has no inf or NaN: a state whose result overflows double (a huge speed) is refused.
+      for (size_t e = 0; e < v.size(); ++e)
+        if (!std::isfinite(v[e]))
+          throw InputError(where + ": " + key(k) + "[" + std::to_string(e) + "] (row-major) is " + json_number(v[e]) +
+                           " at this state: expected values whose result is finite in double");
+      all.push_back(std::move(v));
+    }
+    return all;
+  }
+
+  std::string json(const std::vector<std::vector<double>>& all) const {
+    nlohmann::ordered_json js;
+    js["coordinates"] = nlohmann::ordered_json::array();
+    for (const auto& c : model_.coordinates) js["coordinates"].push_back(c.name);
+    for (size_t k = 0; k < outputs_.size(); ++k) {
+      const EquationOutputs& out = outputs_[k];
+      const std::vector<double>& v = all[k];
+      nlohmann::ordered_json value = nlohmann::ordered_json::array();
+      for (int i = 0; i < out.rows; ++i) {
+        if (out.cols == 1) value.push_back(v[i]);
+        else value.push_back(std::vector<double>(v.begin() + i * out.cols, v.begin() + (i + 1) * out.cols));
+      }
+      js[key(k)] = value;
+    }
+    return js.dump();
+  }
+
+  std::string csv_header() const {
+    std::string h;
+    for (size_t k = 0; k < outputs_.size(); ++k)
+      for (int i = 0; i < outputs_[k].rows; ++i)
+        for (int j = 0; j < outputs_[k].cols; ++j)
+          h += (h.empty() ? "" : ",") + key(k) + "_" + model_.coordinates[i].name +
+               (outputs_[k].cols > 1 ? "_" + model_.coordinates[j].name : "");
+    return h;
+  }
+  static std::string csv_row(const std::vector<std::vector<double>>& all) {
+    std::string row;
+    for (const auto& v : all)
+      for (double x : v) row += (row.empty() ? "" : ",") + json_number(x);
+    return row;
+  }
+
+ private:
+  std::string key(size_t k) const {
+    static const std::map<std::string, std::string> keys = {{"mass_matrix", "M"}, {"coriolis_matrix", "C"},
+                                                            {"coriolis_times_qd", "Cqd"}, {"thrust", "f"},
+                                                            {"drag", "d"}, {"gravity", "g"}};
+    return keys.at(outputs_[k].name);
+  }
+  const Model& model_;
+  std::vector<EquationOutputs> outputs_;
+  std::vector<CompiledProgram> programs_;
+};
+
+int run_eval(const ModelFlags& f, const std::string& q_text, const std::string& qd_text, const std::string& states_path,
+             const std::string& format) {
+  if (format != "json" && format != "csv") throw InputError("--format: '" + format + "' is not a format (expected json or csv)");
+  if (states_path.empty() && (q_text.empty() || qd_text.empty()))
+    throw InputError("eval: give one state as --q and --qd, or many as --states FILE.csv");
+  if (!states_path.empty() && (!q_text.empty() || !qd_text.empty()))
+    throw InputError("--states: give either --states or --q and --qd, not both");
   const Model model = load_model(f.model, f.variant, f.params);
   const RuleSet rules = parse_rule_set(f.rules);
   const int n = model.size();
-  State st{parse_list("--q", q_text, n, model), parse_list("--qd", qd_text, n, model)};
-  const Derivation d = derive(model, rules, /*run_checks=*/false);
-  const std::vector<double> in = state_array(model, st);
-  const std::map<std::string, int> slots = state_slots(model);
-  nlohmann::ordered_json js;
-  js["coordinates"] = nlohmann::ordered_json::array();
-  for (const auto& c : model.coordinates) js["coordinates"].push_back(c.name);
-  const std::map<std::string, std::string> keys = {{"mass_matrix", "M"}, {"coriolis_matrix", "C"},
-                                                   {"coriolis_times_qd", "Cqd"}, {"thrust", "f"},
-                                                   {"drag", "d"}, {"gravity", "g"}};
-  const auto outputs = equation_outputs(d);
-  for (size_t k = 0; k < outputs.size(); ++k) {
-    const EquationOutputs& out = outputs[k];
-    std::vector<double> v = evaluate_output(out, CompiledProgram(d.compiled[k], slots), in);
-    for (double& x : v) x += 0.0;  // -0 (a product with a zero speed) prints as 0
-    // JSON has no inf or NaN: a state whose result overflows double (a huge speed) is refused.
-    for (size_t e = 0; e < v.size(); ++e)
-      if (!std::isfinite(v[e]))
-        throw InputError("--q, --qd: " + keys.at(out.name) + "[" + std::to_string(e) + "] (row-major) is " +
-                         json_number(v[e]) + " at this state: expected values whose result is finite in double");
-    nlohmann::ordered_json value = nlohmann::ordered_json::array();
-    for (int i = 0; i < out.rows; ++i) {
-      if (out.cols == 1) {
-        value.push_back(v[i]);
-        continue;
-      }
-      value.push_back(std::vector<double>(v.begin() + i * out.cols, v.begin() + (i + 1) * out.cols));
+  std::vector<State> states;
+  std::vector<std::string> where;
+  if (states_path.empty()) {
+    states.push_back({parse_list("--q", q_text, n, model), parse_list("--qd", qd_text, n, model)});
+    where.push_back("--q, --qd");
+  } else {
+    for (auto& row : experiments::read_states_csv(states_path, "--states", model)) {
+      states.push_back({std::move(row.q), std::move(row.qd)});
+      where.push_back("--states " + states_path + ": state " + std::to_string(states.size()));
     }
-    js[keys.at(out.name)] = value;
   }
-  std::cout << js.dump() << std::endl;
+  start_progress(f);
+  const Derivation d = derive(model, rules, /*run_checks=*/false);
+  progress::stop();
+  const Evaluation evaluation(model, d);
+  // Every state evaluated before anything is printed: a bad state leaves stdout empty.
+  std::vector<std::vector<std::vector<double>>> results;
+  for (size_t s = 0; s < states.size(); ++s) results.push_back(evaluation.values(states[s], where[s]));
+  std::string text;
+  if (format == "csv") text = evaluation.csv_header() + "\n";
+  for (const auto& r : results) text += (format == "csv" ? Evaluation::csv_row(r) : evaluation.json(r)) + "\n";
+  std::cout << text << std::flush;
   return 0;
 }
 
@@ -236,10 +337,15 @@ int main(int argc, char** argv) {
                        "validate the input and print the paths derive would write, one a line; derive and write nothing "
                        "(--out need not exist yet)");
 
-  CLI::App* eval_cmd = app.add_subcommand("eval", "evaluate M, C, Cqd, f, d, g at one state; print JSON");
+  CLI::App* eval_cmd =
+      app.add_subcommand("eval", "evaluate M, C, Cqd, f, d, g at one state or at every state of a CSV; print JSON a line");
   add_model_flags(eval_cmd, f);
-  eval_cmd->add_option("--q", q_text, "coordinates, comma-separated, model order")->required();
-  eval_cmd->add_option("--qd", qd_text, "speeds, comma-separated, model order")->required();
+  std::string states_path, eval_format = "json";
+  eval_cmd->add_option("--q", q_text, "coordinates, comma-separated, model order");
+  eval_cmd->add_option("--qd", qd_text, "speeds, comma-separated, model order");
+  eval_cmd->add_option("--states", states_path,
+                       "CSV of states: columns q_<coordinate> and qd_<coordinate> (others, as compare's t, ignored)");
+  eval_cmd->add_option("--format", eval_format, "json (an object a line) or csv")->capture_default_str();
 
   CLI::App* table_cmd = app.add_subcommand("checks", "print the checks of variants x rule sets as a markdown table");
   std::string table_model = "models/twist_tilt.yaml", table_params;
@@ -266,13 +372,16 @@ int main(int argc, char** argv) {
   }
   try {
     if (*derive_cmd) return run_derive(f, out_dir, runtime, template_dir, language, dry_run);
-    if (*eval_cmd) return run_eval(f, q_text, qd_text);
+    if (*eval_cmd) return run_eval(f, q_text, qd_text, states_path, eval_format);
     if (*table_cmd) return run_check_table(table_model, table_variants, table_rules, table_params);
     for (const auto& [cmd, run] : more)
       if (cmd && *cmd) return run();
   } catch (const InputError& e) {
     std::fprintf(stderr, "ttgen: error: %s\n", e.what());
     return 2;
+  } catch (const progress::MemoryLimitError& e) {
+    std::fprintf(stderr, "ttgen: error: %s\n", e.what());
+    return 3;
   } catch (const std::exception& e) {
     // Not bad input but a bug: still a message and an exit code rather than an abort by signal.
     std::fprintf(stderr, "ttgen: internal error: %s\n", e.what());

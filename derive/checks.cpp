@@ -117,20 +117,14 @@ CheckReport run_checks(const Model& model, const CheckedPrograms& programs, int 
   CheckReport r;
   r.samples = samples;
 
-  // N + N^T = 2 Mdot - 2 C - 2 C^T with N = Mdot - 2C, evaluated part by part. Of the dropped
-  // terms only their symmetric part is needed, whose program is the smaller: for Christoffel
-  // terms C_ij + C_ji = sum_k dM_ij/dq_k qd_k, the triple sums cancel.
-  std::vector<std::pair<int, ex>> dropped_entries;
-  if (programs.C_dropped) {
-    const ExMatrix& dropped = *programs.C_dropped;
-    for (int i = 0; i < n; ++i)
-      for (int j = i; j < n; ++j) dropped_entries.emplace_back(i * n + j, dropped[i][j] + dropped[j][i]);
-  }
-  const Program dropped_program(dropped_entries, model.parameter_values());
+  // N + N^T = 2 Mdot - 2 C - 2 C^T with N = Mdot - 2C, evaluated part by part, and beside it the
+  // symmetric part of the dropped terms, its explanation.
+  const Program none({}, {});
   r.M_min_eigenvalue = INFINITY;
   double worst = 0, match = 0;
   const std::map<std::string, int> slots = state_slots(model);
-  const CompiledProgram M_run(*programs.M_upper, slots), C_run(*programs.C, slots), dropped_run(dropped_program, slots);
+  const CompiledProgram M_run(*programs.M_upper, slots), C_run(*programs.C, slots),
+      dropped_run(programs.C_dropped ? *programs.C_dropped : none, slots);
   const BasicCompiledProgram<Dual> M_along_qd(*programs.M_upper, slots);
   for (const auto& st : sample_states(model, samples, 12345u)) {
     const std::vector<double> in = state_array(model, st);
@@ -142,7 +136,8 @@ CheckReport run_checks(const Model& model, const CheckedPrograms& programs, int 
     }
     const Eigen::MatrixXd M = matrix_of(M_run, n, in, true);
     const Eigen::MatrixXd Md = matrix_of(M_along_qd, n, in_moving, true, [](const Dual& x) { return x.dx; });
-    const Eigen::MatrixXd C = matrix_of(C_run, n, in, false), Cd_sym = matrix_of(dropped_run, n, in, true);
+    const Eigen::MatrixXd C = matrix_of(C_run, n, in, false), Cd = matrix_of(dropped_run, n, in, false);
+    const Eigen::MatrixXd Cd_sym = Cd + Cd.transpose();
     r.M_min_eigenvalue = std::min(r.M_min_eigenvalue, Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(M).eigenvalues().minCoeff());
     const double scale = std::max(Md.cwiseAbs().maxCoeff(), 1e-300);
     const Eigen::MatrixXd s = 2 * Md - 2 * C - 2 * C.transpose();

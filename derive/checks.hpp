@@ -49,13 +49,13 @@ struct CheckReport {
 
 // What the checks read: the mass matrix (upper triangle) and Coriolis matrix programs with the
 // parameters baked in; optionally the same with the parameters as symbols, for the exact proof;
-// and the terms gyro-dominant-coupling removed from C, if any.
+// and the terms gyro-dominant-coupling removed from C, if any, as a program.
 struct CheckedPrograms {
   const Program* M_upper = nullptr;
   const Program* C = nullptr;
   const Program* M_upper_symbolic = nullptr;  // both or neither: the skew property is then proved exactly
   const Program* C_symbolic = nullptr;
-  const ExMatrix* C_dropped = nullptr;
+  const Program* C_dropped = nullptr;  // entries i*n + j, parameters baked
 };
 
 // A model whose entries are cheap to expand: at most 6 coordinates and at most 3 revolute joints

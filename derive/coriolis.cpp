@@ -1,5 +1,6 @@
 #include "coriolis.hpp"
 
+#include "progress.hpp"
 #include "spatial.hpp"
 
 #include <array>
@@ -68,16 +69,24 @@ struct Column {
 }  // namespace
 
 Program coriolis_matrix(const Model& model, const Kinematics& kin, const GiNaC::exmap& constants) {
+  Intermediates lets;
+  const std::map<int, ex> entries = coriolis_entries(model, kin, {}, lets);
+  return Program(lets.definitions, std::vector<std::pair<int, ex>>(entries.begin(), entries.end()), constants);
+}
+
+std::map<int, ex> coriolis_entries(const Model& model, const Kinematics& kin, const CoriolisOptions& options,
+                                   Intermediates& lets) {
   const size_t bodies = model.bodies.size();
   const int n = model.size();
-  Intermediates lets;
   const JointGeometry joints = joint_geometry(model);
+  const auto speed = [&](int k) { return options.speed_kept.empty() || options.speed_kept[k] ? ex(model.coordinates[k].qd) : ex(0); };
 
   // Forward pass: each body's velocity and the axes (with their rates) of the joints from the root
   // down to it, all in its own axes. dS/dt = v x S for the body the joint moves.
   std::vector<Motion> v(bodies, Motion{zero3(), zero3()});
   std::vector<std::vector<Column>> columns(bodies);
   for (size_t b = 0; b < bodies; ++b) {
+    progress::step(static_cast<long>(b + 1), static_cast<long>(bodies), "body");
     const Body& body = model.bodies[b];
     const Mat3& R = kin.bodies[b].R_PB;
     const Vec3& r = joints.r_PB[b];
@@ -89,7 +98,7 @@ Program coriolis_matrix(const Model& model, const Kinematics& kin, const GiNaC::
     }
     if (body.coordinate >= 0) {
       const Motion S = joint_motion(body, joints.axis[b]);
-      vb = let(lets, vb + model.coordinates[body.coordinate].qd * S);
+      vb = let(lets, vb + speed(body.coordinate) * S);
       columns[b].push_back({body.coordinate, S, let(lets, cross(vb, S))});
     }
     v[b] = let(lets, vb);
@@ -117,22 +126,36 @@ Program coriolis_matrix(const Model& model, const Kinematics& kin, const GiNaC::
 
   // Entries: row r against the joints at and above it in r's axes; column r (F_r) against the
   // joints above it.
-  std::vector<std::pair<int, ex>> entries;
-  for (size_t b = 0; b < bodies; ++b) {
+  std::map<int, ex> entries;
+  for (size_t b = 0; b < bodies && options.bodies; ++b) {
     if (model.bodies[b].coordinate < 0) continue;
     const std::vector<Column>& above = columns[b];
     const Column& own = above.back();
     const int r = own.coordinate;
     for (const Column& s : above) {
       if (s.coordinate == r) continue;
-      entries.emplace_back(r * n + s.coordinate, dot(own.S, momentum(mass[b], h[b], J[b], s.S_dot) + image(B[b], s.S)));
+      entries[r * n + s.coordinate] += dot(own.S, momentum(mass[b], h[b], J[b], s.S_dot) + image(B[b], s.S));
     }
     const Force F = let(lets, momentum(mass[b], h[b], J[b], own.S_dot) + image(B[b], own.S));
-    entries.emplace_back(r * n + r, dot(own.S, F));
+    entries[r * n + r] += dot(own.S, F);
     for (const Column& a : above)
-      if (a.coordinate != r) entries.emplace_back(a.coordinate * n + r, dot(a.S, F));
+      if (a.coordinate != r) entries[a.coordinate * n + r] += dot(a.S, F);
   }
-  return Program(lets.definitions, entries, constants);
+  // The gyroscopes: -w_i . (h x w_j) over the joints at and above the parent, w their angular axes;
+  // skew in (i, j), so each pair is formed once and mirrored with its sign (exactly skew in floating
+  // point too).
+  for (const Gyroscope& g : options.gyroscopes) {
+    const std::vector<Column>& above = columns[model.bodies[g.body].parent];
+    for (size_t a = 0; a < above.size(); ++a)
+      for (size_t b = a + 1; b < above.size(); ++b) {
+        const int i = above[a].coordinate, j = above[b].coordinate;
+        const ex e = lets.let(-dot(above[a].S.w, cross(g.h_parent, above[b].S.w)));
+        entries[i * n + j] += e;
+        entries[j * n + i] -= e;
+      }
+  }
+  for (auto it = entries.begin(); it != entries.end();) it = it->second.is_zero() ? entries.erase(it) : std::next(it);
+  return entries;
 }
 
 }  // namespace ttgen

@@ -10,12 +10,30 @@
 // vector in one body's own axes (the dot products do not depend on the frame).
 #pragma once
 
-#include "kinematics.hpp"
-#include "program.hpp"
+#include "spatial.hpp"
+
+#include <map>
 
 namespace ttgen {
 
 // Outputs: every structurally nonzero C_ij at i*n + j. constants: as for Program.
 Program coriolis_matrix(const Model& model, const Kinematics& kin, const GiNaC::exmap& constants);
+
+// The pass for the rule-rewritten models (rules.hpp), on their bodies:
+//  - speed_kept[k] false takes coordinate k's speed as 0 (the C entries of the fast speeds alone);
+//  - a gyroscope adds -J_S^T [h]x J_S, J_S the angular-velocity Jacobian of `body`'s parent and h
+//    (in the parent's axes) a spin-only propeller's angular momentum.
+struct Gyroscope {
+  int body;
+  Vec3 h_parent;
+};
+struct CoriolisOptions {
+  std::vector<bool> speed_kept;  // per coordinate; empty: all kept
+  bool bodies = true;            // false: the gyroscopes' entries alone
+  std::vector<Gyroscope> gyroscopes;
+};
+// The structurally nonzero entries (i*n + j -> expression over the definitions of `lets`).
+std::map<int, ex> coriolis_entries(const Model& model, const Kinematics& kin, const CoriolisOptions& options,
+                                   Intermediates& lets);
 
 }  // namespace ttgen

@@ -2,10 +2,97 @@
 
 #include "coriolis.hpp"
 #include "newton_euler.hpp"
+#include "progress.hpp"
 
 #include <chrono>
+#include <optional>
 
 namespace ttgen {
+
+namespace {
+
+// The programs of the six outputs from the tree passes over the rule-rewritten bodies (the exact
+// model's own bodies when there are no rules), and, with gyro-dominant-coupling, the program of
+// what it dropped from C (else none).
+struct TreePrograms {
+  std::vector<Program> outputs;
+  std::optional<Program> dropped;
+};
+
+TreePrograms tree_programs(const Derivation& d, const GiNaC::exmap& constants) {
+  const Model& model = *d.model;
+  const Kinematics& kin = d.kinematics;
+  const int n = model.size();
+  TreePrograms t;
+  if (is_exact(d)) {
+    progress::stage("mass matrix (composite rigid bodies)");
+    t.outputs.push_back(composite_mass_matrix(model, kin, constants));
+    progress::stage("Coriolis matrix (recursive, Christoffel-consistent)");
+    t.outputs.push_back(coriolis_matrix(model, kin, constants));
+    progress::stage("C qd (Newton-Euler)");
+    t.outputs.push_back(newton_euler(model, kin, {false, false}, constants));
+  } else {
+    progress::stage("mass matrix of the rule-rewritten bodies");
+    const RuledBodies ruled = apply_rules_to_bodies(d.rules, model, kin, d.energies);
+    // M: the kinetic bodies' composite inertias, plus each spin-only propeller's spin inertia.
+    const Program crb = composite_mass_matrix(ruled.kinetic, kin, constants);
+    std::vector<std::pair<int, ex>> spin_entries;
+    for (const SpinOnlyPropeller& p : ruled.spins) spin_entries.emplace_back(p.coordinate * n + p.coordinate, p.spin_inertia);
+    const Program spin(spin_entries, constants);
+    std::vector<Program::Sum> M;
+    for (int i = 0; i < n; ++i)
+      for (int j = i; j < n; ++j) M.push_back({i * n + j, {{&crb, i * n + j}, {&spin, i * n + j}}});
+    t.outputs.push_back(Program::combine(M));
+    // C: the pass with the gyroscopes; gyro-dominant-coupling keeps, in a slow speed's column,
+    // only the terms of the fast speeds: the same pass with the slow speeds at 0.
+    progress::stage("Coriolis matrix of the rule-rewritten bodies");
+    CoriolisOptions options;
+    for (const SpinOnlyPropeller& p : ruled.spins) options.gyroscopes.push_back({p.body, p.h_parent});
+    Intermediates lets;
+    const std::map<int, ex> full = coriolis_entries(ruled.kinetic, kin, options, lets);
+    std::map<int, ex> kept = full, dropped;
+    if (ruled.drop_slow_velocity_products) {
+      for (const auto& k : model.coordinates) options.speed_kept.push_back(k.fast);
+      const std::map<int, ex> fast = coriolis_entries(ruled.kinetic, kin, options, lets);
+      for (const auto& [index, e] : full) {
+        if (model.coordinates[index % n].fast) continue;
+        const auto it = fast.find(index);
+        kept[index] = it == fast.end() ? ex(0) : it->second;
+        dropped[index] = e - kept[index];
+      }
+    }
+    std::vector<std::pair<int, ex>> C, Cqd(n), C_dropped(dropped.begin(), dropped.end());
+    for (int i = 0; i < n; ++i) Cqd[i] = {i, 0};
+    const auto add_times_speed = [&](const std::map<int, ex>& entries) {
+      for (const auto& [index, e] : entries) Cqd[index / n].second += e * model.coordinates[index % n].qd;
+    };
+    for (const auto& [index, e] : kept)
+      if (!e.is_zero()) C.emplace_back(index, e);
+    t.outputs.push_back(Program(lets.definitions, C, constants));
+    if (ruled.drop_slow_velocity_products) {
+      add_times_speed(kept);  // C qd of the kept terms
+      t.outputs.push_back(Program(lets.definitions, Cqd, constants));
+    } else {
+      // The kinetic bodies' C qd by Newton-Euler, plus the gyroscopes' (their entries alone).
+      options.bodies = false;
+      add_times_speed(coriolis_entries(ruled.kinetic, kin, options, lets));
+      const Program ne = newton_euler(ruled.kinetic, kin, {false, false}, constants), gyro(lets.definitions, Cqd, constants);
+      std::vector<Program::Sum> sums;
+      for (int i = 0; i < n; ++i) sums.push_back({i, {{&ne, i}, {&gyro, i}}});
+      t.outputs.push_back(Program::combine(sums));
+    }
+    if (ruled.drop_slow_velocity_products) t.dropped = Program(lets.definitions, C_dropped, constants);
+  }
+  progress::stage("thrust and drag (propeller wrenches)");
+  t.outputs.push_back(propeller_forces(model, kin, PropellerForce::Thrust, constants));
+  t.outputs.push_back(propeller_forces(model, kin, PropellerForce::Drag, constants));
+  progress::stage("gravity (Newton-Euler at rest)");
+  const Model& potential = is_exact(d) ? model : apply_rules_to_bodies(d.rules, model, kin, d.energies).potential;
+  t.outputs.push_back(newton_euler(potential, kin, {false, true, false}, constants));
+  return t;
+}
+
+}  // namespace
 
 Derivation derive(const Model& model, const RuleSet& rules, bool checks) {
   using clock = std::chrono::steady_clock;
@@ -14,18 +101,18 @@ Derivation derive(const Model& model, const RuleSet& rules, bool checks) {
   Derivation d;
   d.model = &model;
   d.rules = rules;
+  progress::stage("kinematics");
   d.kinematics = compute_kinematics(model);
   d.energies = apply_rules(rules, model, compute_energies(model));
-  // The exact model needs no expanded entries: its programs come from the tree passes.
-  if (!is_exact(d))
-    d.equations = apply_equation_rules(rules, model, d.kinematics, d.energies,
-                                       euler_lagrange(model, d.kinematics, d.energies, !rewrites_coriolis(rules)));
   const auto t_eq = clock::now();
   d.compiled = compile_outputs(d, model.parameter_values(), d.methods);
   const auto t1 = clock::now();
   if (checks) {
+    progress::stage("checks");
     CheckedPrograms programs{&d.compiled[0], &d.compiled[1]};
-    if (!is_exact(d)) programs.C_dropped = &d.equations.C_dropped;
+    const std::optional<Program> dropped =
+        rules.has(Rule::GyroDominantCoupling) ? tree_programs(d, model.parameter_values()).dropped : std::nullopt;
+    if (dropped) programs.C_dropped = &*dropped;
     std::vector<Program> symbolic;
     std::vector<std::string> methods;
     if (cheap_to_expand(model)) {
@@ -44,7 +131,9 @@ Derivation derive(const Model& model, const RuleSet& rules, bool checks) {
 bool is_exact(const Derivation& d) { return d.rules.rules.empty(); }
 
 Equations euler_lagrange_reference(const Derivation& d) {
-  return euler_lagrange(*d.model, d.kinematics, d.energies);
+  const Model& model = *d.model;
+  return apply_equation_rules(d.rules, model, d.kinematics, d.energies,
+                              euler_lagrange(model, d.kinematics, d.energies, !rewrites_coriolis(d.rules)));
 }
 
 std::vector<EquationOutputs> equation_outputs(const Derivation& d) { return equation_outputs(d, d.equations); }
@@ -81,40 +170,31 @@ Program compile_output(const EquationOutputs& out, const GiNaC::exmap& values) {
 
 std::vector<Program> compile_outputs(const Derivation& d, const GiNaC::exmap& values, std::vector<std::string>& methods) {
   const Model& model = *d.model;
-  const Kinematics& kin = d.kinematics;
-  if (is_exact(d)) {
-    methods = {", by the composite-rigid-body algorithm", ", by the recursive Christoffel-consistent algorithm over the body tree",
-               ", by the recursive Newton-Euler algorithm without gravity", ", by a backward pass of the propellers' wrenches",
-               ", by a backward pass of the propellers' wrenches", ", by the recursive Newton-Euler algorithm at rest"};
-    const auto tree_programs = [&](const GiNaC::exmap& constants) {
-      std::vector<Program> p;
-      p.push_back(composite_mass_matrix(model, kin, constants));
-      p.push_back(coriolis_matrix(model, kin, constants));
-      p.push_back(newton_euler(model, kin, {false, false}, constants));
-      p.push_back(propeller_forces(model, kin, PropellerForce::Thrust, constants));
-      p.push_back(propeller_forces(model, kin, PropellerForce::Drag, constants));
-      p.push_back(newton_euler(model, kin, {false, true, false}, constants));
-      return p;
-    };
-    std::vector<Program> programs = tree_programs(values);
-    if (!cheap_to_expand(model)) return programs;
-    // A small model's entries expanded can take fewer operations than the passes (a pendulum's C):
-    // read back with the parameters as symbols, expanded, and kept where smaller.
-    const std::map<std::string, ex> symbols = input_symbols(model);
-    const std::vector<Program> symbolic = tree_programs({});
-    for (size_t k = 0; k < programs.size(); ++k) {
-      const std::map<int, ex> entries = symbolic[k].expressions(symbols);
-      Program expanded(std::vector<std::pair<int, ex>>(entries.begin(), entries.end()), values);
-      if (expanded.op_count().total() < programs[k].op_count().total()) {
-        programs[k] = std::move(expanded);
-        methods[k] += ", expanded";
-      }
+  methods = {", by the composite-rigid-body algorithm", ", by the recursive Christoffel-consistent algorithm over the body tree",
+             d.rules.has(Rule::GyroDominantCoupling) ? ", as the sum of C's columns times the speeds"
+                                                     : ", by the recursive Newton-Euler algorithm without gravity",
+             ", by a backward pass of the propellers' wrenches", ", by a backward pass of the propellers' wrenches",
+             ", by the recursive Newton-Euler algorithm at rest"};
+  std::vector<Program> programs = tree_programs(d, values).outputs;
+  // Where the expanded entries are known to be small (kExpandedTermsBudget), they can take fewer
+  // operations than the passes (a pendulum's C, a copter's M under the thesis's rules): read back
+  // with the parameters as symbols, expanded in trigonometric canonical form, and kept where
+  // smaller. Deep trees stay far above the budget and are never expanded.
+  const std::map<std::string, ex> symbols = input_symbols(model);
+  std::optional<std::vector<Program>> symbolic;
+  for (size_t k = 0; k < programs.size(); ++k) {
+    if (programs[k].outputs().empty() || programs[k].expanded_terms_bound() > kExpandedTermsBudget) continue;
+    progress::stage("expanding the small programs");
+    if (!symbolic) symbolic = tree_programs(d, {}).outputs;
+    if ((*symbolic)[k].expanded_terms_bound() > kExpandedTermsBudget) continue;
+    std::vector<std::pair<int, ex>> entries;
+    for (const auto& [index, e] : (*symbolic)[k].expressions(symbols)) entries.emplace_back(index, trig_canonical(e, model));
+    Program expanded(entries, values);
+    if (expanded.op_count().total() < programs[k].op_count().total()) {
+      programs[k] = std::move(expanded);
+      methods[k] += ", expanded";
     }
-    return programs;
   }
-  std::vector<Program> programs;
-  for (const EquationOutputs& out : equation_outputs(d)) programs.push_back(compile_output(out, values));
-  methods.assign(programs.size(), "");
   return programs;
 }
 

@@ -51,8 +51,10 @@ Program compile_output(const EquationOutputs& out, const GiNaC::exmap& values);
 // exact model's come from the tree passes (newton_euler.hpp, coriolis.hpp): M by composite rigid
 // bodies, C by the recursive Christoffel-consistent pass, C qd and g by Newton-Euler, f and d by
 // the propellers' wrenches carried to the root; the rule-rewritten models' from their expanded
-// entries. `methods` gets, per output, what its doc adds ("" for the expanded entries). On models
-// cheap to expand (checks.hpp), an exact program is expanded where that takes fewer operations.
+// entries. `methods` gets, per output, what its doc adds. A program whose expanded entries are
+// bounded by kExpandedTermsBudget terms (Program::expanded_terms_bound) is expanded where that
+// takes fewer operations.
+constexpr double kExpandedTermsBudget = 20000;
 std::vector<Program> compile_outputs(const Derivation& d, const GiNaC::exmap& values, std::vector<std::string>& methods);
 // All entries of an output at a state (a symmetric output mirrored), row-major: its program
 // compiled with state_slots(model), run on state_array(model, s).

@@ -1,6 +1,7 @@
 #include "emit.hpp"
 
 #include "newton_euler.hpp"
+#include "progress.hpp"
 
 #include <kainjow/mustache.hpp>
 
@@ -999,7 +1000,7 @@ EmitResult render(const Derivation& d, const EmitOptions& options) {
   const std::vector<EquationOutputs> outputs = equation_outputs(d);
   // The exact model keeps its tree structure (compile_outputs): the bias and the inverse dynamics
   // come from Newton-Euler as well.
-  const bool tree = d.rules.rules.empty();
+  const bool tree = is_exact(d);
   const GiNaC::exmap constants = options.runtime_parameters ? GiNaC::exmap{} : model.parameter_values();
   std::vector<std::string> methods = d.methods;
   const std::vector<Program> programs = options.runtime_parameters ? compile_outputs(d, {}, methods) : d.compiled;
@@ -1007,6 +1008,7 @@ EmitResult render(const Derivation& d, const EmitOptions& options) {
   std::vector<std::string> docs;
   for (size_t k = 0; k < outputs.size(); ++k) docs.push_back(outputs[k].doc + methods[k]);
   if (tree) {
+    progress::stage("Newton-Euler passes for the fused functions");
     ne = NewtonEulerPrograms{composite_mass_matrix_outlined(model, d.kinematics, constants),
                              newton_euler_outlined(model, d.kinematics, {false, true}, constants),
                              newton_euler(model, d.kinematics, {true, true}, constants)};
@@ -1014,6 +1016,7 @@ EmitResult render(const Derivation& d, const EmitOptions& options) {
   }
   for (size_t f_index = 0; f_index < outputs.size(); ++f_index) {
     const EquationOutputs& out = outputs[f_index];
+    progress::stage("emitting " + out.name);
     const Program& program = programs[f_index];
     require_float_range(program, model.file, out.name);
     CppPrinter printer(program, options.runtime_parameters, param_names, syntax);
@@ -1035,6 +1038,7 @@ EmitResult render(const Derivation& d, const EmitOptions& options) {
       require_float_range(part->main, model.file, "dynamics");
       for (const auto& sub : part->subtrees) require_float_range(sub.program, model.file, "dynamics");
     }
+  progress::stage("emitting dynamics, inverse_dynamics and forward_dynamics");
   Fused fused = fused_functions(model, programs, ne ? &*ne : nullptr, syntax, options.runtime_parameters, param_names);
   result.functions.insert(result.functions.end(), fused.emitted.begin(), fused.emitted.end());
 

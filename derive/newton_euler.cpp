@@ -1,5 +1,6 @@
 #include "newton_euler.hpp"
 
+#include "progress.hpp"
 #include "spatial.hpp"
 
 #include <algorithm>
@@ -242,6 +243,7 @@ OutlinedProgram newton_euler_outlined(const Model& model, const Kinematics& kin,
   std::vector<BodyMotion> motion(bodies);
   std::vector<std::pair<int, ex>> outputs;
   for (size_t b = 0; b < bodies; ++b) {
+    progress::step(static_cast<long>(b + 1), static_cast<long>(bodies), "body");
     const Body& body = model.bodies[b];
     const BodyMotion parent = body.parent >= 0 ? motion[body.parent] : BodyMotion{zero3(), zero3(), a_N};
     if (call_of[b] >= 0) {
@@ -364,6 +366,7 @@ Program composite_mass_matrix(const Model& model, const Kinematics& kin, const G
   std::vector<Mat3> J(bodies, Mat3{zero3(), zero3(), zero3()});
   for (size_t b = 0; b < bodies; ++b) own_inertia(model.bodies[b], mass[b], h[b], J[b]);
   for (size_t b = bodies; b-- > 0;) {
+    progress::step(static_cast<long>(bodies - b), static_cast<long>(bodies), "body");
     let_composite(lets, h[b], J[b]);
     const int p = model.bodies[b].parent;
     if (p >= 0) add_to_parent(mass[b], h[b], J[b], kin.bodies[b].R_PB, r_PB[b], lets, mass[p], h[p], J[p]);

@@ -1,6 +1,7 @@
 #include "program.hpp"
 
 #include "model.hpp"
+#include "progress.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -40,7 +41,10 @@ Program::Program(const std::vector<Definition>& definitions, const std::vector<s
                  const GiNaC::exmap& constants) {
   std::map<std::string, numeric> values;
   for (const auto& [symbol, value] : constants) values.emplace(ex_to<GiNaC::symbol>(symbol).get_name(), ex_to<numeric>(value));
+  const long total = static_cast<long>(definitions.size());
+  long done = 0;
   for (const auto& [symbol, value] : definitions) {
+    if (++done % 64 == 0) progress::step(done, total, "definition");
     int node = value.is_zero() ? -1 : polynomial_node(value, values);
     if (node < 0) {  // zero once the constants are folded in
       ProgramNode zero{ProgramNode::Op::Const};
@@ -445,6 +449,24 @@ std::map<int, GiNaC::ex> Program::expressions(const std::map<std::string, GiNaC:
   std::map<int, GiNaC::ex> out;
   for (const ProgramOutput& o : outputs_) out[o.index] = o.sign * value[o.node];
   return out;
+}
+
+double Program::expanded_terms_bound() const {
+  std::vector<double> terms(nodes_.size(), 1.0);
+  for (size_t i = 0; i < nodes_.size(); ++i) {
+    const ProgramNode& n = nodes_[i];
+    if (n.op == ProgramNode::Op::Add) {
+      terms[i] = 0;
+      for (int a : n.args) terms[i] += terms[a];
+    } else if (n.op == ProgramNode::Op::Mul) {
+      for (int a : n.args) terms[i] *= terms[a];
+    } else if (n.op == ProgramNode::Op::Pow) {
+      terms[i] = n.exponent < 0 ? INFINITY : std::pow(terms[n.args[0]], n.exponent);
+    }
+  }
+  double total = 0;
+  for (const ProgramOutput& o : outputs_) total += terms[o.node];
+  return total;
 }
 
 }  // namespace ttgen

@@ -71,6 +71,10 @@ class Program {
   // as its shortest decimal; `symbols` names each input. For exact proofs on small programs built
   // with their parameters as symbols (checks.hpp).
   std::map<int, GiNaC::ex> expressions(const std::map<std::string, GiNaC::ex>& symbols) const;
+  // An upper bound on the number of terms of the outputs expanded, summed over them, without
+  // expanding anything (a sum has at most its operands' terms together, a product their product);
+  // infinity for a negative power. What expanding would cost, known before paying it.
+  double expanded_terms_bound() const;
   const std::vector<ProgramOutput>& outputs() const { return outputs_; }
   std::vector<std::string> inputs() const;  // symbol names used, sorted
   // A node worth a named temporary: used more than once and not an atom.

@@ -207,6 +207,54 @@ void drop_slow_velocity_products(const Model& model, Equations& eq) {
 
 }  // namespace
 
+RuledBodies apply_rules_to_bodies(const RuleSet& rules, const Model& model, const Kinematics& kin,
+                                  const std::vector<BodyEnergy>& energies) {
+  RuledBodies r{model, model, {}, rules.has(Rule::GyroDominantCoupling)};
+  // The deepest frame above each body that only translates (no revolute joint at or above it).
+  std::vector<int> translating(model.bodies.size(), -1);
+  for (size_t b = 0; b < model.bodies.size(); ++b) {
+    const Body& body = model.bodies[b];
+    const bool only_slides = (body.parent < 0 || translating[body.parent] == body.parent) && body.joint != JointType::Revolute;
+    translating[b] = only_slides ? static_cast<int>(b) : (body.parent >= 0 ? translating[body.parent] : -1);
+  }
+  const Mat3 none{zero3(), zero3(), zero3()};
+  for (const BodyEnergy& e : energies) {
+    Body& kinetic = r.kinetic.bodies[e.body];
+    Body& potential = r.potential.bodies[e.body];
+    kinetic.mass = potential.mass = e.mass;
+    kinetic.com = potential.com = e.com;
+    kinetic.inertia = potential.inertia = e.inertia;
+    if (e.rotation == BodyEnergy::Rotation::SpinOnly) {
+      const Body& body = model.bodies[e.body];
+      const Coordinate& k = model.coordinates[body.coordinate];
+      const Vec3& a = kin.bodies[e.body].J_omega[body.coordinate];
+      r.spins.push_back({e.body, body.coordinate, dot(a, e.inertia * a), k.qd * (kin.bodies[e.body].R_PB * (e.inertia * a))});
+      kinetic.inertia = none;
+    }
+    if (e.translation == BodyEnergy::Translation::BaseOnly) {
+      const int frame = translating[e.body];
+      if (frame >= 0) {  // else the base does not translate, and neither does this mass
+        Body& carrier = r.kinetic.bodies[frame];
+        if (carrier.massless) carrier.mass = 0, carrier.com = zero3(), carrier.inertia = none;
+        // The point mass at the carrier's origin: its CoM moves towards it, its inertia gains the parallel axis.
+        const ex m0 = carrier.mass, m = m0 + e.mass;
+        const Vec3 com = (1 / m) * (m0 * carrier.com);
+        const Vec3 d0 = carrier.com - com, d1 = zero3() - com;
+        for (int i = 0; i < 3; ++i)
+          for (int j = 0; j < 3; ++j)
+            carrier.inertia[i][j] += m0 * ((i == j ? dot(d0, d0) : ex(0)) - d0[i] * d0[j]) +
+                                     e.mass * ((i == j ? dot(d1, d1) : ex(0)) - d1[i] * d1[j]);
+        carrier.mass = m;
+        carrier.com = com;
+        carrier.massless = false;
+      }
+      kinetic.mass = 0;
+      kinetic.com = zero3();
+    }
+  }
+  return r;
+}
+
 bool rewrites_coriolis(const RuleSet& rules) {
   return rules.has(Rule::SpinDominantPropeller) || rules.has(Rule::GyroDominantCoupling);
 }

@@ -41,10 +41,32 @@ void require_rules_apply(const RuleSet& rules, const Model& model);
 // Applies the rules that rewrite energies (all but gyro-dominant-coupling, which acts on C).
 std::vector<BodyEnergy> apply_rules(const RuleSet& rules, const Model& model, std::vector<BodyEnergy> energies);
 
+// The rules at the level of bodies, for the recursive tree passes (the derivation's path):
+//  - `kinetic`: the bodies as the kinetic energy sees them. A spin-only propeller keeps its mass
+//    and CoM but no rotational inertia (its spin energy and gyroscope come separately); with
+//    drop-propeller-translation a propeller keeps its rotational inertia but no mass, which moves
+//    to the deepest frame that only translates (the base's x, y, z), as a point at its origin;
+//  - `potential`: the bodies as the potential energy sees them (mass and CoM only matter there);
+//  - `spins`: each spin-only propeller's 1/2 (a^T I a) gd^2 and its gyroscope h = gd R_SP I a;
+//  - `drop_slow_velocity_products`: gyro-dominant-coupling, done on C's entries by the pass.
+struct SpinOnlyPropeller {
+  int body, coordinate;
+  ex spin_inertia;  // a^T I a
+  Vec3 h_parent;    // h in the parent's (shaft's) axes
+};
+struct RuledBodies {
+  Model kinetic, potential;
+  std::vector<SpinOnlyPropeller> spins;
+  bool drop_slow_velocity_products = false;
+};
+RuledBodies apply_rules_to_bodies(const RuleSet& rules, const Model& model, const Kinematics& kin,
+                                  const std::vector<BodyEnergy>& energies);
+
 // Whether apply_equation_rules rewrites C (and so forms C qd again).
 bool rewrites_coriolis(const RuleSet& rules);
 
-// Applies the rules that rewrite the equations, to what Euler-Lagrange derived from `energies`:
+// Applies the rules that rewrite the equations, to what Euler-Lagrange derived from `energies`
+// (the tests' reference for apply_rules_to_bodies and the passes):
 //  - spin-dominant-propeller: a spin-only propeller's energy has no gyroscopic coupling, so its
 //    torque -J_S^T (omega_S x h), h = gd I_P a, enters C as the skew C_gyro = -J_S^T [h]x J_S
 //    (eq. 3.47-3.52, 4.60; the terms sit in the slow speed's column, as in 3.55);

@@ -261,4 +261,62 @@ Trajectory read_trajectory_csv(const std::string& path, const Model& model) {
   return parse_trajectory_csv(ss.str(), path, model);
 }
 
+std::vector<StateRow> read_states_csv(const std::string& path, const std::string& flag, const Model& model) {
+  std::ifstream in(path, std::ios::binary);
+  struct stat st{};
+  if (!in || stat(path.c_str(), &st) != 0 || S_ISDIR(st.st_mode))
+    throw InputError(flag + ": '" + path + "' cannot be read (expected a CSV file of states)");
+  const int n = model.size();
+  std::map<std::string, std::pair<int, int>> wanted;  // column -> (0 q, 1 qd; coordinate)
+  for (int i = 0; i < n; ++i) {
+    wanted["q_" + model.coordinates[i].name] = {0, i};
+    wanted["qd_" + model.coordinates[i].name] = {1, i};
+  }
+  std::vector<std::pair<int, int>> columns;  // per CSV column; (-1, -1) ignored
+  std::vector<std::string> names;
+  std::vector<StateRow> rows;
+  std::string line;
+  int line_no = 0;
+  bool header = false;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const std::string stripped = trim(line);
+    if (stripped.empty() || stripped[0] == '#') continue;
+    const std::vector<std::string> fields = split_fields(line);
+    if (!header) {
+      header = true;
+      std::set<std::string> seen;
+      for (const std::string& f : fields) {
+        const auto it = wanted.find(f);
+        columns.push_back(it == wanted.end() ? std::make_pair(-1, -1) : it->second);
+        names.push_back(f);
+        if (it != wanted.end() && !seen.insert(f).second)
+          throw InputError(path + ": column '" + f + "' appears twice in the header (line " + std::to_string(line_no) + ")");
+      }
+      for (const auto& [name, what] : wanted)
+        if (!seen.count(name))
+          throw InputError(path + ": column '" + name + "' is missing: " + flag + " needs q_<c> and qd_<c> for each coordinate c of variant " +
+                           model.variant + " (" + coordinate_list(model) + ")");
+      continue;
+    }
+    if (fields.size() != columns.size())
+      throw InputError(path + ": line " + std::to_string(line_no) + ": " + std::to_string(fields.size()) +
+                       " fields, but the header names " + std::to_string(columns.size()) + " columns");
+    StateRow row{std::vector<double>(n), std::vector<double>(n)};
+    for (size_t k = 0; k < fields.size(); ++k) {
+      const auto [kind, i] = columns[k];
+      if (kind < 0) continue;
+      double v = 0;
+      if (!parse_double(fields[k], v) || !std::isfinite(v))
+        throw InputError(path + ": column '" + names[k] + "', line " + std::to_string(line_no) + ": '" + fields[k] +
+                         "' is not a finite number");
+      (kind == 0 ? row.q : row.qd)[i] = v;
+    }
+    rows.push_back(std::move(row));
+  }
+  if (rows.empty()) throw InputError(path + ": no states (expected a header row, then one row per state)");
+  return rows;
+}
+
 }  // namespace ttgen::experiments

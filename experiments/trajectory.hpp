@@ -41,6 +41,14 @@ std::string trajectory_csv(const Trajectory& trajectory);
 Trajectory parse_trajectory_csv(const std::string& text, const std::string& source, const Model& model);
 Trajectory read_trajectory_csv(const std::string& path, const Model& model);
 
+// States to evaluate (ttgen eval --states): a CSV whose header names q_<c> and qd_<c> for every
+// coordinate c (any order; other columns, such as compare's t and qdd_<c>, are ignored), then one
+// row per state. `flag` names the option in errors; InputError names the file, column and line.
+struct StateRow {
+  std::vector<double> q, qd;
+};
+std::vector<StateRow> read_states_csv(const std::string& path, const std::string& flag, const Model& model);
+
 // "alpha12" -> ("alpha", "12"): a coordinate's kind and its arm index (empty for the base).
 std::pair<std::string, std::string> split_index(const std::string& name);
 

@@ -155,7 +155,7 @@ inline void sin_cos(const T (&x)[N], T (&s)[N], T (&c)[N]) {
 }
 
 // M(q), row-major n x n, symmetric positive definite, by the composite-rigid-body algorithm, expanded
-// 9 operations (4 add, 5 mul, 0 div, 0 abs), 2 sin/cos, 0 temporaries, 3 nonzero entries
+// 7 operations (3 add, 4 mul, 0 div, 0 abs), 2 sin/cos, 0 temporaries, 3 nonzero entries
 template <typename T>
 inline void mass_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T angles[1] = {q[k_q2]};
@@ -163,7 +163,7 @@ inline void mass_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* q
   sin_cos(angles, sin_angles, cos_angles);
   const T s_q2 = sin_angles[0];
   const T c_q2 = cos_angles[0];
-  out[0] = c_q2*(T(0.01536012)*c_q2 + T(0.16)) + T(0.000144)*s_q2*s_q2 + T(0.32747968);
+  out[0] = -(T(0.01521612)*s_q2*s_q2 - T(0.16)*c_q2 - T(0.3428398));
   out[1] = T(0.0341336) + T(0.064)*c_q2;
   out[2] = out[1];
   out[3] = T(0.042667);
@@ -220,7 +220,7 @@ inline void drag([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* o
 }
 
 // g(q) = dU/dq, by the recursive Newton-Euler algorithm at rest, expanded
-// 17 operations (6 add, 11 mul, 0 div, 0 abs), 4 sin/cos, 0 temporaries, 2 nonzero entries
+// 12 operations (4 add, 8 mul, 0 div, 0 abs), 4 sin/cos, 0 temporaries, 2 nonzero entries
 template <typename T>
 inline void gravity([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T angles[2] = {q[k_q1], q[k_q2]};
@@ -230,12 +230,12 @@ inline void gravity([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T
   const T c_q1 = cos_angles[0];
   const T s_q2 = sin_angles[1];
   const T c_q2 = cos_angles[1];
-  out[0] = s_q1*(c_q2*(T(2.51136)*c_q2 + T(1.5696)) + T(2.51136)*s_q2*s_q2 + T(4.35564)) + c_q1*(T(1.25568)*s_q2 - T(0.141264));
+  out[0] = c_q1*(T(1.25568)*s_q2 - T(0.141264)) + s_q1*(T(6.867) + T(1.5696)*c_q2);
   out[1] = T(1.5696)*c_q1*s_q2 + T(1.25568)*c_q2*s_q1;
 }
 
 // M(q) (row-major n x n) and bias = C(q, qd) qd + g(q) (MuJoCo's qfrc_bias) in one pass: one CSE over both
-// 110 operations (36 add, 74 mul, 0 div, 0 abs), 4 sin/cos, 18 temporaries, 5 nonzero entries
+// 108 operations (35 add, 73 mul, 0 div, 0 abs), 4 sin/cos, 18 temporaries, 5 nonzero entries
 template <typename T>
 inline void dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* M, T* bias) {
   const T q1_dot = qd[k_q1];
@@ -265,7 +265,7 @@ inline void dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, 
   const T t15 = T(0.8)*q2_dot*t1;
   const T t16 = T(0.8)*(s_q2*(T(0.6)*t8 + t12) - t6*t3) + T(0.16)*t14*t1 + T(0.16)*t15;
   const T t17 = T(0.2)*t16 + T(0.010267)*t14*t1 + T(0.010667)*t15;
-  M[0] = c_q2*(T(0.01536012)*c_q2 + T(0.16)) + T(0.000144)*s_q2*s_q2 + T(0.32747968);
+  M[0] = -(T(0.01521612)*s_q2*s_q2 - T(0.16)*c_q2 - T(0.3428398));
   M[1] = T(0.0341336) + T(0.064)*c_q2;
   M[2] = M[1];
   M[3] = T(0.042667);
@@ -311,7 +311,7 @@ inline void inverse_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
 }
 
 // qdd solving M(q) qdd = tau - h, h = C(q, qd) qd + f(q, qd) + d(q, qd) + g(q): M = L^T D L unrolled over M's structural nonzeros (the last coordinate eliminated first, as MuJoCo's mj_factorM), then two triangular solves
-// 123 operations (41 add, 80 mul, 2 div, 0 abs), 4 sin/cos, 18 temporaries, 1 off-diagonal factor entries, 0 fill-in
+// 121 operations (40 add, 79 mul, 2 div, 0 abs), 4 sin/cos, 18 temporaries, 1 off-diagonal factor entries, 0 fill-in
 template <typename T>
 inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const T* tau, T* qdd) {
   const T q1_dot = qd[k_q1];
@@ -341,7 +341,7 @@ inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
   const T t15 = T(0.8)*q2_dot*t1;
   const T t16 = T(0.8)*(s_q2*(T(0.6)*t8 + t12) - t6*t3) + T(0.16)*t14*t1 + T(0.16)*t15;
   const T t17 = T(0.2)*t16 + T(0.010267)*t14*t1 + T(0.010667)*t15;
-  T a_0_0 = c_q2*(T(0.01536012)*c_q2 + T(0.16)) + T(0.000144)*s_q2*s_q2 + T(0.32747968);
+  T a_0_0 = -(T(0.01521612)*s_q2*s_q2 - T(0.16)*c_q2 - T(0.3428398));
   T a_1_0 = T(0.0341336) + T(0.064)*c_q2;
   T a_1_1 = T(0.042667);
   const T h_0 = -(t0*t11 + T(0.012)*(t12 + T(1.2)*t8) + T(0.5)*(t3*t16 + T(0.8)*s_q2*(T(0.8)*(c_q2*(t8 + T(0.5)*t9) - T(0.8)*s_q2*t6) + T(0.16)*t5*t5 + T(0.16)*t14*t14) - t7*t10) + T(0.6)*s_q2*T(4e-04)*q2_dot*(T(0.8)*t4 - T(0.6)*t13) - T(0.25)*(T(0.0144)*t9 + T(1.2)*t6) - t17*t3);

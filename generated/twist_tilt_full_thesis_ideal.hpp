@@ -217,7 +217,7 @@ inline void sin_cos(const T (&x)[N], T (&s)[N], T (&c)[N]) {
   for (int i = 0; i < N; ++i) sin_cos(x[i], s[i], c[i]);
 }
 
-// M(q), row-major n x n, symmetric positive definite
+// M(q), row-major n x n, symmetric positive definite, by the composite-rigid-body algorithm, expanded
 // 133 operations (39 add, 94 mul, 0 div, 0 abs), 12 sin/cos, 16 temporaries, 39 nonzero entries
 template <typename T>
 inline void mass_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
@@ -578,7 +578,7 @@ inline void mass_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* q
   out[322] = T(0);
 }
 
-// C(q, qd), row-major n x n (Christoffel factorization; gyroscopic terms in the slow speed's column)
+// C(q, qd), row-major n x n (Christoffel factorization; gyroscopic terms in the slow speed's column), by the recursive Christoffel-consistent algorithm over the body tree, expanded
 // 173 operations (26 add, 147 mul, 0 div, 0 abs), 20 sin/cos, 33 temporaries, 58 nonzero entries
 template <typename T>
 inline void coriolis_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
@@ -968,7 +968,7 @@ inline void coriolis_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const 
   out[323] = T(0);
 }
 
-// C(q, qd) qd
+// C(q, qd) qd, as the sum of C's columns times the speeds, expanded
 // 285 operations (84 add, 201 mul, 0 div, 0 abs), 20 sin/cos, 25 temporaries, 11 nonzero entries
 template <typename T>
 inline void coriolis_times_qd([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
@@ -1055,8 +1055,8 @@ inline void coriolis_times_qd([[maybe_unused]] const T* q, [[maybe_unused]] cons
   out[17] = T(0);
 }
 
-// f(q, qd): minus the generalized force of the propeller thrusts
-// 101 operations (23 add, 78 mul, 0 div, 0 abs), 22 sin/cos, 13 temporaries, 6 nonzero entries
+// f(q, qd): minus the generalized force of the propeller thrusts, by a backward pass of the propellers' wrenches
+// 81 operations (23 add, 58 mul, 0 div, 0 abs), 22 sin/cos, 21 temporaries, 6 nonzero entries
 template <typename T>
 inline void thrust([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T gamma1_dot = qd[k_gamma1];
@@ -1088,25 +1088,33 @@ inline void thrust([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T*
   const T c_alpha4 = cos_angles[9];
   const T s_beta4 = sin_angles[10];
   const T c_beta4 = cos_angles[10];
-  const T t0 = gamma3_dot*gamma3_dot;
-  const T t1 = gamma1_dot*gamma1_dot;
-  const T t2 = gamma2_dot*gamma2_dot;
-  const T t3 = gamma4_dot*gamma4_dot;
-  const T t4 = T(9.14e-05)*c_alpha3*c_beta3*t0 + T(9.14e-05)*c_alpha1*c_beta1*t1 + T(9.14e-05)*c_alpha2*c_beta2*t2 + T(9.14e-05)*c_alpha4*c_beta4*t3;
-  const T t5 = T(9.14e-05)*s_beta4*t3 + T(9.14e-05)*c_beta1*s_alpha1*t1 - T(9.14e-05)*s_beta2*t2 - T(9.14e-05)*c_beta3*s_alpha3*t0;
-  const T t6 = c_phi*t4 - s_phi*t5;
-  const T t7 = T(9.14e-05)*s_beta1*t1 + T(9.14e-05)*c_beta2*s_alpha2*t2 - T(9.14e-05)*s_beta3*t0 - T(9.14e-05)*c_beta4*s_alpha4*t3;
-  const T t8 = s_theta*t6 + c_theta*t7;
-  const T t9 = c_phi*t5 + s_phi*t4;
-  const T t10 = T(3.7909978e-05)*c_beta2*s_alpha2*t2 + T(3.7909978e-05)*c_beta3*s_alpha3*t0 + T(3.7909978e-05)*c_beta4*s_alpha4*t3 + T(3.7909978e-05)*c_beta1*s_alpha1*t1;
-  const T t11 = T(3.7909978e-05)*c_alpha1*c_beta1*t1 - T(3.7909978e-05)*c_alpha3*c_beta3*t0;
-  const T t12 = T(3.7909978e-05)*c_alpha4*c_beta4*t3 - T(3.7909978e-05)*c_alpha2*c_beta2*t2;
-  out[0] = -(c_psi*t8 + s_psi*t9);
-  out[1] = c_psi*t9 - s_psi*t8;
-  out[2] = -(c_theta*t6 - s_theta*t7);
-  out[3] = c_theta*(c_phi*t10 + s_phi*t11) - s_theta*t12;
-  out[4] = c_phi*t11 - s_phi*t10;
-  out[5] = t12;
+  const T t0 = T(9.14e-05)*gamma2_dot*gamma2_dot;
+  const T t1 = T(0.41477)*c_beta2*t0;
+  const T t2 = T(9.14e-05)*gamma4_dot*gamma4_dot;
+  const T t3 = T(0.41477)*c_beta4*t2;
+  const T t4 = c_alpha2*t1 - c_alpha4*t3;
+  const T t5 = T(9.14e-05)*gamma1_dot*gamma1_dot;
+  const T t6 = T(0.41477)*c_beta1*t5;
+  const T t7 = T(9.14e-05)*gamma3_dot*gamma3_dot;
+  const T t8 = T(0.41477)*c_beta3*t7;
+  const T t9 = s_alpha1*t6 + s_alpha4*t3 + s_alpha2*t1 + s_alpha3*t8;
+  const T t10 = c_alpha3*t8 - c_alpha1*t6;
+  const T t11 = c_beta3*t7;
+  const T t12 = c_beta1*t5;
+  const T t13 = s_beta2*t0 + s_alpha3*t11 - s_alpha1*t12 - s_beta4*t2;
+  const T t14 = c_beta4*t2;
+  const T t15 = c_beta2*t0;
+  const T t16 = c_alpha4*t14 + c_alpha3*t11 + c_alpha1*t12 + c_alpha2*t15;
+  const T t17 = s_phi*t13 + c_phi*t16;
+  const T t18 = s_beta3*t7 + s_alpha4*t14 - s_alpha2*t15 - s_beta1*t5;
+  const T t19 = s_theta*t17 - c_theta*t18;
+  const T t20 = c_phi*t13 - s_phi*t16;
+  out[5] = -t4;
+  out[4] = -(s_phi*t9 + c_phi*t10);
+  out[3] = (s_theta*t4 - c_theta*(s_phi*t10 - c_phi*t9));
+  out[2] = -(c_theta*t17 + s_theta*t18);
+  out[1] = -(s_psi*t19 + c_psi*t20);
+  out[0] = -(c_psi*t19 - s_psi*t20);
   out[6] = T(0);
   out[7] = T(0);
   out[8] = T(0);
@@ -1121,8 +1129,8 @@ inline void thrust([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T*
   out[17] = T(0);
 }
 
-// d(q, qd): minus the generalized force of the propeller drag torques
-// 74 operations (12 add, 58 mul, 0 div, 4 abs), 20 sin/cos, 11 temporaries, 11 nonzero entries
+// d(q, qd): minus the generalized force of the propeller drag torques, by a backward pass of the propellers' wrenches
+// 46 operations (12 add, 30 mul, 0 div, 4 abs), 20 sin/cos, 15 temporaries, 11 nonzero entries
 template <typename T>
 inline void drag([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T gamma1_dot = qd[k_gamma1];
@@ -1152,28 +1160,32 @@ inline void drag([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* o
   const T c_alpha4 = cos_angles[8];
   const T s_beta4 = sin_angles[9];
   const T c_beta4 = cos_angles[9];
-  const T t0 = std::abs(gamma1_dot);
-  const T t1 = std::abs(gamma2_dot);
-  const T t2 = std::abs(gamma4_dot);
-  const T t3 = std::abs(gamma3_dot);
-  const T t4 = T(4.04e-06)*c_alpha1*c_beta1*gamma1_dot*t0 + T(4.04e-06)*c_alpha2*c_beta2*gamma2_dot*t1 + T(4.04e-06)*c_alpha4*c_beta4*gamma4_dot*t2 + T(4.04e-06)*c_alpha3*c_beta3*gamma3_dot*t3;
-  const T t5 = T(4.04e-06)*gamma4_dot*s_beta4*t2;
-  const T t6 = T(4.04e-06)*gamma2_dot*s_beta2*t1;
-  const T t7 = t5 + T(4.04e-06)*c_beta1*gamma1_dot*s_alpha1*t0 - t6 - T(4.04e-06)*c_beta3*gamma3_dot*s_alpha3*t3;
-  const T t8 = T(4.04e-06)*gamma3_dot*s_beta3*t3;
-  const T t9 = T(4.04e-06)*gamma1_dot*s_beta1*t0;
-  const T t10 = T(4.04e-06)*c_beta2*gamma2_dot*s_alpha2*t1 - t8 - T(4.04e-06)*c_beta4*gamma4_dot*s_alpha4*t2 + t9;
-  out[3] = c_theta*(c_phi*t4 - s_phi*t7) - s_theta*t10;
-  out[4] = -(c_phi*t7 + s_phi*t4);
-  out[5] = t10;
-  out[6] = t9;
-  out[8] = T(4.04e-06)*gamma1_dot*t0;
-  out[9] = t6;
-  out[11] = T(4.04e-06)*gamma2_dot*t1;
-  out[12] = t8;
-  out[14] = T(4.04e-06)*gamma3_dot*t3;
-  out[15] = t5;
-  out[17] = T(4.04e-06)*gamma4_dot*t2;
+  const T t0 = T(4.04e-06)*gamma4_dot*std::abs(gamma4_dot);
+  const T t1 = s_beta4*t0;
+  const T t2 = T(4.04e-06)*gamma3_dot*std::abs(gamma3_dot);
+  const T t3 = s_beta3*t2;
+  const T t4 = T(4.04e-06)*gamma2_dot*std::abs(gamma2_dot);
+  const T t5 = s_beta2*t4;
+  const T t6 = T(4.04e-06)*gamma1_dot*std::abs(gamma1_dot);
+  const T t7 = s_beta1*t6;
+  const T t8 = c_beta4*t0;
+  const T t9 = c_beta2*t4;
+  const T t10 = s_alpha4*t8 + t3 - s_alpha2*t9 - t7;
+  const T t11 = c_beta1*t6;
+  const T t12 = c_beta3*t2;
+  const T t13 = s_alpha1*t11 + t1 - s_alpha3*t12 - t5;
+  const T t14 = c_alpha4*t8 + c_alpha1*t11 + c_alpha2*t9 + c_alpha3*t12;
+  out[17] = t0;
+  out[15] = t1;
+  out[14] = t2;
+  out[12] = t3;
+  out[11] = t4;
+  out[9] = t5;
+  out[8] = t6;
+  out[6] = t7;
+  out[5] = -t10;
+  out[4] = -(c_phi*t13 + s_phi*t14);
+  out[3] = (c_theta*(c_phi*t14 - s_phi*t13) + s_theta*t10);
   out[0] = T(0);
   out[1] = T(0);
   out[2] = T(0);
@@ -1183,7 +1195,7 @@ inline void drag([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* o
   out[16] = T(0);
 }
 
-// g(q) = dU/dq
+// g(q) = dU/dq, by the recursive Newton-Euler algorithm at rest, expanded
 // 109 operations (24 add, 85 mul, 0 div, 0 abs), 20 sin/cos, 2 temporaries, 11 nonzero entries
 template <typename T>
 inline void gravity([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
@@ -1662,7 +1674,7 @@ inline void dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, 
 }
 
 // tau = M(q) qdd + C(q, qd) qd + f(q, qd) + d(q, qd) + g(q) (structural zeros of M skipped)
-// 843 operations (263 add, 576 mul, 0 div, 4 abs), 22 sin/cos, 67 temporaries, 57 nonzero entries of M and h
+// 795 operations (263 add, 528 mul, 0 div, 4 abs), 22 sin/cos, 79 temporaries, 57 nonzero entries of M and h
 template <typename T>
 inline void inverse_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const T* qdd, T* tau) {
   const T psi_dot = qd[k_psi];
@@ -1721,57 +1733,69 @@ inline void inverse_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
   const T t13 = T(1.566595241)*s_theta;
   const T t14 = T(1.566595241)*c_theta*s_phi;
   const T t15 = T(1.566595241)*c_phi;
-  const T t16 = gamma3_dot*gamma3_dot;
-  const T t17 = gamma1_dot*gamma1_dot;
-  const T t18 = gamma2_dot*gamma2_dot;
-  const T t19 = gamma4_dot*gamma4_dot;
-  const T t20 = T(9.14e-05)*c_alpha3*c_beta3*t16 + T(9.14e-05)*c_alpha1*c_beta1*t17 + T(9.14e-05)*c_alpha2*c_beta2*t18 + T(9.14e-05)*c_alpha4*c_beta4*t19;
-  const T t21 = T(9.14e-05)*s_beta4*t19 + T(9.14e-05)*c_beta1*s_alpha1*t17 - T(9.14e-05)*s_beta2*t18 - T(9.14e-05)*c_beta3*s_alpha3*t16;
-  const T t22 = c_phi*t20 - s_phi*t21;
-  const T t23 = T(9.14e-05)*s_beta1*t17 + T(9.14e-05)*c_beta2*s_alpha2*t18 - T(9.14e-05)*s_beta3*t16 - T(9.14e-05)*c_beta4*s_alpha4*t19;
-  const T t24 = s_theta*t22 + c_theta*t23;
-  const T t25 = c_phi*t21 + s_phi*t20;
-  const T t26 = T(3.7909978e-05)*c_beta2*s_alpha2*t18 + T(3.7909978e-05)*c_beta3*s_alpha3*t16 + T(3.7909978e-05)*c_beta4*s_alpha4*t19 + T(3.7909978e-05)*c_beta1*s_alpha1*t17;
-  const T t27 = T(3.7909978e-05)*c_alpha1*c_beta1*t17 - T(3.7909978e-05)*c_alpha3*c_beta3*t16;
-  const T t28 = T(3.7909978e-05)*c_alpha4*c_beta4*t19 - T(3.7909978e-05)*c_alpha2*c_beta2*t18;
-  const T t29 = T(0.000519918)*beta3_dot*c_alpha3*s_beta3;
-  const T t30 = T(0.000519918)*alpha4_dot*c_beta4*s_alpha4;
-  const T t31 = T(0.000519918)*alpha2_dot*c_beta2*s_alpha2;
-  const T t32 = T(0.000519918)*beta1_dot*c_alpha1*s_beta1;
-  const T t33 = T(0.000519918)*gamma4_dot*s_beta4 - T(0.000519918)*gamma2_dot*s_beta2 + T(0.000519918)*c_beta1*gamma1_dot*s_alpha1 - T(0.000519918)*c_beta3*gamma3_dot*s_alpha3;
-  const T t34 = T(0.000519918)*c_alpha1*c_beta1*gamma1_dot + T(0.000519918)*c_alpha4*c_beta4*gamma4_dot + T(0.000519918)*c_alpha2*c_beta2*gamma2_dot + T(0.000519918)*c_alpha3*c_beta3*gamma3_dot;
-  const T t35 = T(0.000519918)*beta3_dot*s_alpha3*s_beta3;
-  const T t36 = T(0.000519918)*beta1_dot*s_alpha1*s_beta1;
-  const T t37 = T(0.000519918)*gamma1_dot*s_beta1 + T(0.000519918)*c_beta2*gamma2_dot*s_alpha2 - T(0.000519918)*gamma3_dot*s_beta3 - T(0.000519918)*c_beta4*gamma4_dot*s_alpha4;
-  const T t38 = gamma2_dot*(T(0.000519918)*alpha2_dot*c_alpha2*c_beta2 - T(0.000519918)*beta2_dot*s_alpha2*s_beta2) + T(0.000519918)*beta1_dot*c_beta1*gamma1_dot - T(0.000519918)*beta3_dot*c_beta3*gamma3_dot - gamma4_dot*(T(0.000519918)*alpha4_dot*c_alpha4*c_beta4 - T(0.000519918)*beta4_dot*s_alpha4*s_beta4);
-  const T t39 = std::abs(gamma1_dot);
-  const T t40 = std::abs(gamma2_dot);
-  const T t41 = std::abs(gamma4_dot);
-  const T t42 = std::abs(gamma3_dot);
-  const T t43 = T(4.04e-06)*c_alpha1*c_beta1*gamma1_dot*t39 + T(4.04e-06)*c_alpha2*c_beta2*gamma2_dot*t40 + T(4.04e-06)*c_alpha4*c_beta4*gamma4_dot*t41 + T(4.04e-06)*c_alpha3*c_beta3*gamma3_dot*t42;
-  const T t44 = T(4.04e-06)*gamma4_dot*s_beta4*t41;
-  const T t45 = T(4.04e-06)*gamma2_dot*s_beta2*t40;
-  const T t46 = t44 + T(4.04e-06)*c_beta1*gamma1_dot*s_alpha1*t39 - t45 - T(4.04e-06)*c_beta3*gamma3_dot*s_alpha3*t42;
-  const T t47 = T(4.04e-06)*gamma3_dot*s_beta3*t42;
-  const T t48 = T(4.04e-06)*gamma1_dot*s_beta1*t39;
-  const T t49 = T(4.04e-06)*c_beta2*gamma2_dot*s_alpha2*t40 - t47 - T(4.04e-06)*c_beta4*gamma4_dot*s_alpha4*t41 + t48;
-  const T t50 = T(0.000519918)*phi_dot;
-  const T t51 = T(0.000519918)*psi_dot*s_theta;
-  const T t52 = t50 - t51 + T(0.000519918)*alpha1_dot;
-  const T t53 = c_beta1*t52;
-  const T t54 = t50 - t51 - T(0.000519918)*alpha3_dot;
-  const T t55 = c_beta3*t54;
-  const T t56 = T(0.000519918)*beta4_dot;
-  const T t57 = t50 - t51;
-  const T t58 = c_alpha4*t57;
-  const T t59 = T(0.000519918)*beta2_dot;
-  const T t60 = c_alpha2*t57;
-  const T t61 = T(0.0137382340515)*s_beta4 + T(0.0137382340515)*c_beta1*s_alpha1 - T(0.0137382340515)*c_beta3*s_alpha3 - T(0.0137382340515)*s_beta2;
-  const T t62 = T(0.0137382340515)*c_alpha4*c_beta4 + T(0.0137382340515)*c_alpha1*c_beta1 + T(0.0137382340515)*c_alpha3*c_beta3 + T(0.0137382340515)*c_alpha2*c_beta2;
-  const T t63 = T(0.000519918)*c_phi*theta_dot;
-  const T t64 = T(0.000519918)*c_theta*psi_dot*s_phi;
-  const T t65 = t63 + t64;
-  const T t66 = T(0.000519918)*s_phi*theta_dot - T(0.000519918)*c_phi*c_theta*psi_dot;
+  const T t16 = T(9.14e-05)*gamma2_dot*gamma2_dot;
+  const T t17 = T(9.14e-05)*gamma3_dot*gamma3_dot;
+  const T t18 = c_beta3*t17;
+  const T t19 = T(9.14e-05)*gamma1_dot*gamma1_dot;
+  const T t20 = c_beta1*t19;
+  const T t21 = T(9.14e-05)*gamma4_dot*gamma4_dot;
+  const T t22 = s_beta2*t16 + s_alpha3*t18 - s_alpha1*t20 - s_beta4*t21;
+  const T t23 = c_beta4*t21;
+  const T t24 = c_beta2*t16;
+  const T t25 = c_alpha4*t23 + c_alpha3*t18 + c_alpha1*t20 + c_alpha2*t24;
+  const T t26 = s_phi*t22 + c_phi*t25;
+  const T t27 = s_beta3*t17 + s_alpha4*t23 - s_alpha2*t24 - s_beta1*t19;
+  const T t28 = s_theta*t26 - c_theta*t27;
+  const T t29 = c_phi*t22 - s_phi*t25;
+  const T t30 = T(0.41477)*c_beta2*t16;
+  const T t31 = T(0.41477)*c_beta4*t21;
+  const T t32 = c_alpha2*t30 - c_alpha4*t31;
+  const T t33 = T(0.41477)*c_beta3*t17;
+  const T t34 = T(0.41477)*c_beta1*t19;
+  const T t35 = c_alpha3*t33 - c_alpha1*t34;
+  const T t36 = s_alpha1*t34 + s_alpha4*t31 + s_alpha2*t30 + s_alpha3*t33;
+  const T t37 = T(4.04e-06)*gamma4_dot*std::abs(gamma4_dot);
+  const T t38 = c_beta4*t37;
+  const T t39 = T(4.04e-06)*gamma1_dot*std::abs(gamma1_dot);
+  const T t40 = c_beta1*t39;
+  const T t41 = T(4.04e-06)*gamma2_dot*std::abs(gamma2_dot);
+  const T t42 = c_beta2*t41;
+  const T t43 = T(4.04e-06)*gamma3_dot*std::abs(gamma3_dot);
+  const T t44 = c_beta3*t43;
+  const T t45 = c_alpha4*t38 + c_alpha1*t40 + c_alpha2*t42 + c_alpha3*t44;
+  const T t46 = s_beta4*t37;
+  const T t47 = s_beta2*t41;
+  const T t48 = s_alpha1*t40 + t46 - s_alpha3*t44 - t47;
+  const T t49 = s_beta3*t43;
+  const T t50 = s_beta1*t39;
+  const T t51 = s_alpha4*t38 + t49 - s_alpha2*t42 - t50;
+  const T t52 = T(0.000519918)*beta3_dot*c_alpha3*s_beta3;
+  const T t53 = T(0.000519918)*alpha4_dot*c_beta4*s_alpha4;
+  const T t54 = T(0.000519918)*alpha2_dot*c_beta2*s_alpha2;
+  const T t55 = T(0.000519918)*beta1_dot*c_alpha1*s_beta1;
+  const T t56 = T(0.000519918)*gamma4_dot*s_beta4 - T(0.000519918)*gamma2_dot*s_beta2 + T(0.000519918)*c_beta1*gamma1_dot*s_alpha1 - T(0.000519918)*c_beta3*gamma3_dot*s_alpha3;
+  const T t57 = T(0.000519918)*c_alpha1*c_beta1*gamma1_dot + T(0.000519918)*c_alpha4*c_beta4*gamma4_dot + T(0.000519918)*c_alpha2*c_beta2*gamma2_dot + T(0.000519918)*c_alpha3*c_beta3*gamma3_dot;
+  const T t58 = T(0.000519918)*beta3_dot*s_alpha3*s_beta3;
+  const T t59 = T(0.000519918)*beta1_dot*s_alpha1*s_beta1;
+  const T t60 = T(0.000519918)*gamma1_dot*s_beta1 + T(0.000519918)*c_beta2*gamma2_dot*s_alpha2 - T(0.000519918)*gamma3_dot*s_beta3 - T(0.000519918)*c_beta4*gamma4_dot*s_alpha4;
+  const T t61 = gamma2_dot*(T(0.000519918)*alpha2_dot*c_alpha2*c_beta2 - T(0.000519918)*beta2_dot*s_alpha2*s_beta2) + T(0.000519918)*beta1_dot*c_beta1*gamma1_dot - T(0.000519918)*beta3_dot*c_beta3*gamma3_dot - gamma4_dot*(T(0.000519918)*alpha4_dot*c_alpha4*c_beta4 - T(0.000519918)*beta4_dot*s_alpha4*s_beta4);
+  const T t62 = T(0.000519918)*phi_dot;
+  const T t63 = T(0.000519918)*psi_dot*s_theta;
+  const T t64 = t62 - t63 + T(0.000519918)*alpha1_dot;
+  const T t65 = c_beta1*t64;
+  const T t66 = t62 - t63 - T(0.000519918)*alpha3_dot;
+  const T t67 = c_beta3*t66;
+  const T t68 = T(0.000519918)*beta4_dot;
+  const T t69 = t62 - t63;
+  const T t70 = c_alpha4*t69;
+  const T t71 = T(0.000519918)*beta2_dot;
+  const T t72 = c_alpha2*t69;
+  const T t73 = T(0.0137382340515)*s_beta4 + T(0.0137382340515)*c_beta1*s_alpha1 - T(0.0137382340515)*c_beta3*s_alpha3 - T(0.0137382340515)*s_beta2;
+  const T t74 = T(0.0137382340515)*c_alpha4*c_beta4 + T(0.0137382340515)*c_alpha1*c_beta1 + T(0.0137382340515)*c_alpha3*c_beta3 + T(0.0137382340515)*c_alpha2*c_beta2;
+  const T t75 = T(0.000519918)*c_phi*theta_dot;
+  const T t76 = T(0.000519918)*c_theta*psi_dot*s_phi;
+  const T t77 = t75 + t76;
+  const T t78 = T(0.000519918)*s_phi*theta_dot - T(0.000519918)*c_phi*c_theta*psi_dot;
   const T m_0_0 = T(2.75315);
   const T m_1_1 = T(2.75315);
   const T m_2_2 = T(2.75315);
@@ -1811,24 +1835,24 @@ inline void inverse_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
   const T m_15_15 = T(1.566595241);
   const T m_16_16 = T(0.003933947);
   const T m_17_17 = T(0.000519918);
-  const T h_0 = -(c_psi*t24 + s_psi*t25);
-  const T h_1 = c_psi*t25 - s_psi*t24;
-  const T h_2 = T(26.9991784475) - (c_theta*t22 - s_theta*t23);
-  const T h_3 = c_theta*(c_phi*t26 + s_phi*t27) - s_theta*t28 - (c_theta*(c_phi*(gamma3_dot*(t29 + T(0.000519918)*alpha3_dot*c_beta3*s_alpha3) + gamma4_dot*(T(0.000519918)*beta4_dot*c_alpha4*s_beta4 + t30) + gamma2_dot*(T(0.000519918)*beta2_dot*c_alpha2*s_beta2 + t31) + gamma1_dot*(T(0.000519918)*alpha1_dot*c_beta1*s_alpha1 + t32) + phi_dot*t33) + s_phi*(phi_dot*t34 + gamma3_dot*(t35 - T(0.000519918)*alpha3_dot*c_alpha3*c_beta3) + T(0.000519918)*beta4_dot*c_beta4*gamma4_dot - T(0.000519918)*beta2_dot*c_beta2*gamma2_dot + gamma1_dot*(T(0.000519918)*alpha1_dot*c_alpha1*c_beta1 - t36)) + theta_dot*t37) + s_theta*(t38 + theta_dot*(c_phi*t34 - s_phi*t33))) + c_theta*(c_phi*t43 - s_phi*t46) - s_theta*t49;
-  const T h_4 = -(c_phi*(gamma1_dot*(c_alpha1*t53 - t36) + gamma3_dot*(c_alpha3*t55 + t35) + c_beta4*gamma4_dot*(t56 + t58) - c_beta2*gamma2_dot*(t59 - t60)) - c_theta*psi_dot*t37 + s_phi*(gamma2_dot*(s_beta2*(t50 - t51 - T(0.000519918)*beta2_dot*c_alpha2) - t31) - (gamma3_dot*(t29 - c_beta3*s_alpha3*t54) + gamma4_dot*(t30 + s_beta4*(t50 - t51 + T(0.000519918)*beta4_dot*c_alpha4))) - gamma1_dot*(t32 + c_beta1*s_alpha1*t52)) + c_phi*t46 + s_phi*t43 + c_theta*(T(0.0137382340515)*s_beta1 + T(0.0137382340515)*c_beta2*s_alpha2 - T(0.0137382340515)*c_beta4*s_alpha4 - T(0.0137382340515)*s_beta3) - s_theta*(s_phi*t61 - c_phi*t62) - (c_phi*t27 - s_phi*t26));
-  const T h_5 = c_phi*(c_theta*psi_dot*t33 + theta_dot*t34) + t38 - s_phi*(theta_dot*t33 - c_theta*psi_dot*t34) + t49 - c_theta*(s_phi*t62 + c_phi*t61) + t28;
-  const T h_6 = -(c_beta1*c_theta*(T(0.0137382340515)*c_phi*s_alpha1 + T(0.0137382340515)*c_alpha1*s_phi) - c_beta1*gamma1_dot*(c_alpha1*t65 + T(0.000519918)*beta1_dot - s_alpha1*t66) - t48);
-  const T h_7 = -(c_theta*s_beta1*(T(0.0137382340515)*c_alpha1*c_phi - T(0.0137382340515)*s_alpha1*s_phi) + T(0.0137382340515)*c_beta1*s_theta + gamma1_dot*(t53 + s_beta1*(s_alpha1*t65 + c_alpha1*t66)));
-  const T h_8 = T(4.04e-06)*gamma1_dot*t39;
-  const T h_9 = -(c_beta2*(T(0.0137382340515)*c_phi*c_theta*s_alpha2 + T(0.0137382340515)*c_alpha2*s_theta) - t45 + c_beta2*gamma2_dot*(s_alpha2*t66 - t59 + t60));
-  const T h_10 = gamma2_dot*(s_beta2*(s_alpha2*t57 - c_alpha2*t66) - c_beta2*(t63 + t64 + T(0.000519918)*alpha2_dot)) - (c_theta*(T(0.0137382340515)*c_alpha2*c_phi*s_beta2 - T(0.0137382340515)*c_beta2*s_phi) - T(0.0137382340515)*s_alpha2*s_beta2*s_theta);
-  const T h_11 = T(4.04e-06)*gamma2_dot*t40;
-  const T h_12 = -(c_beta3*c_theta*(T(0.0137382340515)*c_phi*s_alpha3 - T(0.0137382340515)*c_alpha3*s_phi) - t47 + c_beta3*gamma3_dot*(c_alpha3*t65 + s_alpha3*t66 - T(0.000519918)*beta3_dot));
-  const T h_13 = -(c_theta*s_beta3*(T(0.0137382340515)*c_alpha3*c_phi + T(0.0137382340515)*s_alpha3*s_phi) - T(0.0137382340515)*c_beta3*s_theta - gamma3_dot*(s_beta3*(s_alpha3*t65 - c_alpha3*t66) + t55));
-  const T h_14 = T(4.04e-06)*gamma3_dot*t42;
-  const T h_15 = c_beta4*gamma4_dot*(t56 - s_alpha4*t66 + t58) + t44 - c_beta4*(T(0.0137382340515)*c_phi*c_theta*s_alpha4 - T(0.0137382340515)*c_alpha4*s_theta);
-  const T h_16 = -(gamma4_dot*(s_beta4*(s_alpha4*t57 + c_alpha4*t66) - c_beta4*(t63 - T(0.000519918)*alpha4_dot + t64)) + c_theta*(T(0.0137382340515)*c_alpha4*c_phi*s_beta4 + T(0.0137382340515)*c_beta4*s_phi) + T(0.0137382340515)*s_alpha4*s_beta4*s_theta);
-  const T h_17 = T(4.04e-06)*gamma4_dot*t41;
+  const T h_0 = -(c_psi*t28 - s_psi*t29);
+  const T h_1 = -(s_psi*t28 + c_psi*t29);
+  const T h_2 = T(26.9991784475) - (c_theta*t26 + s_theta*t27);
+  const T h_3 = (s_theta*t32 - c_theta*(s_phi*t35 - c_phi*t36)) + (c_theta*(c_phi*t45 - s_phi*t48) + s_theta*t51) - (c_theta*(c_phi*(gamma3_dot*(t52 + T(0.000519918)*alpha3_dot*c_beta3*s_alpha3) + gamma4_dot*(T(0.000519918)*beta4_dot*c_alpha4*s_beta4 + t53) + gamma2_dot*(T(0.000519918)*beta2_dot*c_alpha2*s_beta2 + t54) + gamma1_dot*(T(0.000519918)*alpha1_dot*c_beta1*s_alpha1 + t55) + phi_dot*t56) + s_phi*(phi_dot*t57 + gamma3_dot*(t58 - T(0.000519918)*alpha3_dot*c_alpha3*c_beta3) + T(0.000519918)*beta4_dot*c_beta4*gamma4_dot - T(0.000519918)*beta2_dot*c_beta2*gamma2_dot + gamma1_dot*(T(0.000519918)*alpha1_dot*c_alpha1*c_beta1 - t59)) + theta_dot*t60) + s_theta*(t61 + theta_dot*(c_phi*t57 - s_phi*t56)));
+  const T h_4 = -((s_phi*t36 + c_phi*t35) + c_phi*(gamma1_dot*(c_alpha1*t65 - t59) + gamma3_dot*(c_alpha3*t67 + t58) + c_beta4*gamma4_dot*(t68 + t70) - c_beta2*gamma2_dot*(t71 - t72)) - c_theta*psi_dot*t60 + s_phi*(gamma2_dot*(s_beta2*(t62 - t63 - T(0.000519918)*beta2_dot*c_alpha2) - t54) - (gamma3_dot*(t52 - c_beta3*s_alpha3*t66) + gamma4_dot*(t53 + s_beta4*(t62 - t63 + T(0.000519918)*beta4_dot*c_alpha4))) - gamma1_dot*(t55 + c_beta1*s_alpha1*t64)) + (c_phi*t48 + s_phi*t45) + c_theta*(T(0.0137382340515)*s_beta1 + T(0.0137382340515)*c_beta2*s_alpha2 - T(0.0137382340515)*c_beta4*s_alpha4 - T(0.0137382340515)*s_beta3) - s_theta*(s_phi*t73 - c_phi*t74));
+  const T h_5 = c_phi*(c_theta*psi_dot*t56 + theta_dot*t57) + t61 - s_phi*(theta_dot*t56 - c_theta*psi_dot*t57) - c_theta*(s_phi*t74 + c_phi*t73) - t51 - t32;
+  const T h_6 = -(c_beta1*c_theta*(T(0.0137382340515)*c_phi*s_alpha1 + T(0.0137382340515)*c_alpha1*s_phi) - c_beta1*gamma1_dot*(c_alpha1*t77 + T(0.000519918)*beta1_dot - s_alpha1*t78) - t50);
+  const T h_7 = -(c_theta*s_beta1*(T(0.0137382340515)*c_alpha1*c_phi - T(0.0137382340515)*s_alpha1*s_phi) + T(0.0137382340515)*c_beta1*s_theta + gamma1_dot*(t65 + s_beta1*(s_alpha1*t77 + c_alpha1*t78)));
+  const T h_8 = t39;
+  const T h_9 = -(c_beta2*(T(0.0137382340515)*c_phi*c_theta*s_alpha2 + T(0.0137382340515)*c_alpha2*s_theta) - t47 + c_beta2*gamma2_dot*(s_alpha2*t78 - t71 + t72));
+  const T h_10 = gamma2_dot*(s_beta2*(s_alpha2*t69 - c_alpha2*t78) - c_beta2*(t75 + t76 + T(0.000519918)*alpha2_dot)) - (c_theta*(T(0.0137382340515)*c_alpha2*c_phi*s_beta2 - T(0.0137382340515)*c_beta2*s_phi) - T(0.0137382340515)*s_alpha2*s_beta2*s_theta);
+  const T h_11 = t41;
+  const T h_12 = -(c_beta3*c_theta*(T(0.0137382340515)*c_phi*s_alpha3 - T(0.0137382340515)*c_alpha3*s_phi) + c_beta3*gamma3_dot*(c_alpha3*t77 + s_alpha3*t78 - T(0.000519918)*beta3_dot) - t49);
+  const T h_13 = -(c_theta*s_beta3*(T(0.0137382340515)*c_alpha3*c_phi + T(0.0137382340515)*s_alpha3*s_phi) - T(0.0137382340515)*c_beta3*s_theta - gamma3_dot*(s_beta3*(s_alpha3*t77 - c_alpha3*t78) + t67));
+  const T h_14 = t43;
+  const T h_15 = c_beta4*gamma4_dot*(t68 - s_alpha4*t78 + t70) + t46 - c_beta4*(T(0.0137382340515)*c_phi*c_theta*s_alpha4 - T(0.0137382340515)*c_alpha4*s_theta);
+  const T h_16 = -(gamma4_dot*(s_beta4*(s_alpha4*t69 + c_alpha4*t78) - c_beta4*(t75 - T(0.000519918)*alpha4_dot + t76)) + c_theta*(T(0.0137382340515)*c_alpha4*c_phi*s_beta4 + T(0.0137382340515)*c_beta4*s_phi) + T(0.0137382340515)*s_alpha4*s_beta4*s_theta);
+  const T h_17 = t37;
   tau[0] = h_0 + m_0_0*qdd[0];
   tau[1] = h_1 + m_1_1*qdd[1];
   tau[2] = h_2 + m_2_2*qdd[2];
@@ -1850,7 +1874,7 @@ inline void inverse_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
 }
 
 // qdd solving M(q) qdd = tau - h, h = C(q, qd) qd + f(q, qd) + d(q, qd) + g(q): M = L^T D L unrolled over M's structural nonzeros (the last coordinate eliminated first, as MuJoCo's mj_factorM), then two triangular solves
-// 950 operations (297 add, 631 mul, 18 div, 4 abs), 22 sin/cos, 67 temporaries, 21 off-diagonal factor entries, 0 fill-in
+// 902 operations (297 add, 583 mul, 18 div, 4 abs), 22 sin/cos, 79 temporaries, 21 off-diagonal factor entries, 0 fill-in
 template <typename T>
 inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const T* tau, T* qdd) {
   const T psi_dot = qd[k_psi];
@@ -1909,57 +1933,69 @@ inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
   const T t13 = T(1.566595241)*s_theta;
   const T t14 = T(1.566595241)*c_theta*s_phi;
   const T t15 = T(1.566595241)*c_phi;
-  const T t16 = gamma3_dot*gamma3_dot;
-  const T t17 = gamma1_dot*gamma1_dot;
-  const T t18 = gamma2_dot*gamma2_dot;
-  const T t19 = gamma4_dot*gamma4_dot;
-  const T t20 = T(9.14e-05)*c_alpha3*c_beta3*t16 + T(9.14e-05)*c_alpha1*c_beta1*t17 + T(9.14e-05)*c_alpha2*c_beta2*t18 + T(9.14e-05)*c_alpha4*c_beta4*t19;
-  const T t21 = T(9.14e-05)*s_beta4*t19 + T(9.14e-05)*c_beta1*s_alpha1*t17 - T(9.14e-05)*s_beta2*t18 - T(9.14e-05)*c_beta3*s_alpha3*t16;
-  const T t22 = c_phi*t20 - s_phi*t21;
-  const T t23 = T(9.14e-05)*s_beta1*t17 + T(9.14e-05)*c_beta2*s_alpha2*t18 - T(9.14e-05)*s_beta3*t16 - T(9.14e-05)*c_beta4*s_alpha4*t19;
-  const T t24 = s_theta*t22 + c_theta*t23;
-  const T t25 = c_phi*t21 + s_phi*t20;
-  const T t26 = T(3.7909978e-05)*c_beta2*s_alpha2*t18 + T(3.7909978e-05)*c_beta3*s_alpha3*t16 + T(3.7909978e-05)*c_beta4*s_alpha4*t19 + T(3.7909978e-05)*c_beta1*s_alpha1*t17;
-  const T t27 = T(3.7909978e-05)*c_alpha1*c_beta1*t17 - T(3.7909978e-05)*c_alpha3*c_beta3*t16;
-  const T t28 = T(3.7909978e-05)*c_alpha4*c_beta4*t19 - T(3.7909978e-05)*c_alpha2*c_beta2*t18;
-  const T t29 = T(0.000519918)*beta3_dot*c_alpha3*s_beta3;
-  const T t30 = T(0.000519918)*alpha4_dot*c_beta4*s_alpha4;
-  const T t31 = T(0.000519918)*alpha2_dot*c_beta2*s_alpha2;
-  const T t32 = T(0.000519918)*beta1_dot*c_alpha1*s_beta1;
-  const T t33 = T(0.000519918)*gamma4_dot*s_beta4 - T(0.000519918)*gamma2_dot*s_beta2 + T(0.000519918)*c_beta1*gamma1_dot*s_alpha1 - T(0.000519918)*c_beta3*gamma3_dot*s_alpha3;
-  const T t34 = T(0.000519918)*c_alpha1*c_beta1*gamma1_dot + T(0.000519918)*c_alpha4*c_beta4*gamma4_dot + T(0.000519918)*c_alpha2*c_beta2*gamma2_dot + T(0.000519918)*c_alpha3*c_beta3*gamma3_dot;
-  const T t35 = T(0.000519918)*beta3_dot*s_alpha3*s_beta3;
-  const T t36 = T(0.000519918)*beta1_dot*s_alpha1*s_beta1;
-  const T t37 = T(0.000519918)*gamma1_dot*s_beta1 + T(0.000519918)*c_beta2*gamma2_dot*s_alpha2 - T(0.000519918)*gamma3_dot*s_beta3 - T(0.000519918)*c_beta4*gamma4_dot*s_alpha4;
-  const T t38 = gamma2_dot*(T(0.000519918)*alpha2_dot*c_alpha2*c_beta2 - T(0.000519918)*beta2_dot*s_alpha2*s_beta2) + T(0.000519918)*beta1_dot*c_beta1*gamma1_dot - T(0.000519918)*beta3_dot*c_beta3*gamma3_dot - gamma4_dot*(T(0.000519918)*alpha4_dot*c_alpha4*c_beta4 - T(0.000519918)*beta4_dot*s_alpha4*s_beta4);
-  const T t39 = std::abs(gamma1_dot);
-  const T t40 = std::abs(gamma2_dot);
-  const T t41 = std::abs(gamma4_dot);
-  const T t42 = std::abs(gamma3_dot);
-  const T t43 = T(4.04e-06)*c_alpha1*c_beta1*gamma1_dot*t39 + T(4.04e-06)*c_alpha2*c_beta2*gamma2_dot*t40 + T(4.04e-06)*c_alpha4*c_beta4*gamma4_dot*t41 + T(4.04e-06)*c_alpha3*c_beta3*gamma3_dot*t42;
-  const T t44 = T(4.04e-06)*gamma4_dot*s_beta4*t41;
-  const T t45 = T(4.04e-06)*gamma2_dot*s_beta2*t40;
-  const T t46 = t44 + T(4.04e-06)*c_beta1*gamma1_dot*s_alpha1*t39 - t45 - T(4.04e-06)*c_beta3*gamma3_dot*s_alpha3*t42;
-  const T t47 = T(4.04e-06)*gamma3_dot*s_beta3*t42;
-  const T t48 = T(4.04e-06)*gamma1_dot*s_beta1*t39;
-  const T t49 = T(4.04e-06)*c_beta2*gamma2_dot*s_alpha2*t40 - t47 - T(4.04e-06)*c_beta4*gamma4_dot*s_alpha4*t41 + t48;
-  const T t50 = T(0.000519918)*phi_dot;
-  const T t51 = T(0.000519918)*psi_dot*s_theta;
-  const T t52 = t50 - t51 + T(0.000519918)*alpha1_dot;
-  const T t53 = c_beta1*t52;
-  const T t54 = t50 - t51 - T(0.000519918)*alpha3_dot;
-  const T t55 = c_beta3*t54;
-  const T t56 = T(0.000519918)*beta4_dot;
-  const T t57 = t50 - t51;
-  const T t58 = c_alpha4*t57;
-  const T t59 = T(0.000519918)*beta2_dot;
-  const T t60 = c_alpha2*t57;
-  const T t61 = T(0.0137382340515)*s_beta4 + T(0.0137382340515)*c_beta1*s_alpha1 - T(0.0137382340515)*c_beta3*s_alpha3 - T(0.0137382340515)*s_beta2;
-  const T t62 = T(0.0137382340515)*c_alpha4*c_beta4 + T(0.0137382340515)*c_alpha1*c_beta1 + T(0.0137382340515)*c_alpha3*c_beta3 + T(0.0137382340515)*c_alpha2*c_beta2;
-  const T t63 = T(0.000519918)*c_phi*theta_dot;
-  const T t64 = T(0.000519918)*c_theta*psi_dot*s_phi;
-  const T t65 = t63 + t64;
-  const T t66 = T(0.000519918)*s_phi*theta_dot - T(0.000519918)*c_phi*c_theta*psi_dot;
+  const T t16 = T(9.14e-05)*gamma2_dot*gamma2_dot;
+  const T t17 = T(9.14e-05)*gamma3_dot*gamma3_dot;
+  const T t18 = c_beta3*t17;
+  const T t19 = T(9.14e-05)*gamma1_dot*gamma1_dot;
+  const T t20 = c_beta1*t19;
+  const T t21 = T(9.14e-05)*gamma4_dot*gamma4_dot;
+  const T t22 = s_beta2*t16 + s_alpha3*t18 - s_alpha1*t20 - s_beta4*t21;
+  const T t23 = c_beta4*t21;
+  const T t24 = c_beta2*t16;
+  const T t25 = c_alpha4*t23 + c_alpha3*t18 + c_alpha1*t20 + c_alpha2*t24;
+  const T t26 = s_phi*t22 + c_phi*t25;
+  const T t27 = s_beta3*t17 + s_alpha4*t23 - s_alpha2*t24 - s_beta1*t19;
+  const T t28 = s_theta*t26 - c_theta*t27;
+  const T t29 = c_phi*t22 - s_phi*t25;
+  const T t30 = T(0.41477)*c_beta2*t16;
+  const T t31 = T(0.41477)*c_beta4*t21;
+  const T t32 = c_alpha2*t30 - c_alpha4*t31;
+  const T t33 = T(0.41477)*c_beta3*t17;
+  const T t34 = T(0.41477)*c_beta1*t19;
+  const T t35 = c_alpha3*t33 - c_alpha1*t34;
+  const T t36 = s_alpha1*t34 + s_alpha4*t31 + s_alpha2*t30 + s_alpha3*t33;
+  const T t37 = T(4.04e-06)*gamma4_dot*std::abs(gamma4_dot);
+  const T t38 = c_beta4*t37;
+  const T t39 = T(4.04e-06)*gamma1_dot*std::abs(gamma1_dot);
+  const T t40 = c_beta1*t39;
+  const T t41 = T(4.04e-06)*gamma2_dot*std::abs(gamma2_dot);
+  const T t42 = c_beta2*t41;
+  const T t43 = T(4.04e-06)*gamma3_dot*std::abs(gamma3_dot);
+  const T t44 = c_beta3*t43;
+  const T t45 = c_alpha4*t38 + c_alpha1*t40 + c_alpha2*t42 + c_alpha3*t44;
+  const T t46 = s_beta4*t37;
+  const T t47 = s_beta2*t41;
+  const T t48 = s_alpha1*t40 + t46 - s_alpha3*t44 - t47;
+  const T t49 = s_beta3*t43;
+  const T t50 = s_beta1*t39;
+  const T t51 = s_alpha4*t38 + t49 - s_alpha2*t42 - t50;
+  const T t52 = T(0.000519918)*beta3_dot*c_alpha3*s_beta3;
+  const T t53 = T(0.000519918)*alpha4_dot*c_beta4*s_alpha4;
+  const T t54 = T(0.000519918)*alpha2_dot*c_beta2*s_alpha2;
+  const T t55 = T(0.000519918)*beta1_dot*c_alpha1*s_beta1;
+  const T t56 = T(0.000519918)*gamma4_dot*s_beta4 - T(0.000519918)*gamma2_dot*s_beta2 + T(0.000519918)*c_beta1*gamma1_dot*s_alpha1 - T(0.000519918)*c_beta3*gamma3_dot*s_alpha3;
+  const T t57 = T(0.000519918)*c_alpha1*c_beta1*gamma1_dot + T(0.000519918)*c_alpha4*c_beta4*gamma4_dot + T(0.000519918)*c_alpha2*c_beta2*gamma2_dot + T(0.000519918)*c_alpha3*c_beta3*gamma3_dot;
+  const T t58 = T(0.000519918)*beta3_dot*s_alpha3*s_beta3;
+  const T t59 = T(0.000519918)*beta1_dot*s_alpha1*s_beta1;
+  const T t60 = T(0.000519918)*gamma1_dot*s_beta1 + T(0.000519918)*c_beta2*gamma2_dot*s_alpha2 - T(0.000519918)*gamma3_dot*s_beta3 - T(0.000519918)*c_beta4*gamma4_dot*s_alpha4;
+  const T t61 = gamma2_dot*(T(0.000519918)*alpha2_dot*c_alpha2*c_beta2 - T(0.000519918)*beta2_dot*s_alpha2*s_beta2) + T(0.000519918)*beta1_dot*c_beta1*gamma1_dot - T(0.000519918)*beta3_dot*c_beta3*gamma3_dot - gamma4_dot*(T(0.000519918)*alpha4_dot*c_alpha4*c_beta4 - T(0.000519918)*beta4_dot*s_alpha4*s_beta4);
+  const T t62 = T(0.000519918)*phi_dot;
+  const T t63 = T(0.000519918)*psi_dot*s_theta;
+  const T t64 = t62 - t63 + T(0.000519918)*alpha1_dot;
+  const T t65 = c_beta1*t64;
+  const T t66 = t62 - t63 - T(0.000519918)*alpha3_dot;
+  const T t67 = c_beta3*t66;
+  const T t68 = T(0.000519918)*beta4_dot;
+  const T t69 = t62 - t63;
+  const T t70 = c_alpha4*t69;
+  const T t71 = T(0.000519918)*beta2_dot;
+  const T t72 = c_alpha2*t69;
+  const T t73 = T(0.0137382340515)*s_beta4 + T(0.0137382340515)*c_beta1*s_alpha1 - T(0.0137382340515)*c_beta3*s_alpha3 - T(0.0137382340515)*s_beta2;
+  const T t74 = T(0.0137382340515)*c_alpha4*c_beta4 + T(0.0137382340515)*c_alpha1*c_beta1 + T(0.0137382340515)*c_alpha3*c_beta3 + T(0.0137382340515)*c_alpha2*c_beta2;
+  const T t75 = T(0.000519918)*c_phi*theta_dot;
+  const T t76 = T(0.000519918)*c_theta*psi_dot*s_phi;
+  const T t77 = t75 + t76;
+  const T t78 = T(0.000519918)*s_phi*theta_dot - T(0.000519918)*c_phi*c_theta*psi_dot;
   T a_0_0 = T(2.75315);
   T a_1_1 = T(2.75315);
   T a_2_2 = T(2.75315);
@@ -1999,24 +2035,24 @@ inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
   T a_15_15 = T(1.566595241);
   T a_16_16 = T(0.003933947);
   T a_17_17 = T(0.000519918);
-  const T h_0 = -(c_psi*t24 + s_psi*t25);
-  const T h_1 = c_psi*t25 - s_psi*t24;
-  const T h_2 = T(26.9991784475) - (c_theta*t22 - s_theta*t23);
-  const T h_3 = c_theta*(c_phi*t26 + s_phi*t27) - s_theta*t28 - (c_theta*(c_phi*(gamma3_dot*(t29 + T(0.000519918)*alpha3_dot*c_beta3*s_alpha3) + gamma4_dot*(T(0.000519918)*beta4_dot*c_alpha4*s_beta4 + t30) + gamma2_dot*(T(0.000519918)*beta2_dot*c_alpha2*s_beta2 + t31) + gamma1_dot*(T(0.000519918)*alpha1_dot*c_beta1*s_alpha1 + t32) + phi_dot*t33) + s_phi*(phi_dot*t34 + gamma3_dot*(t35 - T(0.000519918)*alpha3_dot*c_alpha3*c_beta3) + T(0.000519918)*beta4_dot*c_beta4*gamma4_dot - T(0.000519918)*beta2_dot*c_beta2*gamma2_dot + gamma1_dot*(T(0.000519918)*alpha1_dot*c_alpha1*c_beta1 - t36)) + theta_dot*t37) + s_theta*(t38 + theta_dot*(c_phi*t34 - s_phi*t33))) + c_theta*(c_phi*t43 - s_phi*t46) - s_theta*t49;
-  const T h_4 = -(c_phi*(gamma1_dot*(c_alpha1*t53 - t36) + gamma3_dot*(c_alpha3*t55 + t35) + c_beta4*gamma4_dot*(t56 + t58) - c_beta2*gamma2_dot*(t59 - t60)) - c_theta*psi_dot*t37 + s_phi*(gamma2_dot*(s_beta2*(t50 - t51 - T(0.000519918)*beta2_dot*c_alpha2) - t31) - (gamma3_dot*(t29 - c_beta3*s_alpha3*t54) + gamma4_dot*(t30 + s_beta4*(t50 - t51 + T(0.000519918)*beta4_dot*c_alpha4))) - gamma1_dot*(t32 + c_beta1*s_alpha1*t52)) + c_phi*t46 + s_phi*t43 + c_theta*(T(0.0137382340515)*s_beta1 + T(0.0137382340515)*c_beta2*s_alpha2 - T(0.0137382340515)*c_beta4*s_alpha4 - T(0.0137382340515)*s_beta3) - s_theta*(s_phi*t61 - c_phi*t62) - (c_phi*t27 - s_phi*t26));
-  const T h_5 = c_phi*(c_theta*psi_dot*t33 + theta_dot*t34) + t38 - s_phi*(theta_dot*t33 - c_theta*psi_dot*t34) + t49 - c_theta*(s_phi*t62 + c_phi*t61) + t28;
-  const T h_6 = -(c_beta1*c_theta*(T(0.0137382340515)*c_phi*s_alpha1 + T(0.0137382340515)*c_alpha1*s_phi) - c_beta1*gamma1_dot*(c_alpha1*t65 + T(0.000519918)*beta1_dot - s_alpha1*t66) - t48);
-  const T h_7 = -(c_theta*s_beta1*(T(0.0137382340515)*c_alpha1*c_phi - T(0.0137382340515)*s_alpha1*s_phi) + T(0.0137382340515)*c_beta1*s_theta + gamma1_dot*(t53 + s_beta1*(s_alpha1*t65 + c_alpha1*t66)));
-  const T h_8 = T(4.04e-06)*gamma1_dot*t39;
-  const T h_9 = -(c_beta2*(T(0.0137382340515)*c_phi*c_theta*s_alpha2 + T(0.0137382340515)*c_alpha2*s_theta) - t45 + c_beta2*gamma2_dot*(s_alpha2*t66 - t59 + t60));
-  const T h_10 = gamma2_dot*(s_beta2*(s_alpha2*t57 - c_alpha2*t66) - c_beta2*(t63 + t64 + T(0.000519918)*alpha2_dot)) - (c_theta*(T(0.0137382340515)*c_alpha2*c_phi*s_beta2 - T(0.0137382340515)*c_beta2*s_phi) - T(0.0137382340515)*s_alpha2*s_beta2*s_theta);
-  const T h_11 = T(4.04e-06)*gamma2_dot*t40;
-  const T h_12 = -(c_beta3*c_theta*(T(0.0137382340515)*c_phi*s_alpha3 - T(0.0137382340515)*c_alpha3*s_phi) - t47 + c_beta3*gamma3_dot*(c_alpha3*t65 + s_alpha3*t66 - T(0.000519918)*beta3_dot));
-  const T h_13 = -(c_theta*s_beta3*(T(0.0137382340515)*c_alpha3*c_phi + T(0.0137382340515)*s_alpha3*s_phi) - T(0.0137382340515)*c_beta3*s_theta - gamma3_dot*(s_beta3*(s_alpha3*t65 - c_alpha3*t66) + t55));
-  const T h_14 = T(4.04e-06)*gamma3_dot*t42;
-  const T h_15 = c_beta4*gamma4_dot*(t56 - s_alpha4*t66 + t58) + t44 - c_beta4*(T(0.0137382340515)*c_phi*c_theta*s_alpha4 - T(0.0137382340515)*c_alpha4*s_theta);
-  const T h_16 = -(gamma4_dot*(s_beta4*(s_alpha4*t57 + c_alpha4*t66) - c_beta4*(t63 - T(0.000519918)*alpha4_dot + t64)) + c_theta*(T(0.0137382340515)*c_alpha4*c_phi*s_beta4 + T(0.0137382340515)*c_beta4*s_phi) + T(0.0137382340515)*s_alpha4*s_beta4*s_theta);
-  const T h_17 = T(4.04e-06)*gamma4_dot*t41;
+  const T h_0 = -(c_psi*t28 - s_psi*t29);
+  const T h_1 = -(s_psi*t28 + c_psi*t29);
+  const T h_2 = T(26.9991784475) - (c_theta*t26 + s_theta*t27);
+  const T h_3 = (s_theta*t32 - c_theta*(s_phi*t35 - c_phi*t36)) + (c_theta*(c_phi*t45 - s_phi*t48) + s_theta*t51) - (c_theta*(c_phi*(gamma3_dot*(t52 + T(0.000519918)*alpha3_dot*c_beta3*s_alpha3) + gamma4_dot*(T(0.000519918)*beta4_dot*c_alpha4*s_beta4 + t53) + gamma2_dot*(T(0.000519918)*beta2_dot*c_alpha2*s_beta2 + t54) + gamma1_dot*(T(0.000519918)*alpha1_dot*c_beta1*s_alpha1 + t55) + phi_dot*t56) + s_phi*(phi_dot*t57 + gamma3_dot*(t58 - T(0.000519918)*alpha3_dot*c_alpha3*c_beta3) + T(0.000519918)*beta4_dot*c_beta4*gamma4_dot - T(0.000519918)*beta2_dot*c_beta2*gamma2_dot + gamma1_dot*(T(0.000519918)*alpha1_dot*c_alpha1*c_beta1 - t59)) + theta_dot*t60) + s_theta*(t61 + theta_dot*(c_phi*t57 - s_phi*t56)));
+  const T h_4 = -((s_phi*t36 + c_phi*t35) + c_phi*(gamma1_dot*(c_alpha1*t65 - t59) + gamma3_dot*(c_alpha3*t67 + t58) + c_beta4*gamma4_dot*(t68 + t70) - c_beta2*gamma2_dot*(t71 - t72)) - c_theta*psi_dot*t60 + s_phi*(gamma2_dot*(s_beta2*(t62 - t63 - T(0.000519918)*beta2_dot*c_alpha2) - t54) - (gamma3_dot*(t52 - c_beta3*s_alpha3*t66) + gamma4_dot*(t53 + s_beta4*(t62 - t63 + T(0.000519918)*beta4_dot*c_alpha4))) - gamma1_dot*(t55 + c_beta1*s_alpha1*t64)) + (c_phi*t48 + s_phi*t45) + c_theta*(T(0.0137382340515)*s_beta1 + T(0.0137382340515)*c_beta2*s_alpha2 - T(0.0137382340515)*c_beta4*s_alpha4 - T(0.0137382340515)*s_beta3) - s_theta*(s_phi*t73 - c_phi*t74));
+  const T h_5 = c_phi*(c_theta*psi_dot*t56 + theta_dot*t57) + t61 - s_phi*(theta_dot*t56 - c_theta*psi_dot*t57) - c_theta*(s_phi*t74 + c_phi*t73) - t51 - t32;
+  const T h_6 = -(c_beta1*c_theta*(T(0.0137382340515)*c_phi*s_alpha1 + T(0.0137382340515)*c_alpha1*s_phi) - c_beta1*gamma1_dot*(c_alpha1*t77 + T(0.000519918)*beta1_dot - s_alpha1*t78) - t50);
+  const T h_7 = -(c_theta*s_beta1*(T(0.0137382340515)*c_alpha1*c_phi - T(0.0137382340515)*s_alpha1*s_phi) + T(0.0137382340515)*c_beta1*s_theta + gamma1_dot*(t65 + s_beta1*(s_alpha1*t77 + c_alpha1*t78)));
+  const T h_8 = t39;
+  const T h_9 = -(c_beta2*(T(0.0137382340515)*c_phi*c_theta*s_alpha2 + T(0.0137382340515)*c_alpha2*s_theta) - t47 + c_beta2*gamma2_dot*(s_alpha2*t78 - t71 + t72));
+  const T h_10 = gamma2_dot*(s_beta2*(s_alpha2*t69 - c_alpha2*t78) - c_beta2*(t75 + t76 + T(0.000519918)*alpha2_dot)) - (c_theta*(T(0.0137382340515)*c_alpha2*c_phi*s_beta2 - T(0.0137382340515)*c_beta2*s_phi) - T(0.0137382340515)*s_alpha2*s_beta2*s_theta);
+  const T h_11 = t41;
+  const T h_12 = -(c_beta3*c_theta*(T(0.0137382340515)*c_phi*s_alpha3 - T(0.0137382340515)*c_alpha3*s_phi) + c_beta3*gamma3_dot*(c_alpha3*t77 + s_alpha3*t78 - T(0.000519918)*beta3_dot) - t49);
+  const T h_13 = -(c_theta*s_beta3*(T(0.0137382340515)*c_alpha3*c_phi + T(0.0137382340515)*s_alpha3*s_phi) - T(0.0137382340515)*c_beta3*s_theta - gamma3_dot*(s_beta3*(s_alpha3*t77 - c_alpha3*t78) + t67));
+  const T h_14 = t43;
+  const T h_15 = c_beta4*gamma4_dot*(t68 - s_alpha4*t78 + t70) + t46 - c_beta4*(T(0.0137382340515)*c_phi*c_theta*s_alpha4 - T(0.0137382340515)*c_alpha4*s_theta);
+  const T h_16 = -(gamma4_dot*(s_beta4*(s_alpha4*t69 + c_alpha4*t78) - c_beta4*(t75 - T(0.000519918)*alpha4_dot + t76)) + c_theta*(T(0.0137382340515)*c_alpha4*c_phi*s_beta4 + T(0.0137382340515)*c_beta4*s_phi) + T(0.0137382340515)*s_alpha4*s_beta4*s_theta);
+  const T h_17 = t37;
   const T inv_d_17 = T(1)/a_17_17;
   const T inv_d_16 = T(1)/a_16_16;
   const T l_16_3 = a_16_3*inv_d_16;

@@ -188,7 +188,7 @@ inline void sin_cos(const T (&x)[N], T (&s)[N], T (&c)[N]) {
 }
 
 // M(q), row-major n x n, symmetric positive definite, by the composite-rigid-body algorithm, expanded
-// 32 operations (12 add, 20 mul, 0 div, 0 abs), 4 sin/cos, 3 temporaries, 6 nonzero entries
+// 24 operations (10 add, 14 mul, 0 div, 0 abs), 4 sin/cos, 2 temporaries, 6 nonzero entries
 template <typename T>
 inline void mass_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T angles[2] = {q[k_beta1], q[k_gamma1]};
@@ -198,22 +198,21 @@ inline void mass_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* q
   const T c_beta1 = cos_angles[0];
   const T s_gamma1 = sin_angles[1];
   const T c_gamma1 = cos_angles[1];
-  const T t0 = s_gamma1*s_gamma1;
-  const T t1 = c_gamma1*c_gamma1;
-  const T t2 = T(6.710091e-07)*s_gamma1;
-  out[0] = c_beta1*(c_beta1*(T(5.7810049e-06)*t0 + T(0.19867841622725) + T(0.000516211)*t1) - s_beta1*(T(1.3420182e-06)*c_gamma1 - T(4.38e-07))) + T(1.368790129979397) + T(0.199898939619187)*s_beta1*s_beta1;
-  out[1] = -(c_beta1*(T(4.1687e-05) - T(0.0005104299951)*c_gamma1*s_gamma1) + s_beta1*(t2 + T(0.000328246764009)));
+  const T t0 = T(0.0005104299951)*s_gamma1*s_gamma1;
+  const T t1 = T(6.710091e-07)*s_gamma1;
+  out[0] = -(t0 - T(1.567984757206647) + s_beta1*(c_beta1*(T(1.3420182e-06)*c_gamma1 - T(4.38e-07)) - s_beta1*(t0 + T(0.000704312391937))));
+  out[1] = -(c_beta1*(T(4.1687e-05) - T(0.0005104299951)*c_gamma1*s_gamma1) + s_beta1*(t1 + T(0.000328246764009)));
   out[3] = out[1];
   out[2] = -(T(6.710091e-07)*c_beta1*c_gamma1 - T(0.0005199180049)*s_beta1);
   out[6] = out[2];
-  out[4] = T(5.7810049e-06)*t1 + T(0.000516211)*t0 + T(0.003974354612963);
-  out[5] = -t2;
+  out[4] = T(0.003980135617863) + t0;
+  out[5] = -t1;
   out[7] = out[5];
   out[8] = T(0.0005199180049);
 }
 
 // C(q, qd), row-major n x n (Christoffel factorization; gyroscopic terms in the slow speed's column), by the recursive Christoffel-consistent algorithm over the body tree, expanded
-// 118 operations (39 add, 79 mul, 0 div, 0 abs), 4 sin/cos, 15 temporaries, 8 nonzero entries
+// 75 operations (25 add, 50 mul, 0 div, 0 abs), 4 sin/cos, 9 temporaries, 8 nonzero entries
 template <typename T>
 inline void coriolis_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T alpha1_dot = qd[k_alpha1];
@@ -226,34 +225,28 @@ inline void coriolis_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const 
   const T c_beta1 = cos_angles[0];
   const T s_gamma1 = sin_angles[1];
   const T c_gamma1 = cos_angles[1];
-  const T t0 = T(6.710091e-07)*c_gamma1 - T(2.19e-07);
-  const T t1 = s_beta1*t0;
-  const T t2 = c_gamma1*c_gamma1;
-  const T t3 = s_gamma1*s_gamma1;
-  const T t4 = T(6.710091e-07)*t3;
-  const T t5 = T(6.710091e-07)*t2;
-  const T t6 = t4 + t5;
-  const T t7 = s_beta1*t1 - c_beta1*(s_beta1*(T(3.6345012e-05)*t2 - T(0.0004740849831)*t3 - T(0.000740657403937)) - c_beta1*(T(2.19e-07) - c_gamma1*t6));
-  const T t8 = T(6.710091e-07)*s_beta1;
-  const T t9 = t8 - T(0.0005104299951)*c_beta1*c_gamma1;
-  const T t10 = T(4.7440049e-06)*t3;
-  const T t11 = T(0.000515174)*t2;
-  const T t12 = alpha1_dot*t9;
-  const T t13 = T(6.710091e-07)*gamma1_dot;
-  const T t14 = T(6.710091e-07)*c_gamma1*s_beta1;
-  out[0] = beta1_dot*t7 + c_beta1*gamma1_dot*s_gamma1*t9;
-  out[1] = c_beta1*(alpha1_dot*(s_beta1*(T(0.001220523391937) - T(5.7810049e-06)*t3 - T(0.000516211)*t2) - c_beta1*t0) - (beta1_dot*(s_gamma1*t6 + T(0.000328246764009)) - gamma1_dot*(t10 + t11))) + s_beta1*(beta1_dot*(T(4.1687e-05) - T(0.0005104299951)*c_gamma1*s_gamma1) + alpha1_dot*t1);
-  out[2] = c_beta1*(s_gamma1*(t12 + T(4.7440049e-06)*beta1_dot*s_gamma1 + t13) + T(0.000515174)*beta1_dot*t2);
-  out[3] = -(gamma1_dot*(t14 + c_beta1*(T(4.7440049e-06)*t2 + T(0.000515174)*t3)) + alpha1_dot*t7);
-  out[4] = s_gamma1*(T(0.0005104299951)*c_gamma1*gamma1_dot + alpha1_dot*c_beta1*(t4 - T(6.710091e-07) + t5));
-  out[5] = -(c_gamma1*(alpha1_dot*(t8 + T(4.7440049e-06)*c_beta1*c_gamma1) + t13 - T(0.0005104299951)*beta1_dot*s_gamma1) + T(0.000515174)*alpha1_dot*c_beta1*t3);
-  out[6] = T(6.710091e-07)*beta1_dot*c_gamma1*s_beta1 - c_beta1*(s_gamma1*(t12 - T(0.000515174)*beta1_dot*s_gamma1) - T(4.7440049e-06)*beta1_dot*t2);
-  out[7] = -(T(0.0005104299951)*beta1_dot*c_gamma1*s_gamma1 - alpha1_dot*(t14 - c_beta1*(t10 + t11 - T(0.0005199180049))));
+  const T t0 = T(0.0005104299951)*s_gamma1*s_gamma1;
+  const T t1 = s_beta1*(s_beta1*(T(1.3420182e-06)*c_gamma1 - T(4.38e-07)) + c_beta1*(t0 + T(0.000704312391937))) - (T(6.710091e-07)*c_gamma1 - T(2.19e-07));
+  const T t2 = c_gamma1*(T(0.0005104299951) - T(0.0005104299951)*s_beta1*s_beta1) - T(6.710091e-07)*c_beta1*s_beta1;
+  const T t3 = alpha1_dot*t1;
+  const T t4 = T(6.710091e-07)*gamma1_dot - T(0.0005104299951)*beta1_dot*s_gamma1;
+  const T t5 = alpha1_dot*t2;
+  const T t6 = T(6.710091e-07)*c_gamma1*s_beta1;
+  const T t7 = t6 + c_beta1*(T(4.7440049e-06) + t0);
+  const T t8 = alpha1_dot*t7;
+  out[0] = beta1_dot*t1 - gamma1_dot*s_gamma1*t2;
+  out[1] = t3 + beta1_dot*(s_beta1*(T(4.1687e-05) - T(0.0005104299951)*c_gamma1*s_gamma1) - c_beta1*(T(6.710091e-07)*s_gamma1 + T(0.000328246764009))) - c_beta1*gamma1_dot*(t0 - T(0.000515174));
+  out[2] = T(0.000515174)*beta1_dot*c_beta1 + s_gamma1*(c_beta1*t4 - t5);
+  out[3] = -(gamma1_dot*t7 + t3);
+  out[4] = T(0.0005104299951)*c_gamma1*gamma1_dot*s_gamma1;
+  out[5] = -(c_gamma1*t4 + t8);
+  out[6] = s_gamma1*(t5 + T(0.0005104299951)*beta1_dot*c_beta1*s_gamma1) + beta1_dot*(t6 + T(4.7440049e-06)*c_beta1);
+  out[7] = -(T(0.0005104299951)*beta1_dot*c_gamma1*s_gamma1 - t8);
   out[8] = T(0);
 }
 
 // C(q, qd) qd, by the recursive Newton-Euler algorithm without gravity, expanded
-// 125 operations (43 add, 82 mul, 0 div, 0 abs), 4 sin/cos, 7 temporaries, 3 nonzero entries
+// 89 operations (30 add, 59 mul, 0 div, 0 abs), 4 sin/cos, 5 temporaries, 3 nonzero entries
 template <typename T>
 inline void coriolis_times_qd([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T alpha1_dot = qd[k_alpha1];
@@ -266,16 +259,14 @@ inline void coriolis_times_qd([[maybe_unused]] const T* q, [[maybe_unused]] cons
   const T c_beta1 = cos_angles[0];
   const T s_gamma1 = sin_angles[1];
   const T c_gamma1 = cos_angles[1];
-  const T t0 = c_gamma1*c_gamma1;
+  const T t0 = s_beta1*s_beta1;
   const T t1 = s_gamma1*s_gamma1;
-  const T t2 = T(6.57e-07)*t1 + T(6.57e-07)*t0 + T(1.40091e-08);
-  const T t3 = T(6.710091e-07)*t1;
-  const T t4 = T(6.710091e-07)*t0;
-  const T t5 = T(1.40091e-08)*t0 + T(1.40091e-08)*t1 - T(1.40091e-08);
-  const T t6 = T(6.710091e-07)*gamma1_dot*gamma1_dot;
-  out[0] = c_beta1*(beta1_dot*(gamma1_dot*(T(0.001030348)*t0 + T(9.4880098e-06)*t1) - beta1_dot*(s_gamma1*t2 + T(0.000328246764009)) - alpha1_dot*(c_beta1*(c_gamma1*(t3 + T(6.710091e-07) + t4) - T(4.38e-07)) - s_beta1*(T(0.002001232812774) - T(0.0005926080289)*t0 + T(0.0004282519613)*t1))) + s_gamma1*(alpha1_dot*(c_beta1*(alpha1_dot*c_beta1*t5 - T(0.0010208599902)*c_gamma1*gamma1_dot) + T(1.3420182e-06)*gamma1_dot*s_beta1) + t6)) + beta1_dot*s_beta1*(beta1_dot*(T(4.1687e-05) - T(0.0005104299951)*c_gamma1*s_gamma1) + alpha1_dot*s_beta1*(T(1.3420182e-06)*c_gamma1 - T(4.38e-07)));
-  out[1] = alpha1_dot*(c_beta1*(s_gamma1*(beta1_dot*(t3 - T(6.710091e-07) + t4) - T(0.001030348)*gamma1_dot*s_gamma1) - T(9.4880098e-06)*gamma1_dot*t0 + alpha1_dot*(c_beta1*(c_gamma1*t2 - T(2.19e-07)) + s_beta1*(T(3.6345012e-05)*t0 - T(0.0004740849831)*t1 - T(0.000740657403937)))) - s_beta1*(T(1.3420182e-06)*c_gamma1*gamma1_dot + alpha1_dot*s_beta1*(T(6.710091e-07)*c_gamma1 - T(2.19e-07)))) - c_gamma1*(beta1_dot*(beta1_dot*t5 - T(0.0010208599902)*gamma1_dot*s_gamma1) + t6);
-  out[2] = -(T(0.0005104299951)*c_gamma1*s_gamma1*beta1_dot*beta1_dot - alpha1_dot*(c_beta1*(beta1_dot*(T(0.0005199180049) - T(0.0005104299951)*t0 + T(0.0005104299951)*t1) - alpha1_dot*s_gamma1*(T(6.710091e-07)*s_beta1 - T(0.0005104299951)*c_beta1*c_gamma1)) + T(1.3420182e-06)*beta1_dot*c_gamma1*s_beta1));
+  const T t2 = T(0.0010208599902)*t1;
+  const T t3 = T(1.3420182e-06)*c_gamma1 - T(4.38e-07);
+  const T t4 = T(1.3420182e-06)*c_gamma1*s_beta1;
+  out[0] = -(gamma1_dot*s_gamma1*(alpha1_dot*(c_gamma1*(T(0.0010208599902) - T(0.0010208599902)*t0) - T(1.3420182e-06)*c_beta1*s_beta1) - T(6.710091e-07)*c_beta1*gamma1_dot) - beta1_dot*(beta1_dot*(s_beta1*(T(4.1687e-05) - T(0.0005104299951)*c_gamma1*s_gamma1) - c_beta1*(T(6.710091e-07)*s_gamma1 + T(0.000328246764009))) + c_beta1*gamma1_dot*(T(0.001030348) - t2) + alpha1_dot*(s_beta1*(c_beta1*(T(0.001408624783874) + t2) + s_beta1*(T(2.6840364e-06)*c_gamma1 - T(8.76e-07))) - t3)));
+  out[1] = -(alpha1_dot*(gamma1_dot*(c_beta1*(T(9.4880098e-06) + t2) + t4) + alpha1_dot*(s_beta1*(s_beta1*t3 + c_beta1*(T(0.0005104299951)*t1 + T(0.000704312391937))) - (T(6.710091e-07)*c_gamma1 - T(2.19e-07)))) - c_gamma1*gamma1_dot*(T(0.0010208599902)*beta1_dot*s_gamma1 - T(6.710091e-07)*gamma1_dot));
+  out[2] = alpha1_dot*(beta1_dot*(T(9.4880098e-06)*c_beta1 + t4) + s_gamma1*(T(0.0010208599902)*beta1_dot*c_beta1*s_gamma1 + alpha1_dot*(c_gamma1*(T(0.0005104299951) - T(0.0005104299951)*t0) - T(6.710091e-07)*c_beta1*s_beta1))) - T(0.0005104299951)*c_gamma1*s_gamma1*beta1_dot*beta1_dot;
 }
 
 // f(q, qd): minus the generalized force of the propeller thrusts, by a backward pass of the propellers' wrenches
@@ -303,7 +294,7 @@ inline void drag([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* o
 }
 
 // g(q) = dU/dq, by the recursive Newton-Euler algorithm at rest, expanded
-// 33 operations (10 add, 23 mul, 0 div, 0 abs), 6 sin/cos, 2 temporaries, 3 nonzero entries
+// 21 operations (6 add, 15 mul, 0 div, 0 abs), 6 sin/cos, 0 temporaries, 3 nonzero entries
 template <typename T>
 inline void gravity([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T angles[3] = {q[k_alpha1], q[k_beta1], q[k_gamma1]};
@@ -315,15 +306,13 @@ inline void gravity([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T
   const T c_beta1 = cos_angles[1];
   const T s_gamma1 = sin_angles[2];
   const T c_gamma1 = cos_angles[2];
-  const T t0 = T(0.0137382340515)*c_gamma1*c_gamma1 + T(0.002745831599385) + T(0.0137382340515)*s_gamma1*s_gamma1;
-  const T t1 = T(0.025101657377055) + T(4.8052585e-06)*s_gamma1;
-  out[0] = s_alpha1*(T(4.8052585e-06)*c_gamma1*s_beta1 + T(3.3265137465e-05) - c_beta1*t0) + c_alpha1*(c_beta1*c_beta1*t1 + T(0.16186815890469) + s_beta1*s_beta1*t1);
-  out[1] = -c_alpha1*(s_beta1*t0 + T(4.8052585e-06)*c_beta1*c_gamma1);
+  out[0] = c_alpha1*(T(0.186969816281745) + T(4.8052585e-06)*s_gamma1) + s_alpha1*(T(4.8052585e-06)*c_gamma1*s_beta1 - T(0.016484065650885)*c_beta1 + T(3.3265137465e-05));
+  out[1] = -c_alpha1*(T(0.016484065650885)*s_beta1 + T(4.8052585e-06)*c_beta1*c_gamma1);
   out[2] = T(4.8052585e-06)*c_gamma1*s_alpha1 + T(4.8052585e-06)*c_alpha1*s_beta1*s_gamma1;
 }
 
 // M(q) (row-major n x n) and bias = C(q, qd) qd + g(q) (MuJoCo's qfrc_bias) in one pass: one CSE over both
-// 225 operations (87 add, 138 mul, 0 div, 0 abs), 6 sin/cos, 33 temporaries, 9 nonzero entries
+// 217 operations (85 add, 132 mul, 0 div, 0 abs), 6 sin/cos, 32 temporaries, 9 nonzero entries
 template <typename T>
 inline void dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* M, T* bias) {
   const T alpha1_dot = qd[k_alpha1];
@@ -338,51 +327,50 @@ inline void dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, 
   const T c_beta1 = cos_angles[1];
   const T s_gamma1 = sin_angles[2];
   const T c_gamma1 = cos_angles[2];
-  const T t0 = s_gamma1*s_gamma1;
-  const T t1 = c_gamma1*c_gamma1;
-  const T t2 = T(6.710091e-07)*s_gamma1;
-  const T t3 = T(9.80665)*c_alpha1;
-  const T t4 = alpha1_dot*alpha1_dot;
-  const T t5 = alpha1_dot*s_beta1;
-  const T t6 = alpha1_dot*c_beta1;
-  const T t7 = T(4.1687e-05)*t6;
-  const T t8 = T(0.000324996)*t5;
-  const T t9 = T(2.19e-07)*t6;
-  const T t10 = T(0.000324996)*beta1_dot;
-  const T t11 = T(0.0002799969)*beta1_dot - T(0.0025596567)*t5;
-  const T t12 = c_beta1*t3;
-  const T t13 = t6*t6;
-  const T t14 = beta1_dot*t5;
-  const T t15 = s_gamma1*t6 - beta1_dot*c_gamma1;
-  const T t16 = c_gamma1*t14 + gamma1_dot*t15;
-  const T t17 = beta1_dot*t6;
-  const T t18 = c_gamma1*t6 + beta1_dot*s_gamma1;
-  const T t19 = gamma1_dot + t5;
-  const T t20 = T(0.000516211)*t16 + T(6.57e-07)*t17 - t15*(T(6.57e-07)*t18 - T(0.000514137)*t19);
-  const T t21 = T(9.80665)*s_alpha1;
-  const T t22 = gamma1_dot*t18 - s_gamma1*t14;
-  const T t23 = T(6.57e-07)*t19;
-  const T t24 = T(5.781e-06)*t22 + T(1e-05)*(T(4.9e-07)*t22 - T(0.049)*(T(0.02859)*t13 - t12 + T(0.02859)*beta1_dot*beta1_dot) + T(4.9e-07)*t18*t19) - T(6.57e-07)*t18*t18 + (t23 + T(3.707e-06)*t18)*t19;
-  const T t25 = T(0.02859)*beta1_dot*t5 + T(0.02859)*t14 + t21;
-  const T t26 = s_beta1*t3;
-  const T t27 = T(0.02859)*t6*t5;
-  const T t28 = T(4.9e-07)*t17 + T(0.049)*(c_gamma1*t25 + s_gamma1*(t26 - t27)) - T(4.9e-07)*t15*t18;
-  const T t29 = T(0.049)*(c_gamma1*(t27 - t26) + s_gamma1*t25) - T(4.9e-07)*t15*t15 - T(4.9e-07)*t19*t19;
-  const T t30 = T(2.19e-07)*t5 - T(4.1687e-05)*beta1_dot;
-  const T t31 = T(0.0025596567)*t17 + T(0.22047)*t26 - t6*(T(0.0025596567)*beta1_dot + T(0.0002799969)*t5);
-  const T t32 = (t23 - T(0.00051043)*t18)*t15 - (T(6.57e-07)*t16 + T(1e-05)*t28 + T(0.000519918)*t17);
-  M[0] = c_beta1*(c_beta1*(T(5.7810049e-06)*t0 + T(0.19867841622725) + T(0.000516211)*t1) - s_beta1*(T(1.3420182e-06)*c_gamma1 - T(4.38e-07))) + T(1.368790129979397) + T(0.199898939619187)*s_beta1*s_beta1;
-  M[1] = -(c_beta1*(T(4.1687e-05) - T(0.0005104299951)*c_gamma1*s_gamma1) + s_beta1*(t2 + T(0.000328246764009)));
+  const T t0 = T(0.0005104299951)*s_gamma1*s_gamma1;
+  const T t1 = T(6.710091e-07)*s_gamma1;
+  const T t2 = T(9.80665)*c_alpha1;
+  const T t3 = alpha1_dot*alpha1_dot;
+  const T t4 = alpha1_dot*s_beta1;
+  const T t5 = alpha1_dot*c_beta1;
+  const T t6 = T(4.1687e-05)*t5;
+  const T t7 = T(0.000324996)*t4;
+  const T t8 = T(2.19e-07)*t5;
+  const T t9 = T(0.000324996)*beta1_dot;
+  const T t10 = T(0.0002799969)*beta1_dot - T(0.0025596567)*t4;
+  const T t11 = c_beta1*t2;
+  const T t12 = t5*t5;
+  const T t13 = beta1_dot*t4;
+  const T t14 = s_gamma1*t5 - beta1_dot*c_gamma1;
+  const T t15 = c_gamma1*t13 + gamma1_dot*t14;
+  const T t16 = beta1_dot*t5;
+  const T t17 = c_gamma1*t5 + beta1_dot*s_gamma1;
+  const T t18 = gamma1_dot + t4;
+  const T t19 = T(0.000516211)*t15 + T(6.57e-07)*t16 - t14*(T(6.57e-07)*t17 - T(0.000514137)*t18);
+  const T t20 = T(9.80665)*s_alpha1;
+  const T t21 = gamma1_dot*t17 - s_gamma1*t13;
+  const T t22 = T(6.57e-07)*t18;
+  const T t23 = T(5.781e-06)*t21 + T(1e-05)*(T(4.9e-07)*t21 - T(0.049)*(T(0.02859)*t12 - t11 + T(0.02859)*beta1_dot*beta1_dot) + T(4.9e-07)*t17*t18) - T(6.57e-07)*t17*t17 + (t22 + T(3.707e-06)*t17)*t18;
+  const T t24 = T(0.02859)*beta1_dot*t4 + T(0.02859)*t13 + t20;
+  const T t25 = s_beta1*t2;
+  const T t26 = T(0.02859)*t5*t4;
+  const T t27 = T(4.9e-07)*t16 + T(0.049)*(c_gamma1*t24 + s_gamma1*(t25 - t26)) - T(4.9e-07)*t14*t17;
+  const T t28 = T(0.049)*(c_gamma1*(t26 - t25) + s_gamma1*t24) - T(4.9e-07)*t14*t14 - T(4.9e-07)*t18*t18;
+  const T t29 = T(2.19e-07)*t4 - T(4.1687e-05)*beta1_dot;
+  const T t30 = T(0.0025596567)*t16 + T(0.22047)*t25 - t5*(T(0.0025596567)*beta1_dot + T(0.0002799969)*t4);
+  const T t31 = (t22 - T(0.00051043)*t17)*t14 - (T(6.57e-07)*t15 + T(1e-05)*t27 + T(0.000519918)*t16);
+  M[0] = -(t0 - T(1.567984757206647) + s_beta1*(c_beta1*(T(1.3420182e-06)*c_gamma1 - T(4.38e-07)) - s_beta1*(t0 + T(0.000704312391937))));
+  M[1] = -(c_beta1*(T(4.1687e-05) - T(0.0005104299951)*c_gamma1*s_gamma1) + s_beta1*(t1 + T(0.000328246764009)));
   M[3] = M[1];
   M[2] = -(T(6.710091e-07)*c_beta1*c_gamma1 - T(0.0005199180049)*s_beta1);
   M[6] = M[2];
-  M[4] = T(5.7810049e-06)*t1 + T(0.000516211)*t0 + T(0.003974354612963);
-  M[5] = -t2;
+  M[4] = T(0.003980135617863) + t0;
+  M[5] = -t1;
   M[7] = M[5];
   M[8] = T(0.0005199180049);
-  bias[0] = T(0.04866)*(T(0.33921)*t3 + T(3.3921e-06)*t4) + c_beta1*(t5*(t7 + t8 + T(0.195415357)*beta1_dot) + beta1_dot*(t9 - t10) - (T(0.01161)*(beta1_dot*t11 - (T(0.22047)*t12 - T(0.0002799969)*t13 - T(0.0025596567)*t14)) + c_gamma1*t20 + T(0.00127)*(T(0.22047)*t21 + T(0.0002799969)*t14 - T(0.0025596567)*t13 + t11*t5) - s_gamma1*t24 + T(0.02859)*(c_gamma1*t28 + s_gamma1*t29) + T(0.198608291)*t14 - T(2.19e-07)*t17)) - s_beta1*(t6*(T(0.194674344)*beta1_dot + t7 + t8) + beta1_dot*t30 + T(2.19e-07)*t14 - T(0.01161)*t31 + t32 - T(0.199349304)*t17) - T(1e-05)*(T(0.0165059586)*t4 - T(0.33921)*t21);
-  bias[1] = -(T(0.000324996)*t17 - T(4.1687e-05)*t14 + s_gamma1*t20 + T(0.00127)*t31 - T(0.02859)*(c_gamma1*t29 - s_gamma1*t28) + c_gamma1*t24 - t30*t5 + t6*(t9 - t10 + T(0.000741013)*t5));
-  bias[2] = -t32;
+  bias[0] = T(0.04866)*(T(0.33921)*t2 + T(3.3921e-06)*t3) + c_beta1*(t4*(t6 + t7 + T(0.195415357)*beta1_dot) + beta1_dot*(t8 - t9) - (T(0.01161)*(beta1_dot*t10 - (T(0.22047)*t11 - T(0.0002799969)*t12 - T(0.0025596567)*t13)) + c_gamma1*t19 + T(0.00127)*(T(0.22047)*t20 + T(0.0002799969)*t13 - T(0.0025596567)*t12 + t10*t4) - s_gamma1*t23 + T(0.02859)*(c_gamma1*t27 + s_gamma1*t28) + T(0.198608291)*t13 - T(2.19e-07)*t16)) - s_beta1*(t5*(T(0.194674344)*beta1_dot + t6 + t7) + beta1_dot*t29 + T(2.19e-07)*t13 - T(0.01161)*t30 + t31 - T(0.199349304)*t16) - T(1e-05)*(T(0.0165059586)*t3 - T(0.33921)*t20);
+  bias[1] = -(T(0.000324996)*t16 - T(4.1687e-05)*t13 + s_gamma1*t19 + T(0.00127)*t30 - T(0.02859)*(c_gamma1*t28 - s_gamma1*t27) + c_gamma1*t23 - t29*t4 + t5*(t8 - t9 + T(0.000741013)*t4));
+  bias[2] = -t31;
 }
 
 // tau = M(q) qdd + C(q, qd) qd + f(q, qd) + d(q, qd) + g(q) by the recursive Newton-Euler algorithm over the body tree
@@ -443,7 +431,7 @@ inline void inverse_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
 }
 
 // qdd solving M(q) qdd = tau - h, h = C(q, qd) qd + f(q, qd) + d(q, qd) + g(q): M = L^T D L unrolled over M's structural nonzeros (the last coordinate eliminated first, as MuJoCo's mj_factorM), then two triangular solves
-// 263 operations (102 add, 157 mul, 3 div, 1 abs), 6 sin/cos, 34 temporaries, 3 off-diagonal factor entries, 0 fill-in
+// 255 operations (100 add, 151 mul, 3 div, 1 abs), 6 sin/cos, 33 temporaries, 3 off-diagonal factor entries, 0 fill-in
 template <typename T>
 inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const T* tau, T* qdd) {
   const T alpha1_dot = qd[k_alpha1];
@@ -458,49 +446,48 @@ inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
   const T c_beta1 = cos_angles[1];
   const T s_gamma1 = sin_angles[2];
   const T c_gamma1 = cos_angles[2];
-  const T t0 = s_gamma1*s_gamma1;
-  const T t1 = c_gamma1*c_gamma1;
-  const T t2 = T(6.710091e-07)*s_gamma1;
-  const T t3 = T(9.80665)*c_alpha1;
-  const T t4 = alpha1_dot*alpha1_dot;
-  const T t5 = alpha1_dot*s_beta1;
-  const T t6 = alpha1_dot*c_beta1;
-  const T t7 = T(4.1687e-05)*t6;
-  const T t8 = T(0.000324996)*t5;
-  const T t9 = T(2.19e-07)*t6;
-  const T t10 = T(0.000324996)*beta1_dot;
-  const T t11 = T(0.0002799969)*beta1_dot - T(0.0025596567)*t5;
-  const T t12 = c_beta1*t3;
-  const T t13 = t6*t6;
-  const T t14 = beta1_dot*t5;
-  const T t15 = s_gamma1*t6 - beta1_dot*c_gamma1;
-  const T t16 = c_gamma1*t14 + gamma1_dot*t15;
-  const T t17 = beta1_dot*t6;
-  const T t18 = c_gamma1*t6 + beta1_dot*s_gamma1;
-  const T t19 = gamma1_dot + t5;
-  const T t20 = T(0.000516211)*t16 + T(6.57e-07)*t17 - t15*(T(6.57e-07)*t18 - T(0.000514137)*t19);
-  const T t21 = T(9.80665)*s_alpha1;
-  const T t22 = gamma1_dot*t18 - s_gamma1*t14;
-  const T t23 = T(6.57e-07)*t19;
-  const T t24 = T(5.781e-06)*t22 + T(1e-05)*(T(4.9e-07)*t22 - T(0.049)*(T(0.02859)*t13 - t12 + T(0.02859)*beta1_dot*beta1_dot) + T(4.9e-07)*t18*t19) - T(6.57e-07)*t18*t18 + (t23 + T(3.707e-06)*t18)*t19;
-  const T t25 = T(0.02859)*beta1_dot*t5 + T(0.02859)*t14 + t21;
-  const T t26 = s_beta1*t3;
-  const T t27 = T(0.02859)*t6*t5;
-  const T t28 = T(4.9e-07)*t17 + T(0.049)*(c_gamma1*t25 + s_gamma1*(t26 - t27)) - T(4.9e-07)*t15*t18;
-  const T t29 = T(0.049)*(c_gamma1*(t27 - t26) + s_gamma1*t25) - T(4.9e-07)*t15*t15 - T(4.9e-07)*t19*t19;
-  const T t30 = T(2.19e-07)*t5 - T(4.1687e-05)*beta1_dot;
-  const T t31 = T(0.0025596567)*t17 + T(0.22047)*t26 - t6*(T(0.0025596567)*beta1_dot + T(0.0002799969)*t5);
-  const T t32 = (t23 - T(0.00051043)*t18)*t15 - (T(6.57e-07)*t16 + T(1e-05)*t28 + T(0.000519918)*t17);
-  const T t33 = T(4.04e-06)*gamma1_dot*std::abs(gamma1_dot);
-  T a_0_0 = c_beta1*(c_beta1*(T(5.7810049e-06)*t0 + T(0.19867841622725) + T(0.000516211)*t1) - s_beta1*(T(1.3420182e-06)*c_gamma1 - T(4.38e-07))) + T(1.368790129979397) + T(0.199898939619187)*s_beta1*s_beta1;
-  T a_1_0 = -(c_beta1*(T(4.1687e-05) - T(0.0005104299951)*c_gamma1*s_gamma1) + s_beta1*(t2 + T(0.000328246764009)));
+  const T t0 = T(0.0005104299951)*s_gamma1*s_gamma1;
+  const T t1 = T(6.710091e-07)*s_gamma1;
+  const T t2 = T(9.80665)*c_alpha1;
+  const T t3 = alpha1_dot*alpha1_dot;
+  const T t4 = alpha1_dot*s_beta1;
+  const T t5 = alpha1_dot*c_beta1;
+  const T t6 = T(4.1687e-05)*t5;
+  const T t7 = T(0.000324996)*t4;
+  const T t8 = T(2.19e-07)*t5;
+  const T t9 = T(0.000324996)*beta1_dot;
+  const T t10 = T(0.0002799969)*beta1_dot - T(0.0025596567)*t4;
+  const T t11 = c_beta1*t2;
+  const T t12 = t5*t5;
+  const T t13 = beta1_dot*t4;
+  const T t14 = s_gamma1*t5 - beta1_dot*c_gamma1;
+  const T t15 = c_gamma1*t13 + gamma1_dot*t14;
+  const T t16 = beta1_dot*t5;
+  const T t17 = c_gamma1*t5 + beta1_dot*s_gamma1;
+  const T t18 = gamma1_dot + t4;
+  const T t19 = T(0.000516211)*t15 + T(6.57e-07)*t16 - t14*(T(6.57e-07)*t17 - T(0.000514137)*t18);
+  const T t20 = T(9.80665)*s_alpha1;
+  const T t21 = gamma1_dot*t17 - s_gamma1*t13;
+  const T t22 = T(6.57e-07)*t18;
+  const T t23 = T(5.781e-06)*t21 + T(1e-05)*(T(4.9e-07)*t21 - T(0.049)*(T(0.02859)*t12 - t11 + T(0.02859)*beta1_dot*beta1_dot) + T(4.9e-07)*t17*t18) - T(6.57e-07)*t17*t17 + (t22 + T(3.707e-06)*t17)*t18;
+  const T t24 = T(0.02859)*beta1_dot*t4 + T(0.02859)*t13 + t20;
+  const T t25 = s_beta1*t2;
+  const T t26 = T(0.02859)*t5*t4;
+  const T t27 = T(4.9e-07)*t16 + T(0.049)*(c_gamma1*t24 + s_gamma1*(t25 - t26)) - T(4.9e-07)*t14*t17;
+  const T t28 = T(0.049)*(c_gamma1*(t26 - t25) + s_gamma1*t24) - T(4.9e-07)*t14*t14 - T(4.9e-07)*t18*t18;
+  const T t29 = T(2.19e-07)*t4 - T(4.1687e-05)*beta1_dot;
+  const T t30 = T(0.0025596567)*t16 + T(0.22047)*t25 - t5*(T(0.0025596567)*beta1_dot + T(0.0002799969)*t4);
+  const T t31 = (t22 - T(0.00051043)*t17)*t14 - (T(6.57e-07)*t15 + T(1e-05)*t27 + T(0.000519918)*t16);
+  const T t32 = T(4.04e-06)*gamma1_dot*std::abs(gamma1_dot);
+  T a_0_0 = -(t0 - T(1.567984757206647) + s_beta1*(c_beta1*(T(1.3420182e-06)*c_gamma1 - T(4.38e-07)) - s_beta1*(t0 + T(0.000704312391937))));
+  T a_1_0 = -(c_beta1*(T(4.1687e-05) - T(0.0005104299951)*c_gamma1*s_gamma1) + s_beta1*(t1 + T(0.000328246764009)));
   T a_2_0 = -(T(6.710091e-07)*c_beta1*c_gamma1 - T(0.0005199180049)*s_beta1);
-  T a_1_1 = T(5.7810049e-06)*t1 + T(0.000516211)*t0 + T(0.003974354612963);
-  T a_2_1 = -t2;
+  T a_1_1 = T(0.003980135617863) + t0;
+  T a_2_1 = -t1;
   T a_2_2 = T(0.0005199180049);
-  const T h_0 = T(0.04866)*(T(0.33921)*t3 + T(3.3921e-06)*t4) + c_beta1*(t5*(t7 + t8 + T(0.195415357)*beta1_dot) + beta1_dot*(t9 - t10) - (T(0.01161)*(beta1_dot*t11 - (T(0.22047)*t12 - T(0.0002799969)*t13 - T(0.0025596567)*t14)) + c_gamma1*t20 + T(0.00127)*(T(0.22047)*t21 + T(0.0002799969)*t14 - T(0.0025596567)*t13 + t11*t5) - s_gamma1*t24 + T(0.02859)*(c_gamma1*t28 + s_gamma1*t29) + T(0.198608291)*t14 - T(2.19e-07)*t17)) - s_beta1*(t6*(T(0.194674344)*beta1_dot + t7 + t8) + beta1_dot*t30 + T(2.19e-07)*t14 - T(0.01161)*t31 + t32 - T(0.199349304)*t17) - T(1e-05)*(T(0.0165059586)*t4 - T(0.33921)*t21) + s_beta1*t33;
-  const T h_1 = -(T(0.000324996)*t17 - T(4.1687e-05)*t14 + s_gamma1*t20 + T(0.00127)*t31 - T(0.02859)*(c_gamma1*t29 - s_gamma1*t28) + c_gamma1*t24 - t30*t5 + t6*(t9 - t10 + T(0.000741013)*t5));
-  const T h_2 = -(t32 - t33);
+  const T h_0 = T(0.04866)*(T(0.33921)*t2 + T(3.3921e-06)*t3) + c_beta1*(t4*(t6 + t7 + T(0.195415357)*beta1_dot) + beta1_dot*(t8 - t9) - (T(0.01161)*(beta1_dot*t10 - (T(0.22047)*t11 - T(0.0002799969)*t12 - T(0.0025596567)*t13)) + c_gamma1*t19 + T(0.00127)*(T(0.22047)*t20 + T(0.0002799969)*t13 - T(0.0025596567)*t12 + t10*t4) - s_gamma1*t23 + T(0.02859)*(c_gamma1*t27 + s_gamma1*t28) + T(0.198608291)*t13 - T(2.19e-07)*t16)) - s_beta1*(t5*(T(0.194674344)*beta1_dot + t6 + t7) + beta1_dot*t29 + T(2.19e-07)*t13 - T(0.01161)*t30 + t31 - T(0.199349304)*t16) - T(1e-05)*(T(0.0165059586)*t3 - T(0.33921)*t20) + s_beta1*t32;
+  const T h_1 = -(T(0.000324996)*t16 - T(4.1687e-05)*t13 + s_gamma1*t19 + T(0.00127)*t30 - T(0.02859)*(c_gamma1*t28 - s_gamma1*t27) + c_gamma1*t23 - t29*t4 + t5*(t8 - t9 + T(0.000741013)*t4));
+  const T h_2 = -(t31 - t32);
   const T inv_d_2 = T(1)/a_2_2;
   const T l_2_0 = a_2_0*inv_d_2;
   const T l_2_1 = a_2_1*inv_d_2;

@@ -187,8 +187,8 @@ inline void sin_cos(const T (&x)[N], T (&s)[N], T (&c)[N]) {
   for (int i = 0; i < N; ++i) sin_cos(x[i], s[i], c[i]);
 }
 
-// M(q), row-major n x n, symmetric positive definite, by the composite-rigid-body algorithm
-// 20 operations (6 add, 14 mul, 0 div, 0 abs), 4 sin/cos, 2 temporaries, 5 nonzero entries
+// M(q), row-major n x n, symmetric positive definite, by the composite-rigid-body algorithm, expanded
+// 12 operations (4 add, 8 mul, 0 div, 0 abs), 4 sin/cos, 1 temporaries, 5 nonzero entries
 template <typename T>
 inline void mass_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T angles[2] = {q[k_beta1], q[k_gamma1]};
@@ -198,21 +198,20 @@ inline void mass_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* q
   const T c_beta1 = cos_angles[0];
   const T s_gamma1 = sin_angles[1];
   const T c_gamma1 = cos_angles[1];
-  const T t0 = s_gamma1*s_gamma1;
-  const T t1 = c_gamma1*c_gamma1;
-  out[0] = c_beta1*c_beta1*(T(5.781e-06)*t0 + T(0.1986483430169) + T(0.000516211)*t1) + T(0.199869222)*s_beta1*s_beta1 + T(1.36798695);
-  out[4] = T(5.781e-06)*t1 + T(0.000516211)*t0 + T(0.0039739990169);
-  out[1] = c_beta1*T(0.00051043)*c_gamma1*s_gamma1;
+  const T t0 = T(0.00051043)*s_gamma1*s_gamma1;
+  out[0] = s_beta1*s_beta1*(t0 + T(0.0007046679831)) - (t0 - T(1.5671515040169));
+  out[1] = T(0.00051043)*c_beta1*c_gamma1*s_gamma1;
   out[3] = out[1];
-  out[8] = T(0.000519918);
   out[2] = T(0.000519918)*s_beta1;
   out[6] = out[2];
+  out[4] = T(0.0039797800169) + t0;
+  out[8] = T(0.000519918);
   out[5] = T(0);
   out[7] = T(0);
 }
 
 // C(q, qd), row-major n x n (Christoffel factorization; gyroscopic terms in the slow speed's column), by the recursive Christoffel-consistent algorithm over the body tree, expanded
-// 62 operations (16 add, 46 mul, 0 div, 0 abs), 4 sin/cos, 9 temporaries, 8 nonzero entries
+// 52 operations (13 add, 39 mul, 0 div, 0 abs), 4 sin/cos, 7 temporaries, 8 nonzero entries
 template <typename T>
 inline void coriolis_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T alpha1_dot = qd[k_alpha1];
@@ -225,28 +224,26 @@ inline void coriolis_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const 
   const T c_beta1 = cos_angles[0];
   const T s_gamma1 = sin_angles[1];
   const T c_gamma1 = cos_angles[1];
-  const T t0 = s_gamma1*s_gamma1;
-  const T t1 = c_gamma1*c_gamma1;
-  const T t2 = s_beta1*(T(0.0004740849831)*t0 + T(0.000741013) - T(3.63450169e-05)*t1);
-  const T t3 = T(0.000515174)*t1;
-  const T t4 = T(4.744e-06)*t0;
-  const T t5 = t3 + t4;
-  const T t6 = T(0.00051043)*alpha1_dot*c_beta1*c_gamma1*s_gamma1;
-  const T t7 = T(0.000515174)*t0 + T(4.744e-06)*t1;
-  const T t8 = T(0.00051043)*beta1_dot*c_gamma1*s_gamma1;
-  out[0] = c_beta1*(beta1_dot*t2 - T(0.00051043)*c_beta1*c_gamma1*gamma1_dot*s_gamma1);
-  out[1] = c_beta1*(alpha1_dot*s_beta1*(T(0.0012208789831) - T(5.781e-06)*t0 - T(0.000516211)*t1) + gamma1_dot*t5) - T(0.00051043)*beta1_dot*c_gamma1*s_beta1*s_gamma1;
-  out[2] = c_beta1*(beta1_dot*t5 - t6);
-  out[3] = -c_beta1*(gamma1_dot*t7 + alpha1_dot*t2);
-  out[4] = T(0.00051043)*c_gamma1*gamma1_dot*s_gamma1;
-  out[5] = -(alpha1_dot*c_beta1*t7 - t8);
-  out[6] = c_beta1*(beta1_dot*t7 + t6);
-  out[7] = -(alpha1_dot*c_beta1*(t3 - T(0.000519918) + t4) + t8);
+  const T t0 = T(0.00051043)*c_gamma1*gamma1_dot*s_gamma1;
+  const T t1 = T(0.00051043)*s_gamma1*s_gamma1;
+  const T t2 = t1 + T(0.0007046679831);
+  const T t3 = alpha1_dot*s_beta1*t2;
+  const T t4 = s_gamma1*(alpha1_dot*c_gamma1*(T(0.00051043)*s_beta1*s_beta1 - T(0.00051043)) - T(0.00051043)*beta1_dot*c_beta1*s_gamma1);
+  const T t5 = T(4.744e-06) + t1;
+  const T t6 = alpha1_dot*c_beta1*t5 - T(0.00051043)*beta1_dot*c_gamma1*s_gamma1;
+  out[0] = -(t0 - s_beta1*(T(0.00051043)*c_gamma1*gamma1_dot*s_beta1*s_gamma1 + beta1_dot*c_beta1*t2));
+  out[1] = -(T(0.00051043)*beta1_dot*c_gamma1*s_beta1*s_gamma1 + c_beta1*(gamma1_dot*(t1 - T(0.000515174)) - t3));
+  out[2] = T(0.000515174)*beta1_dot*c_beta1 + t4;
+  out[3] = -c_beta1*(t3 + gamma1_dot*t5);
+  out[4] = t0;
+  out[5] = -t6;
+  out[6] = T(4.744e-06)*beta1_dot*c_beta1 - t4;
+  out[7] = t6;
   out[8] = T(0);
 }
 
 // C(q, qd) qd, by the recursive Newton-Euler algorithm without gravity, expanded
-// 62 operations (15 add, 47 mul, 0 div, 0 abs), 4 sin/cos, 2 temporaries, 3 nonzero entries
+// 55 operations (14 add, 41 mul, 0 div, 0 abs), 4 sin/cos, 3 temporaries, 3 nonzero entries
 template <typename T>
 inline void coriolis_times_qd([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T alpha1_dot = qd[k_alpha1];
@@ -260,10 +257,11 @@ inline void coriolis_times_qd([[maybe_unused]] const T* q, [[maybe_unused]] cons
   const T s_gamma1 = sin_angles[1];
   const T c_gamma1 = cos_angles[1];
   const T t0 = s_gamma1*s_gamma1;
-  const T t1 = c_gamma1*c_gamma1;
-  out[0] = -(beta1_dot*(T(0.00051043)*beta1_dot*c_gamma1*s_beta1*s_gamma1 - c_beta1*(alpha1_dot*s_beta1*(T(0.0004282519662)*t0 - T(0.0005926080338)*t1 + T(0.002001944)) + gamma1_dot*(T(0.001030348)*t1 + T(9.488e-06)*t0))) + T(0.00102086)*alpha1_dot*c_gamma1*gamma1_dot*s_gamma1*c_beta1*c_beta1);
-  out[1] = -(alpha1_dot*c_beta1*(gamma1_dot*(T(9.488e-06)*t1 + T(0.001030348)*t0) + alpha1_dot*s_beta1*(T(0.0004740849831)*t0 + T(0.000741013) - T(3.63450169e-05)*t1)) - T(0.00102086)*beta1_dot*c_gamma1*gamma1_dot*s_gamma1);
-  out[2] = -(T(0.00051043)*c_gamma1*s_gamma1*beta1_dot*beta1_dot - alpha1_dot*c_beta1*(beta1_dot*(T(0.000519918) + T(0.00051043)*t0 - T(0.00051043)*t1) + T(0.00051043)*alpha1_dot*c_beta1*c_gamma1*s_gamma1));
+  const T t1 = T(0.00102086)*t0;
+  const T t2 = s_beta1*s_beta1;
+  out[0] = beta1_dot*(c_beta1*(alpha1_dot*s_beta1*(t1 + T(0.0014093359662)) + gamma1_dot*(T(0.001030348) - t1)) - T(0.00051043)*beta1_dot*c_gamma1*s_beta1*s_gamma1) + alpha1_dot*c_gamma1*gamma1_dot*s_gamma1*(T(0.00102086)*t2 - T(0.00102086));
+  out[1] = -(alpha1_dot*c_beta1*(gamma1_dot*(T(9.488e-06) + t1) + alpha1_dot*s_beta1*(T(0.00051043)*t0 + T(0.0007046679831))) - T(0.00102086)*beta1_dot*c_gamma1*gamma1_dot*s_gamma1);
+  out[2] = -(T(0.00051043)*c_gamma1*s_gamma1*beta1_dot*beta1_dot - alpha1_dot*(s_gamma1*(T(0.00102086)*beta1_dot*c_beta1*s_gamma1 - alpha1_dot*c_gamma1*(T(0.00051043)*t2 - T(0.00051043))) + T(9.488e-06)*beta1_dot*c_beta1));
 }
 
 // f(q, qd): minus the generalized force of the propeller thrusts, by a backward pass of the propellers' wrenches
@@ -291,26 +289,23 @@ inline void drag([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* o
 }
 
 // g(q) = dU/dq, by the recursive Newton-Euler algorithm at rest, expanded
-// 9 operations (1 add, 8 mul, 0 div, 0 abs), 6 sin/cos, 1 temporaries, 2 nonzero entries
+// 4 operations (0 add, 4 mul, 0 div, 0 abs), 4 sin/cos, 0 temporaries, 2 nonzero entries
 template <typename T>
 inline void gravity([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
-  const T angles[3] = {q[k_alpha1], q[k_beta1], q[k_gamma1]};
-  T sin_angles[3], cos_angles[3];
+  const T angles[2] = {q[k_alpha1], q[k_beta1]};
+  T sin_angles[2], cos_angles[2];
   sin_cos(angles, sin_angles, cos_angles);
   const T s_alpha1 = sin_angles[0];
   const T c_alpha1 = cos_angles[0];
   const T s_beta1 = sin_angles[1];
   const T c_beta1 = cos_angles[1];
-  const T s_gamma1 = sin_angles[2];
-  const T c_gamma1 = cos_angles[2];
-  const T t0 = T(0.0137382340515)*c_gamma1*c_gamma1 + T(0.0137382340515)*s_gamma1*s_gamma1;
-  out[0] = -c_beta1*s_alpha1*t0;
-  out[1] = -c_alpha1*s_beta1*t0;
+  out[0] = -T(0.0137382340515)*c_beta1*s_alpha1;
+  out[1] = -T(0.0137382340515)*c_alpha1*s_beta1;
   out[2] = T(0);
 }
 
 // M(q) (row-major n x n) and bias = C(q, qd) qd + g(q) (MuJoCo's qfrc_bias) in one pass: one CSE over both
-// 101 operations (32 add, 69 mul, 0 div, 0 abs), 6 sin/cos, 17 temporaries, 8 nonzero entries
+// 93 operations (30 add, 63 mul, 0 div, 0 abs), 6 sin/cos, 16 temporaries, 8 nonzero entries
 template <typename T>
 inline void dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* M, T* bias) {
   const T alpha1_dot = qd[k_alpha1];
@@ -325,33 +320,32 @@ inline void dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, 
   const T c_beta1 = cos_angles[1];
   const T s_gamma1 = sin_angles[2];
   const T c_gamma1 = cos_angles[2];
-  const T t0 = s_gamma1*s_gamma1;
-  const T t1 = c_gamma1*c_gamma1;
-  const T t2 = alpha1_dot*s_beta1;
-  const T t3 = alpha1_dot*c_beta1;
-  const T t4 = T(0.02859)*t3*t2;
-  const T t5 = s_beta1*T(9.80665)*c_alpha1;
-  const T t6 = beta1_dot*t2;
-  const T t7 = T(0.02859)*beta1_dot*t2 + T(0.02859)*t6 + T(9.80665)*s_alpha1;
-  const T t8 = T(0.049)*(c_gamma1*(t4 - t5) + s_gamma1*t7);
-  const T t9 = T(0.049)*(c_gamma1*t7 + s_gamma1*(t5 - t4));
-  const T t10 = c_gamma1*t3 + beta1_dot*s_gamma1;
-  const T t11 = gamma1_dot + t2;
-  const T t12 = T(5.781e-06)*(gamma1_dot*t10 - s_gamma1*t6) + T(3.707e-06)*t10*t11;
-  const T t13 = s_gamma1*t3 - beta1_dot*c_gamma1;
-  const T t14 = T(0.000516211)*(c_gamma1*t6 + gamma1_dot*t13) + T(0.000514137)*t13*t11;
-  const T t15 = beta1_dot*t3;
-  const T t16 = T(0.00051043)*t13*t10 + T(0.000519918)*t15;
-  M[0] = c_beta1*c_beta1*(T(5.781e-06)*t0 + T(0.1986483430169) + T(0.000516211)*t1) + T(0.199869222)*s_beta1*s_beta1 + T(1.36798695);
-  M[1] = c_beta1*T(0.00051043)*c_gamma1*s_gamma1;
+  const T t0 = T(0.00051043)*s_gamma1*s_gamma1;
+  const T t1 = alpha1_dot*s_beta1;
+  const T t2 = alpha1_dot*c_beta1;
+  const T t3 = T(0.02859)*t2*t1;
+  const T t4 = s_beta1*T(9.80665)*c_alpha1;
+  const T t5 = beta1_dot*t1;
+  const T t6 = T(0.02859)*beta1_dot*t1 + T(0.02859)*t5 + T(9.80665)*s_alpha1;
+  const T t7 = T(0.049)*(c_gamma1*(t3 - t4) + s_gamma1*t6);
+  const T t8 = T(0.049)*(c_gamma1*t6 + s_gamma1*(t4 - t3));
+  const T t9 = c_gamma1*t2 + beta1_dot*s_gamma1;
+  const T t10 = gamma1_dot + t1;
+  const T t11 = T(5.781e-06)*(gamma1_dot*t9 - s_gamma1*t5) + T(3.707e-06)*t9*t10;
+  const T t12 = s_gamma1*t2 - beta1_dot*c_gamma1;
+  const T t13 = T(0.000516211)*(c_gamma1*t5 + gamma1_dot*t12) + T(0.000514137)*t12*t10;
+  const T t14 = beta1_dot*t2;
+  const T t15 = T(0.00051043)*t12*t9 + T(0.000519918)*t14;
+  M[0] = s_beta1*s_beta1*(t0 + T(0.0007046679831)) - (t0 - T(1.5671515040169));
+  M[1] = T(0.00051043)*c_beta1*c_gamma1*s_gamma1;
   M[3] = M[1];
   M[2] = T(0.000519918)*s_beta1;
   M[6] = M[2];
-  M[4] = T(5.781e-06)*t1 + T(0.000516211)*t0 + T(0.0039739990169);
+  M[4] = T(0.0039797800169) + t0;
   M[8] = T(0.000519918);
-  bias[0] = c_beta1*(T(0.195415357)*beta1_dot*t2 - T(0.02859)*(s_gamma1*t8 + c_gamma1*t9) + s_gamma1*t12 - c_gamma1*t14 - T(0.198608291)*t6) - s_beta1*(T(0.194674344)*beta1_dot*t3 - T(0.199349304)*t15 - t16);
-  bias[1] = -(s_gamma1*t14 + T(0.02859)*(s_gamma1*t9 - c_gamma1*t8) + T(0.000741013)*t3*t2 + c_gamma1*t12);
-  bias[2] = t16;
+  bias[0] = c_beta1*(T(0.195415357)*beta1_dot*t1 - T(0.02859)*(s_gamma1*t7 + c_gamma1*t8) + s_gamma1*t11 - c_gamma1*t13 - T(0.198608291)*t5) - s_beta1*(T(0.194674344)*beta1_dot*t2 - T(0.199349304)*t14 - t15);
+  bias[1] = -(s_gamma1*t13 + T(0.02859)*(s_gamma1*t8 - c_gamma1*t7) + T(0.000741013)*t2*t1 + c_gamma1*t11);
+  bias[2] = t15;
   M[5] = T(0);
   M[7] = T(0);
 }
@@ -398,7 +392,7 @@ inline void inverse_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
 }
 
 // qdd solving M(q) qdd = tau - h, h = C(q, qd) qd + f(q, qd) + d(q, qd) + g(q): M = L^T D L unrolled over M's structural nonzeros (the last coordinate eliminated first, as MuJoCo's mj_factorM), then two triangular solves
-// 130 operations (43 add, 83 mul, 3 div, 1 abs), 6 sin/cos, 18 temporaries, 2 off-diagonal factor entries, 0 fill-in
+// 122 operations (41 add, 77 mul, 3 div, 1 abs), 6 sin/cos, 17 temporaries, 2 off-diagonal factor entries, 0 fill-in
 template <typename T>
 inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const T* tau, T* qdd) {
   const T alpha1_dot = qd[k_alpha1];
@@ -413,32 +407,31 @@ inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
   const T c_beta1 = cos_angles[1];
   const T s_gamma1 = sin_angles[2];
   const T c_gamma1 = cos_angles[2];
-  const T t0 = s_gamma1*s_gamma1;
-  const T t1 = c_gamma1*c_gamma1;
-  const T t2 = alpha1_dot*s_beta1;
-  const T t3 = alpha1_dot*c_beta1;
-  const T t4 = T(0.02859)*t3*t2;
-  const T t5 = s_beta1*T(9.80665)*c_alpha1;
-  const T t6 = beta1_dot*t2;
-  const T t7 = T(0.02859)*beta1_dot*t2 + T(0.02859)*t6 + T(9.80665)*s_alpha1;
-  const T t8 = T(0.049)*(c_gamma1*(t4 - t5) + s_gamma1*t7);
-  const T t9 = T(0.049)*(c_gamma1*t7 + s_gamma1*(t5 - t4));
-  const T t10 = c_gamma1*t3 + beta1_dot*s_gamma1;
-  const T t11 = gamma1_dot + t2;
-  const T t12 = T(5.781e-06)*(gamma1_dot*t10 - s_gamma1*t6) + T(3.707e-06)*t10*t11;
-  const T t13 = s_gamma1*t3 - beta1_dot*c_gamma1;
-  const T t14 = T(0.000516211)*(c_gamma1*t6 + gamma1_dot*t13) + T(0.000514137)*t13*t11;
-  const T t15 = beta1_dot*t3;
-  const T t16 = T(0.00051043)*t13*t10 + T(0.000519918)*t15;
-  const T t17 = T(4.04e-06)*gamma1_dot*std::abs(gamma1_dot);
-  T a_0_0 = c_beta1*c_beta1*(T(5.781e-06)*t0 + T(0.1986483430169) + T(0.000516211)*t1) + T(0.199869222)*s_beta1*s_beta1 + T(1.36798695);
-  T a_1_0 = c_beta1*T(0.00051043)*c_gamma1*s_gamma1;
+  const T t0 = T(0.00051043)*s_gamma1*s_gamma1;
+  const T t1 = alpha1_dot*s_beta1;
+  const T t2 = alpha1_dot*c_beta1;
+  const T t3 = T(0.02859)*t2*t1;
+  const T t4 = s_beta1*T(9.80665)*c_alpha1;
+  const T t5 = beta1_dot*t1;
+  const T t6 = T(0.02859)*beta1_dot*t1 + T(0.02859)*t5 + T(9.80665)*s_alpha1;
+  const T t7 = T(0.049)*(c_gamma1*(t3 - t4) + s_gamma1*t6);
+  const T t8 = T(0.049)*(c_gamma1*t6 + s_gamma1*(t4 - t3));
+  const T t9 = c_gamma1*t2 + beta1_dot*s_gamma1;
+  const T t10 = gamma1_dot + t1;
+  const T t11 = T(5.781e-06)*(gamma1_dot*t9 - s_gamma1*t5) + T(3.707e-06)*t9*t10;
+  const T t12 = s_gamma1*t2 - beta1_dot*c_gamma1;
+  const T t13 = T(0.000516211)*(c_gamma1*t5 + gamma1_dot*t12) + T(0.000514137)*t12*t10;
+  const T t14 = beta1_dot*t2;
+  const T t15 = T(0.00051043)*t12*t9 + T(0.000519918)*t14;
+  const T t16 = T(4.04e-06)*gamma1_dot*std::abs(gamma1_dot);
+  T a_0_0 = s_beta1*s_beta1*(t0 + T(0.0007046679831)) - (t0 - T(1.5671515040169));
+  T a_1_0 = T(0.00051043)*c_beta1*c_gamma1*s_gamma1;
   T a_2_0 = T(0.000519918)*s_beta1;
-  T a_1_1 = T(5.781e-06)*t1 + T(0.000516211)*t0 + T(0.0039739990169);
+  T a_1_1 = T(0.0039797800169) + t0;
   T a_2_2 = T(0.000519918);
-  const T h_0 = c_beta1*(T(0.195415357)*beta1_dot*t2 - T(0.02859)*(s_gamma1*t8 + c_gamma1*t9) + s_gamma1*t12 - c_gamma1*t14 - T(0.198608291)*t6) - s_beta1*(T(0.194674344)*beta1_dot*t3 - T(0.199349304)*t15 - t16) + s_beta1*t17;
-  const T h_1 = -(s_gamma1*t14 + T(0.02859)*(s_gamma1*t9 - c_gamma1*t8) + T(0.000741013)*t3*t2 + c_gamma1*t12);
-  const T h_2 = t17 + t16;
+  const T h_0 = c_beta1*(T(0.195415357)*beta1_dot*t1 - T(0.02859)*(s_gamma1*t7 + c_gamma1*t8) + s_gamma1*t11 - c_gamma1*t13 - T(0.198608291)*t5) - s_beta1*(T(0.194674344)*beta1_dot*t2 - T(0.199349304)*t14 - t15) + s_beta1*t16;
+  const T h_1 = -(s_gamma1*t13 + T(0.02859)*(s_gamma1*t8 - c_gamma1*t7) + T(0.000741013)*t2*t1 + c_gamma1*t11);
+  const T h_2 = t16 + t15;
   const T inv_d_2 = T(1)/a_2_2;
   const T l_2_0 = a_2_0*inv_d_2;
   a_0_0 -= l_2_0*a_2_0;

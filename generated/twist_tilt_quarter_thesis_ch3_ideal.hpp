@@ -187,7 +187,7 @@ inline void sin_cos(const T (&x)[N], T (&s)[N], T (&c)[N]) {
   for (int i = 0; i < N; ++i) sin_cos(x[i], s[i], c[i]);
 }
 
-// M(q), row-major n x n, symmetric positive definite
+// M(q), row-major n x n, symmetric positive definite, by the composite-rigid-body algorithm, expanded
 // 3 operations (1 add, 2 mul, 0 div, 0 abs), 1 sin/cos, 0 temporaries, 3 nonzero entries
 template <typename T>
 inline void mass_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
@@ -206,7 +206,7 @@ inline void mass_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* q
   out[7] = T(0);
 }
 
-// C(q, qd), row-major n x n (Christoffel factorization; gyroscopic terms in the slow speed's column)
+// C(q, qd), row-major n x n (Christoffel factorization; gyroscopic terms in the slow speed's column), by the recursive Christoffel-consistent algorithm over the body tree, expanded
 // 8 operations (1 add, 7 mul, 0 div, 0 abs), 2 sin/cos, 1 temporaries, 3 nonzero entries
 template <typename T>
 inline void coriolis_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
@@ -230,7 +230,7 @@ inline void coriolis_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const 
   out[8] = T(0);
 }
 
-// C(q, qd) qd
+// C(q, qd) qd, by the recursive Newton-Euler algorithm without gravity, expanded
 // 11 operations (2 add, 9 mul, 0 div, 0 abs), 2 sin/cos, 1 temporaries, 2 nonzero entries
 template <typename T>
 inline void coriolis_times_qd([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
@@ -248,7 +248,7 @@ inline void coriolis_times_qd([[maybe_unused]] const T* q, [[maybe_unused]] cons
   out[2] = T(0);
 }
 
-// f(q, qd): minus the generalized force of the propeller thrusts
+// f(q, qd): minus the generalized force of the propeller thrusts, by a backward pass of the propellers' wrenches
 // 0 operations (0 add, 0 mul, 0 div, 0 abs), 0 sin/cos, 0 temporaries, 0 nonzero entries
 template <typename T>
 inline void thrust([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
@@ -257,8 +257,8 @@ inline void thrust([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T*
   out[2] = T(0);
 }
 
-// d(q, qd): minus the generalized force of the propeller drag torques
-// 6 operations (0 add, 5 mul, 0 div, 1 abs), 1 sin/cos, 1 temporaries, 2 nonzero entries
+// d(q, qd): minus the generalized force of the propeller drag torques, by a backward pass of the propellers' wrenches
+// 4 operations (0 add, 3 mul, 0 div, 1 abs), 1 sin/cos, 1 temporaries, 2 nonzero entries
 template <typename T>
 inline void drag([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T gamma1_dot = qd[k_gamma1];
@@ -266,13 +266,13 @@ inline void drag([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* o
   T sin_angles[1], cos_angles[1];
   sin_cos(angles, sin_angles, cos_angles);
   const T s_beta1 = sin_angles[0];
-  const T t0 = std::abs(gamma1_dot);
-  out[0] = T(4.04e-06)*gamma1_dot*s_beta1*t0;
-  out[2] = T(4.04e-06)*gamma1_dot*t0;
+  const T t0 = T(4.04e-06)*gamma1_dot*std::abs(gamma1_dot);
+  out[2] = t0;
+  out[0] = s_beta1*t0;
   out[1] = T(0);
 }
 
-// g(q) = dU/dq
+// g(q) = dU/dq, by the recursive Newton-Euler algorithm at rest, expanded
 // 4 operations (0 add, 4 mul, 0 div, 0 abs), 4 sin/cos, 0 temporaries, 2 nonzero entries
 template <typename T>
 inline void gravity([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
@@ -318,7 +318,7 @@ inline void dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, 
 }
 
 // tau = M(q) qdd + C(q, qd) qd + f(q, qd) + d(q, qd) + g(q) (structural zeros of M skipped)
-// 33 operations (9 add, 23 mul, 0 div, 1 abs), 4 sin/cos, 2 temporaries, 6 nonzero entries of M and h
+// 31 operations (9 add, 21 mul, 0 div, 1 abs), 4 sin/cos, 2 temporaries, 6 nonzero entries of M and h
 template <typename T>
 inline void inverse_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const T* qdd, T* tau) {
   const T alpha1_dot = qd[k_alpha1];
@@ -332,20 +332,20 @@ inline void inverse_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
   const T s_beta1 = sin_angles[1];
   const T c_beta1 = cos_angles[1];
   const T t0 = T(0.000519918)*gamma1_dot;
-  const T t1 = std::abs(gamma1_dot);
+  const T t1 = T(4.04e-06)*gamma1_dot*std::abs(gamma1_dot);
   const T m_0_0 = T(1.5666352930169) - T(4.00520169e-05)*s_beta1*s_beta1;
   const T m_1_1 = T(0.0039739990169);
   const T m_2_2 = T(0.000519918);
-  const T h_0 = -(beta1_dot*c_beta1*(T(8.01040338e-05)*alpha1_dot*s_beta1 - t0) + T(0.0137382340515)*c_beta1*s_alpha1 - T(4.04e-06)*gamma1_dot*s_beta1*t1);
+  const T h_0 = -(beta1_dot*c_beta1*(T(8.01040338e-05)*alpha1_dot*s_beta1 - t0) + T(0.0137382340515)*c_beta1*s_alpha1 - s_beta1*t1);
   const T h_1 = -(T(0.0137382340515)*c_alpha1*s_beta1 - alpha1_dot*c_beta1*(T(4.00520169e-05)*alpha1_dot*s_beta1 - t0));
-  const T h_2 = T(4.04e-06)*gamma1_dot*t1;
+  const T h_2 = t1;
   tau[0] = h_0 + m_0_0*qdd[0];
   tau[1] = h_1 + m_1_1*qdd[1];
   tau[2] = h_2 + m_2_2*qdd[2];
 }
 
 // qdd solving M(q) qdd = tau - h, h = C(q, qd) qd + f(q, qd) + d(q, qd) + g(q): M = L^T D L unrolled over M's structural nonzeros (the last coordinate eliminated first, as MuJoCo's mj_factorM), then two triangular solves
-// 36 operations (9 add, 23 mul, 3 div, 1 abs), 4 sin/cos, 2 temporaries, 0 off-diagonal factor entries, 0 fill-in
+// 34 operations (9 add, 21 mul, 3 div, 1 abs), 4 sin/cos, 2 temporaries, 0 off-diagonal factor entries, 0 fill-in
 template <typename T>
 inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const T* tau, T* qdd) {
   const T alpha1_dot = qd[k_alpha1];
@@ -359,13 +359,13 @@ inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
   const T s_beta1 = sin_angles[1];
   const T c_beta1 = cos_angles[1];
   const T t0 = T(0.000519918)*gamma1_dot;
-  const T t1 = std::abs(gamma1_dot);
+  const T t1 = T(4.04e-06)*gamma1_dot*std::abs(gamma1_dot);
   T a_0_0 = T(1.5666352930169) - T(4.00520169e-05)*s_beta1*s_beta1;
   T a_1_1 = T(0.0039739990169);
   T a_2_2 = T(0.000519918);
-  const T h_0 = -(beta1_dot*c_beta1*(T(8.01040338e-05)*alpha1_dot*s_beta1 - t0) + T(0.0137382340515)*c_beta1*s_alpha1 - T(4.04e-06)*gamma1_dot*s_beta1*t1);
+  const T h_0 = -(beta1_dot*c_beta1*(T(8.01040338e-05)*alpha1_dot*s_beta1 - t0) + T(0.0137382340515)*c_beta1*s_alpha1 - s_beta1*t1);
   const T h_1 = -(T(0.0137382340515)*c_alpha1*s_beta1 - alpha1_dot*c_beta1*(T(4.00520169e-05)*alpha1_dot*s_beta1 - t0));
-  const T h_2 = T(4.04e-06)*gamma1_dot*t1;
+  const T h_2 = t1;
   const T inv_d_2 = T(1)/a_2_2;
   const T inv_d_1 = T(1)/a_1_1;
   const T inv_d_0 = T(1)/a_0_0;

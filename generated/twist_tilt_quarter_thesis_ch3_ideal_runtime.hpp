@@ -249,16 +249,18 @@ constexpr Params<T> default_params() {
   };
 }
 
-// M(q), row-major n x n, symmetric positive definite
-// 10 operations (4 add, 6 mul, 0 div, 0 abs), 1 sin/cos, 0 temporaries, 3 nonzero entries
+// M(q), row-major n x n, symmetric positive definite, by the composite-rigid-body algorithm
+// 10 operations (4 add, 6 mul, 0 div, 0 abs), 2 sin/cos, 1 temporaries, 3 nonzero entries
 template <typename T>
 inline void mass_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const Params<T>& p, T* out) {
   const T angles[1] = {q[k_beta1]};
   T sin_angles[1], cos_angles[1];
   sin_cos(angles, sin_angles, cos_angles);
   const T s_beta1 = sin_angles[0];
-  out[0] = p.l_P*p.l_P*p.m_P*(T(1) - s_beta1*s_beta1) + p.I_A_xx + p.I_S_xx;
-  out[4] = p.I_S_yy + p.m_P*p.l_P*p.l_P;
+  const T c_beta1 = cos_angles[0];
+  const T t0 = p.m_P*p.l_P*p.l_P;
+  out[0] = p.I_A_xx + c_beta1*c_beta1*(p.I_S_xx + t0) + p.I_S_xx*s_beta1*s_beta1;
+  out[4] = p.I_S_yy + t0;
   out[8] = p.I_P_zz;
   out[1] = T(0);
   out[2] = T(0);
@@ -268,7 +270,7 @@ inline void mass_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* q
   out[7] = T(0);
 }
 
-// C(q, qd), row-major n x n (Christoffel factorization; gyroscopic terms in the slow speed's column)
+// C(q, qd), row-major n x n (Christoffel factorization; gyroscopic terms in the slow speed's column), by the recursive Christoffel-consistent algorithm over the body tree, expanded
 // 11 operations (1 add, 10 mul, 0 div, 0 abs), 2 sin/cos, 2 temporaries, 3 nonzero entries
 template <typename T>
 inline void coriolis_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const Params<T>& p, T* out) {
@@ -293,7 +295,7 @@ inline void coriolis_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const 
   out[8] = T(0);
 }
 
-// C(q, qd) qd
+// C(q, qd) qd, by the recursive Newton-Euler algorithm without gravity, expanded
 // 15 operations (2 add, 13 mul, 0 div, 0 abs), 2 sin/cos, 2 temporaries, 2 nonzero entries
 template <typename T>
 inline void coriolis_times_qd([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const Params<T>& p, T* out) {
@@ -312,7 +314,7 @@ inline void coriolis_times_qd([[maybe_unused]] const T* q, [[maybe_unused]] cons
   out[2] = T(0);
 }
 
-// f(q, qd): minus the generalized force of the propeller thrusts
+// f(q, qd): minus the generalized force of the propeller thrusts, by a backward pass of the propellers' wrenches
 // 0 operations (0 add, 0 mul, 0 div, 0 abs), 0 sin/cos, 0 temporaries, 0 nonzero entries
 template <typename T>
 inline void thrust([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const Params<T>& p, T* out) {
@@ -321,8 +323,8 @@ inline void thrust([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[
   out[2] = T(0);
 }
 
-// d(q, qd): minus the generalized force of the propeller drag torques
-// 6 operations (0 add, 5 mul, 0 div, 1 abs), 1 sin/cos, 1 temporaries, 2 nonzero entries
+// d(q, qd): minus the generalized force of the propeller drag torques, by a backward pass of the propellers' wrenches
+// 4 operations (0 add, 3 mul, 0 div, 1 abs), 1 sin/cos, 1 temporaries, 2 nonzero entries
 template <typename T>
 inline void drag([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const Params<T>& p, T* out) {
   const T gamma1_dot = qd[k_gamma1];
@@ -330,13 +332,13 @@ inline void drag([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[ma
   T sin_angles[1], cos_angles[1];
   sin_cos(angles, sin_angles, cos_angles);
   const T s_beta1 = sin_angles[0];
-  const T t0 = std::abs(gamma1_dot);
-  out[0] = p.c_t*gamma1_dot*s_beta1*t0;
-  out[2] = p.c_t*gamma1_dot*t0;
+  const T t0 = p.c_t*gamma1_dot*std::abs(gamma1_dot);
+  out[2] = t0;
+  out[0] = s_beta1*t0;
   out[1] = T(0);
 }
 
-// g(q) = dU/dq
+// g(q) = dU/dq, by the recursive Newton-Euler algorithm at rest, expanded
 // 8 operations (0 add, 8 mul, 0 div, 0 abs), 4 sin/cos, 0 temporaries, 2 nonzero entries
 template <typename T>
 inline void gravity([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const Params<T>& p, T* out) {
@@ -353,7 +355,7 @@ inline void gravity([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [
 }
 
 // M(q) (row-major n x n) and bias = C(q, qd) qd + g(q) (MuJoCo's qfrc_bias) in one pass: one CSE over both
-// 34 operations (8 add, 26 mul, 0 div, 0 abs), 4 sin/cos, 2 temporaries, 5 nonzero entries
+// 34 operations (8 add, 26 mul, 0 div, 0 abs), 4 sin/cos, 3 temporaries, 5 nonzero entries
 template <typename T>
 inline void dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const Params<T>& p, T* M, T* bias) {
   const T alpha1_dot = qd[k_alpha1];
@@ -367,12 +369,13 @@ inline void dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, 
   const T s_beta1 = sin_angles[1];
   const T c_beta1 = cos_angles[1];
   const T t0 = p.l_P*p.l_P;
-  const T t1 = p.I_P_zz*gamma1_dot;
-  M[0] = p.l_P*p.l_P*p.m_P*(T(1) - s_beta1*s_beta1) + p.I_A_xx + p.I_S_xx;
-  M[4] = p.I_S_yy + p.m_P*t0;
+  const T t1 = p.m_P*t0;
+  const T t2 = p.I_P_zz*gamma1_dot;
+  M[0] = p.I_A_xx + c_beta1*c_beta1*(p.I_S_xx + t1) + p.I_S_xx*s_beta1*s_beta1;
+  M[4] = p.I_S_yy + t1;
   M[8] = p.I_P_zz;
-  bias[0] = -(c_beta1*p.g0*p.l_P*p.m_P*s_alpha1 + beta1_dot*c_beta1*(T(2)*alpha1_dot*p.m_P*s_beta1*t0 - t1));
-  bias[1] = alpha1_dot*c_beta1*(alpha1_dot*p.m_P*s_beta1*t0 - t1) - c_alpha1*p.g0*p.l_P*p.m_P*s_beta1;
+  bias[0] = -(c_beta1*p.g0*p.l_P*p.m_P*s_alpha1 + beta1_dot*c_beta1*(T(2)*alpha1_dot*p.m_P*s_beta1*t0 - t2));
+  bias[1] = alpha1_dot*c_beta1*(alpha1_dot*p.m_P*s_beta1*t0 - t2) - c_alpha1*p.g0*p.l_P*p.m_P*s_beta1;
   M[1] = T(0);
   M[2] = T(0);
   M[3] = T(0);
@@ -383,7 +386,7 @@ inline void dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, 
 }
 
 // tau = M(q) qdd + C(q, qd) qd + f(q, qd) + d(q, qd) + g(q) (structural zeros of M skipped)
-// 47 operations (12 add, 34 mul, 0 div, 1 abs), 4 sin/cos, 3 temporaries, 6 nonzero entries of M and h
+// 45 operations (12 add, 32 mul, 0 div, 1 abs), 4 sin/cos, 4 temporaries, 6 nonzero entries of M and h
 template <typename T>
 inline void inverse_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const T* qdd, [[maybe_unused]] const Params<T>& p, T* tau) {
   const T alpha1_dot = qd[k_alpha1];
@@ -397,21 +400,22 @@ inline void inverse_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
   const T s_beta1 = sin_angles[1];
   const T c_beta1 = cos_angles[1];
   const T t0 = p.l_P*p.l_P;
-  const T t1 = std::abs(gamma1_dot);
+  const T t1 = p.m_P*t0;
   const T t2 = p.I_P_zz*gamma1_dot;
-  const T m_0_0 = p.l_P*p.l_P*p.m_P*(T(1) - s_beta1*s_beta1) + p.I_A_xx + p.I_S_xx;
-  const T m_1_1 = p.I_S_yy + p.m_P*t0;
+  const T t3 = p.c_t*gamma1_dot*std::abs(gamma1_dot);
+  const T m_0_0 = p.I_A_xx + c_beta1*c_beta1*(p.I_S_xx + t1) + p.I_S_xx*s_beta1*s_beta1;
+  const T m_1_1 = p.I_S_yy + t1;
   const T m_2_2 = p.I_P_zz;
-  const T h_0 = -(c_beta1*p.g0*p.l_P*p.m_P*s_alpha1 - p.c_t*gamma1_dot*s_beta1*t1 + beta1_dot*c_beta1*(T(2)*alpha1_dot*p.m_P*s_beta1*t0 - t2));
+  const T h_0 = -(c_beta1*p.g0*p.l_P*p.m_P*s_alpha1 + beta1_dot*c_beta1*(T(2)*alpha1_dot*p.m_P*s_beta1*t0 - t2) - s_beta1*t3);
   const T h_1 = alpha1_dot*c_beta1*(alpha1_dot*p.m_P*s_beta1*t0 - t2) - c_alpha1*p.g0*p.l_P*p.m_P*s_beta1;
-  const T h_2 = p.c_t*gamma1_dot*t1;
+  const T h_2 = t3;
   tau[0] = h_0 + m_0_0*qdd[0];
   tau[1] = h_1 + m_1_1*qdd[1];
   tau[2] = h_2 + m_2_2*qdd[2];
 }
 
 // qdd solving M(q) qdd = tau - h, h = C(q, qd) qd + f(q, qd) + d(q, qd) + g(q): M = L^T D L unrolled over M's structural nonzeros (the last coordinate eliminated first, as MuJoCo's mj_factorM), then two triangular solves
-// 50 operations (12 add, 34 mul, 3 div, 1 abs), 4 sin/cos, 3 temporaries, 0 off-diagonal factor entries, 0 fill-in
+// 48 operations (12 add, 32 mul, 3 div, 1 abs), 4 sin/cos, 4 temporaries, 0 off-diagonal factor entries, 0 fill-in
 template <typename T>
 inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const T* tau, [[maybe_unused]] const Params<T>& p, T* qdd) {
   const T alpha1_dot = qd[k_alpha1];
@@ -425,14 +429,15 @@ inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
   const T s_beta1 = sin_angles[1];
   const T c_beta1 = cos_angles[1];
   const T t0 = p.l_P*p.l_P;
-  const T t1 = std::abs(gamma1_dot);
+  const T t1 = p.m_P*t0;
   const T t2 = p.I_P_zz*gamma1_dot;
-  T a_0_0 = p.l_P*p.l_P*p.m_P*(T(1) - s_beta1*s_beta1) + p.I_A_xx + p.I_S_xx;
-  T a_1_1 = p.I_S_yy + p.m_P*t0;
+  const T t3 = p.c_t*gamma1_dot*std::abs(gamma1_dot);
+  T a_0_0 = p.I_A_xx + c_beta1*c_beta1*(p.I_S_xx + t1) + p.I_S_xx*s_beta1*s_beta1;
+  T a_1_1 = p.I_S_yy + t1;
   T a_2_2 = p.I_P_zz;
-  const T h_0 = -(c_beta1*p.g0*p.l_P*p.m_P*s_alpha1 - p.c_t*gamma1_dot*s_beta1*t1 + beta1_dot*c_beta1*(T(2)*alpha1_dot*p.m_P*s_beta1*t0 - t2));
+  const T h_0 = -(c_beta1*p.g0*p.l_P*p.m_P*s_alpha1 + beta1_dot*c_beta1*(T(2)*alpha1_dot*p.m_P*s_beta1*t0 - t2) - s_beta1*t3);
   const T h_1 = alpha1_dot*c_beta1*(alpha1_dot*p.m_P*s_beta1*t0 - t2) - c_alpha1*p.g0*p.l_P*p.m_P*s_beta1;
-  const T h_2 = p.c_t*gamma1_dot*t1;
+  const T h_2 = t3;
   const T inv_d_2 = T(1)/a_2_2;
   const T inv_d_1 = T(1)/a_1_1;
   const T inv_d_0 = T(1)/a_0_0;

@@ -211,7 +211,7 @@ inline void sin_cos(const T (&x)[N], T (&s)[N], T (&c)[N]) {
   for (int i = 0; i < N; ++i) sin_cos(x[i], s[i], c[i]);
 }
 
-// M(q), row-major n x n, symmetric positive definite
+// M(q), row-major n x n, symmetric positive definite, by the composite-rigid-body algorithm, expanded
 // 133 operations (39 add, 94 mul, 0 div, 0 abs), 12 sin/cos, 16 temporaries, 36 nonzero entries
 template <typename T>
 inline void mass_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
@@ -473,7 +473,7 @@ inline void mass_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* q
   out[223] = T(0);
 }
 
-// C(q, qd), row-major n x n (Christoffel factorization; gyroscopic terms in the slow speed's column)
+// C(q, qd), row-major n x n (Christoffel factorization; gyroscopic terms in the slow speed's column), by the recursive Christoffel-consistent algorithm over the body tree, expanded
 // 173 operations (26 add, 147 mul, 0 div, 0 abs), 20 sin/cos, 33 temporaries, 58 nonzero entries
 template <typename T>
 inline void coriolis_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
@@ -764,7 +764,7 @@ inline void coriolis_matrix([[maybe_unused]] const T* q, [[maybe_unused]] const 
   out[224] = T(0);
 }
 
-// C(q, qd) qd
+// C(q, qd) qd, as the sum of C's columns times the speeds, expanded
 // 285 operations (84 add, 201 mul, 0 div, 0 abs), 20 sin/cos, 25 temporaries, 11 nonzero entries
 template <typename T>
 inline void coriolis_times_qd([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
@@ -848,8 +848,8 @@ inline void coriolis_times_qd([[maybe_unused]] const T* q, [[maybe_unused]] cons
   out[14] = T(0);
 }
 
-// f(q, qd): minus the generalized force of the propeller thrusts
-// 42 operations (8 add, 34 mul, 0 div, 0 abs), 16 sin/cos, 7 temporaries, 3 nonzero entries
+// f(q, qd): minus the generalized force of the propeller thrusts, by a backward pass of the propellers' wrenches
+// 38 operations (8 add, 30 mul, 0 div, 0 abs), 16 sin/cos, 7 temporaries, 3 nonzero entries
 template <typename T>
 inline void thrust([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T gamma1_dot = qd[k_gamma1];
@@ -875,16 +875,16 @@ inline void thrust([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T*
   const T s_alpha4 = sin_angles[8];
   const T c_alpha4 = cos_angles[8];
   const T c_beta4 = cos_angles[9];
-  const T t0 = gamma2_dot*gamma2_dot;
-  const T t1 = gamma3_dot*gamma3_dot;
-  const T t2 = gamma4_dot*gamma4_dot;
-  const T t3 = gamma1_dot*gamma1_dot;
-  const T t4 = T(3.7909978e-05)*c_beta2*s_alpha2*t0 + T(3.7909978e-05)*c_beta3*s_alpha3*t1 + T(3.7909978e-05)*c_beta4*s_alpha4*t2 + T(3.7909978e-05)*c_beta1*s_alpha1*t3;
-  const T t5 = T(3.7909978e-05)*c_alpha1*c_beta1*t3 - T(3.7909978e-05)*c_alpha3*c_beta3*t1;
-  const T t6 = T(3.7909978e-05)*c_alpha4*c_beta4*t2 - T(3.7909978e-05)*c_alpha2*c_beta2*t0;
-  out[0] = c_theta*(c_phi*t4 + s_phi*t5) - s_theta*t6;
-  out[1] = c_phi*t5 - s_phi*t4;
-  out[2] = t6;
+  const T t0 = T(0.41477)*c_beta2*T(9.14e-05)*gamma2_dot*gamma2_dot;
+  const T t1 = T(0.41477)*c_beta4*T(9.14e-05)*gamma4_dot*gamma4_dot;
+  const T t2 = c_alpha2*t0 - c_alpha4*t1;
+  const T t3 = T(0.41477)*c_beta1*T(9.14e-05)*gamma1_dot*gamma1_dot;
+  const T t4 = T(0.41477)*c_beta3*T(9.14e-05)*gamma3_dot*gamma3_dot;
+  const T t5 = s_alpha1*t3 + s_alpha4*t1 + s_alpha2*t0 + s_alpha3*t4;
+  const T t6 = c_alpha3*t4 - c_alpha1*t3;
+  out[2] = -t2;
+  out[1] = -(s_phi*t5 + c_phi*t6);
+  out[0] = (s_theta*t2 - c_theta*(s_phi*t6 - c_phi*t5));
   out[3] = T(0);
   out[4] = T(0);
   out[5] = T(0);
@@ -899,8 +899,8 @@ inline void thrust([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T*
   out[14] = T(0);
 }
 
-// d(q, qd): minus the generalized force of the propeller drag torques
-// 74 operations (12 add, 58 mul, 0 div, 4 abs), 20 sin/cos, 11 temporaries, 11 nonzero entries
+// d(q, qd): minus the generalized force of the propeller drag torques, by a backward pass of the propellers' wrenches
+// 46 operations (12 add, 30 mul, 0 div, 4 abs), 20 sin/cos, 15 temporaries, 11 nonzero entries
 template <typename T>
 inline void drag([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
   const T gamma1_dot = qd[k_gamma1];
@@ -930,35 +930,39 @@ inline void drag([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* o
   const T c_alpha4 = cos_angles[8];
   const T s_beta4 = sin_angles[9];
   const T c_beta4 = cos_angles[9];
-  const T t0 = std::abs(gamma1_dot);
-  const T t1 = std::abs(gamma2_dot);
-  const T t2 = std::abs(gamma4_dot);
-  const T t3 = std::abs(gamma3_dot);
-  const T t4 = T(4.04e-06)*c_alpha1*c_beta1*gamma1_dot*t0 + T(4.04e-06)*c_alpha2*c_beta2*gamma2_dot*t1 + T(4.04e-06)*c_alpha4*c_beta4*gamma4_dot*t2 + T(4.04e-06)*c_alpha3*c_beta3*gamma3_dot*t3;
-  const T t5 = T(4.04e-06)*gamma4_dot*s_beta4*t2;
-  const T t6 = T(4.04e-06)*gamma2_dot*s_beta2*t1;
-  const T t7 = t5 + T(4.04e-06)*c_beta1*gamma1_dot*s_alpha1*t0 - t6 - T(4.04e-06)*c_beta3*gamma3_dot*s_alpha3*t3;
-  const T t8 = T(4.04e-06)*gamma3_dot*s_beta3*t3;
-  const T t9 = T(4.04e-06)*gamma1_dot*s_beta1*t0;
-  const T t10 = T(4.04e-06)*c_beta2*gamma2_dot*s_alpha2*t1 - t8 - T(4.04e-06)*c_beta4*gamma4_dot*s_alpha4*t2 + t9;
-  out[0] = c_theta*(c_phi*t4 - s_phi*t7) - s_theta*t10;
-  out[1] = -(c_phi*t7 + s_phi*t4);
-  out[2] = t10;
-  out[3] = t9;
-  out[5] = T(4.04e-06)*gamma1_dot*t0;
-  out[6] = t6;
-  out[8] = T(4.04e-06)*gamma2_dot*t1;
-  out[9] = t8;
-  out[11] = T(4.04e-06)*gamma3_dot*t3;
-  out[12] = t5;
-  out[14] = T(4.04e-06)*gamma4_dot*t2;
+  const T t0 = T(4.04e-06)*gamma4_dot*std::abs(gamma4_dot);
+  const T t1 = s_beta4*t0;
+  const T t2 = T(4.04e-06)*gamma3_dot*std::abs(gamma3_dot);
+  const T t3 = s_beta3*t2;
+  const T t4 = T(4.04e-06)*gamma2_dot*std::abs(gamma2_dot);
+  const T t5 = s_beta2*t4;
+  const T t6 = T(4.04e-06)*gamma1_dot*std::abs(gamma1_dot);
+  const T t7 = s_beta1*t6;
+  const T t8 = c_beta4*t0;
+  const T t9 = c_beta2*t4;
+  const T t10 = s_alpha4*t8 + t3 - s_alpha2*t9 - t7;
+  const T t11 = c_beta1*t6;
+  const T t12 = c_beta3*t2;
+  const T t13 = s_alpha1*t11 + t1 - s_alpha3*t12 - t5;
+  const T t14 = c_alpha4*t8 + c_alpha1*t11 + c_alpha2*t9 + c_alpha3*t12;
+  out[14] = t0;
+  out[12] = t1;
+  out[11] = t2;
+  out[9] = t3;
+  out[8] = t4;
+  out[6] = t5;
+  out[5] = t6;
+  out[3] = t7;
+  out[2] = -t10;
+  out[1] = -(c_phi*t13 + s_phi*t14);
+  out[0] = (c_theta*(c_phi*t14 - s_phi*t13) + s_theta*t10);
   out[4] = T(0);
   out[7] = T(0);
   out[10] = T(0);
   out[13] = T(0);
 }
 
-// g(q) = dU/dq
+// g(q) = dU/dq, by the recursive Newton-Euler algorithm at rest, expanded
 // 109 operations (24 add, 85 mul, 0 div, 0 abs), 20 sin/cos, 2 temporaries, 10 nonzero entries
 template <typename T>
 inline void gravity([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, T* out) {
@@ -1332,7 +1336,7 @@ inline void dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, 
 }
 
 // tau = M(q) qdd + C(q, qd) qd + f(q, qd) + d(q, qd) + g(q) (structural zeros of M skipped)
-// 777 operations (244 add, 529 mul, 0 div, 4 abs), 20 sin/cos, 61 temporaries, 51 nonzero entries of M and h
+// 745 operations (244 add, 497 mul, 0 div, 4 abs), 20 sin/cos, 65 temporaries, 51 nonzero entries of M and h
 template <typename T>
 inline void inverse_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const T* qdd, T* tau) {
   const T psi_dot = qd[k_psi];
@@ -1389,51 +1393,55 @@ inline void inverse_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
   const T t13 = T(1.566595241)*s_theta;
   const T t14 = T(1.566595241)*c_theta*s_phi;
   const T t15 = T(1.566595241)*c_phi;
-  const T t16 = gamma2_dot*gamma2_dot;
-  const T t17 = gamma3_dot*gamma3_dot;
-  const T t18 = gamma4_dot*gamma4_dot;
-  const T t19 = gamma1_dot*gamma1_dot;
-  const T t20 = T(3.7909978e-05)*c_beta2*s_alpha2*t16 + T(3.7909978e-05)*c_beta3*s_alpha3*t17 + T(3.7909978e-05)*c_beta4*s_alpha4*t18 + T(3.7909978e-05)*c_beta1*s_alpha1*t19;
-  const T t21 = T(3.7909978e-05)*c_alpha1*c_beta1*t19 - T(3.7909978e-05)*c_alpha3*c_beta3*t17;
-  const T t22 = T(3.7909978e-05)*c_alpha4*c_beta4*t18 - T(3.7909978e-05)*c_alpha2*c_beta2*t16;
-  const T t23 = T(0.000519918)*beta3_dot*c_alpha3*s_beta3;
-  const T t24 = T(0.000519918)*alpha4_dot*c_beta4*s_alpha4;
-  const T t25 = T(0.000519918)*alpha2_dot*c_beta2*s_alpha2;
-  const T t26 = T(0.000519918)*beta1_dot*c_alpha1*s_beta1;
-  const T t27 = T(0.000519918)*gamma4_dot*s_beta4 - T(0.000519918)*gamma2_dot*s_beta2 + T(0.000519918)*c_beta1*gamma1_dot*s_alpha1 - T(0.000519918)*c_beta3*gamma3_dot*s_alpha3;
-  const T t28 = T(0.000519918)*c_alpha1*c_beta1*gamma1_dot + T(0.000519918)*c_alpha4*c_beta4*gamma4_dot + T(0.000519918)*c_alpha2*c_beta2*gamma2_dot + T(0.000519918)*c_alpha3*c_beta3*gamma3_dot;
-  const T t29 = T(0.000519918)*beta3_dot*s_alpha3*s_beta3;
-  const T t30 = T(0.000519918)*beta1_dot*s_alpha1*s_beta1;
-  const T t31 = T(0.000519918)*gamma1_dot*s_beta1 + T(0.000519918)*c_beta2*gamma2_dot*s_alpha2 - T(0.000519918)*gamma3_dot*s_beta3 - T(0.000519918)*c_beta4*gamma4_dot*s_alpha4;
-  const T t32 = gamma2_dot*(T(0.000519918)*alpha2_dot*c_alpha2*c_beta2 - T(0.000519918)*beta2_dot*s_alpha2*s_beta2) + T(0.000519918)*beta1_dot*c_beta1*gamma1_dot - T(0.000519918)*beta3_dot*c_beta3*gamma3_dot - gamma4_dot*(T(0.000519918)*alpha4_dot*c_alpha4*c_beta4 - T(0.000519918)*beta4_dot*s_alpha4*s_beta4);
-  const T t33 = std::abs(gamma1_dot);
-  const T t34 = std::abs(gamma2_dot);
-  const T t35 = std::abs(gamma4_dot);
-  const T t36 = std::abs(gamma3_dot);
-  const T t37 = T(4.04e-06)*c_alpha1*c_beta1*gamma1_dot*t33 + T(4.04e-06)*c_alpha2*c_beta2*gamma2_dot*t34 + T(4.04e-06)*c_alpha4*c_beta4*gamma4_dot*t35 + T(4.04e-06)*c_alpha3*c_beta3*gamma3_dot*t36;
-  const T t38 = T(4.04e-06)*gamma4_dot*s_beta4*t35;
-  const T t39 = T(4.04e-06)*gamma2_dot*s_beta2*t34;
-  const T t40 = t38 + T(4.04e-06)*c_beta1*gamma1_dot*s_alpha1*t33 - t39 - T(4.04e-06)*c_beta3*gamma3_dot*s_alpha3*t36;
-  const T t41 = T(4.04e-06)*gamma3_dot*s_beta3*t36;
-  const T t42 = T(4.04e-06)*gamma1_dot*s_beta1*t33;
-  const T t43 = T(4.04e-06)*c_beta2*gamma2_dot*s_alpha2*t34 - t41 - T(4.04e-06)*c_beta4*gamma4_dot*s_alpha4*t35 + t42;
-  const T t44 = T(0.000519918)*phi_dot;
-  const T t45 = T(0.000519918)*psi_dot*s_theta;
-  const T t46 = t44 - t45 + T(0.000519918)*alpha1_dot;
-  const T t47 = c_beta1*t46;
-  const T t48 = t44 - t45 - T(0.000519918)*alpha3_dot;
-  const T t49 = c_beta3*t48;
-  const T t50 = T(0.000519918)*beta4_dot;
-  const T t51 = t44 - t45;
-  const T t52 = c_alpha4*t51;
-  const T t53 = T(0.000519918)*beta2_dot;
-  const T t54 = c_alpha2*t51;
-  const T t55 = T(0.0137382340515)*s_beta4 + T(0.0137382340515)*c_beta1*s_alpha1 - T(0.0137382340515)*c_beta3*s_alpha3 - T(0.0137382340515)*s_beta2;
-  const T t56 = T(0.0137382340515)*c_alpha4*c_beta4 + T(0.0137382340515)*c_alpha1*c_beta1 + T(0.0137382340515)*c_alpha3*c_beta3 + T(0.0137382340515)*c_alpha2*c_beta2;
-  const T t57 = T(0.000519918)*c_phi*theta_dot;
-  const T t58 = T(0.000519918)*c_theta*psi_dot*s_phi;
-  const T t59 = t57 + t58;
-  const T t60 = T(0.000519918)*s_phi*theta_dot - T(0.000519918)*c_phi*c_theta*psi_dot;
+  const T t16 = T(0.41477)*c_beta2*T(9.14e-05)*gamma2_dot*gamma2_dot;
+  const T t17 = T(0.41477)*c_beta4*T(9.14e-05)*gamma4_dot*gamma4_dot;
+  const T t18 = c_alpha2*t16 - c_alpha4*t17;
+  const T t19 = T(0.41477)*c_beta3*T(9.14e-05)*gamma3_dot*gamma3_dot;
+  const T t20 = T(0.41477)*c_beta1*T(9.14e-05)*gamma1_dot*gamma1_dot;
+  const T t21 = c_alpha3*t19 - c_alpha1*t20;
+  const T t22 = s_alpha1*t20 + s_alpha4*t17 + s_alpha2*t16 + s_alpha3*t19;
+  const T t23 = T(4.04e-06)*gamma4_dot*std::abs(gamma4_dot);
+  const T t24 = c_beta4*t23;
+  const T t25 = T(4.04e-06)*gamma1_dot*std::abs(gamma1_dot);
+  const T t26 = c_beta1*t25;
+  const T t27 = T(4.04e-06)*gamma2_dot*std::abs(gamma2_dot);
+  const T t28 = c_beta2*t27;
+  const T t29 = T(4.04e-06)*gamma3_dot*std::abs(gamma3_dot);
+  const T t30 = c_beta3*t29;
+  const T t31 = c_alpha4*t24 + c_alpha1*t26 + c_alpha2*t28 + c_alpha3*t30;
+  const T t32 = s_beta4*t23;
+  const T t33 = s_beta2*t27;
+  const T t34 = s_alpha1*t26 + t32 - s_alpha3*t30 - t33;
+  const T t35 = s_beta3*t29;
+  const T t36 = s_beta1*t25;
+  const T t37 = s_alpha4*t24 + t35 - s_alpha2*t28 - t36;
+  const T t38 = T(0.000519918)*beta3_dot*c_alpha3*s_beta3;
+  const T t39 = T(0.000519918)*alpha4_dot*c_beta4*s_alpha4;
+  const T t40 = T(0.000519918)*alpha2_dot*c_beta2*s_alpha2;
+  const T t41 = T(0.000519918)*beta1_dot*c_alpha1*s_beta1;
+  const T t42 = T(0.000519918)*gamma4_dot*s_beta4 - T(0.000519918)*gamma2_dot*s_beta2 + T(0.000519918)*c_beta1*gamma1_dot*s_alpha1 - T(0.000519918)*c_beta3*gamma3_dot*s_alpha3;
+  const T t43 = T(0.000519918)*c_alpha1*c_beta1*gamma1_dot + T(0.000519918)*c_alpha4*c_beta4*gamma4_dot + T(0.000519918)*c_alpha2*c_beta2*gamma2_dot + T(0.000519918)*c_alpha3*c_beta3*gamma3_dot;
+  const T t44 = T(0.000519918)*beta3_dot*s_alpha3*s_beta3;
+  const T t45 = T(0.000519918)*beta1_dot*s_alpha1*s_beta1;
+  const T t46 = T(0.000519918)*gamma1_dot*s_beta1 + T(0.000519918)*c_beta2*gamma2_dot*s_alpha2 - T(0.000519918)*gamma3_dot*s_beta3 - T(0.000519918)*c_beta4*gamma4_dot*s_alpha4;
+  const T t47 = gamma2_dot*(T(0.000519918)*alpha2_dot*c_alpha2*c_beta2 - T(0.000519918)*beta2_dot*s_alpha2*s_beta2) + T(0.000519918)*beta1_dot*c_beta1*gamma1_dot - T(0.000519918)*beta3_dot*c_beta3*gamma3_dot - gamma4_dot*(T(0.000519918)*alpha4_dot*c_alpha4*c_beta4 - T(0.000519918)*beta4_dot*s_alpha4*s_beta4);
+  const T t48 = T(0.000519918)*phi_dot;
+  const T t49 = T(0.000519918)*psi_dot*s_theta;
+  const T t50 = t48 - t49 + T(0.000519918)*alpha1_dot;
+  const T t51 = c_beta1*t50;
+  const T t52 = t48 - t49 - T(0.000519918)*alpha3_dot;
+  const T t53 = c_beta3*t52;
+  const T t54 = T(0.000519918)*beta4_dot;
+  const T t55 = t48 - t49;
+  const T t56 = c_alpha4*t55;
+  const T t57 = T(0.000519918)*beta2_dot;
+  const T t58 = c_alpha2*t55;
+  const T t59 = T(0.0137382340515)*s_beta4 + T(0.0137382340515)*c_beta1*s_alpha1 - T(0.0137382340515)*c_beta3*s_alpha3 - T(0.0137382340515)*s_beta2;
+  const T t60 = T(0.0137382340515)*c_alpha4*c_beta4 + T(0.0137382340515)*c_alpha1*c_beta1 + T(0.0137382340515)*c_alpha3*c_beta3 + T(0.0137382340515)*c_alpha2*c_beta2;
+  const T t61 = T(0.000519918)*c_phi*theta_dot;
+  const T t62 = T(0.000519918)*c_theta*psi_dot*s_phi;
+  const T t63 = t61 + t62;
+  const T t64 = T(0.000519918)*s_phi*theta_dot - T(0.000519918)*c_phi*c_theta*psi_dot;
   const T m_0_0 = -(s_theta*(c_phi*c_theta*(T(3.117498524)*c_alpha2*s_alpha2 - T(3.117498524)*c_alpha4*s_alpha4) - s_theta*(T(3.117498524)*t0 - T(4.143885600071574) + T(3.117498524)*t1 + t3 + t5)) - (T(8.333590982143148) - t6 - t3 - t5 - t7) + s_phi*(c_phi*(c_alpha3*s_alpha3*t8 - c_alpha1*s_alpha1*t8) + s_phi*(t9 - s_theta*s_theta*t9)));
   const T m_0_1 = s_phi*s_theta*t10 - c_theta*(T(1.558749262)*c_alpha1*s_alpha1 - T(1.558749262)*c_alpha3*s_alpha3 + s_phi*(c_phi*t9 + s_phi*t11));
   const T m_0_2 = -(s_theta*t12 - c_phi*c_theta*t10);
@@ -1470,21 +1478,21 @@ inline void inverse_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
   const T m_12_12 = T(1.566595241);
   const T m_13_13 = T(0.003933947);
   const T m_14_14 = T(0.000519918);
-  const T h_0 = c_theta*(c_phi*t20 + s_phi*t21) - s_theta*t22 - (c_theta*(c_phi*(gamma3_dot*(t23 + T(0.000519918)*alpha3_dot*c_beta3*s_alpha3) + gamma4_dot*(T(0.000519918)*beta4_dot*c_alpha4*s_beta4 + t24) + gamma2_dot*(T(0.000519918)*beta2_dot*c_alpha2*s_beta2 + t25) + gamma1_dot*(T(0.000519918)*alpha1_dot*c_beta1*s_alpha1 + t26) + phi_dot*t27) + s_phi*(phi_dot*t28 + gamma3_dot*(t29 - T(0.000519918)*alpha3_dot*c_alpha3*c_beta3) + T(0.000519918)*beta4_dot*c_beta4*gamma4_dot - T(0.000519918)*beta2_dot*c_beta2*gamma2_dot + gamma1_dot*(T(0.000519918)*alpha1_dot*c_alpha1*c_beta1 - t30)) + theta_dot*t31) + s_theta*(t32 + theta_dot*(c_phi*t28 - s_phi*t27))) + c_theta*(c_phi*t37 - s_phi*t40) - s_theta*t43;
-  const T h_1 = -(c_phi*(gamma1_dot*(c_alpha1*t47 - t30) + gamma3_dot*(c_alpha3*t49 + t29) + c_beta4*gamma4_dot*(t50 + t52) - c_beta2*gamma2_dot*(t53 - t54)) - c_theta*psi_dot*t31 + s_phi*(gamma2_dot*(s_beta2*(t44 - t45 - T(0.000519918)*beta2_dot*c_alpha2) - t25) - (gamma3_dot*(t23 - c_beta3*s_alpha3*t48) + gamma4_dot*(t24 + s_beta4*(t44 - t45 + T(0.000519918)*beta4_dot*c_alpha4))) - gamma1_dot*(t26 + c_beta1*s_alpha1*t46)) + c_phi*t40 + s_phi*t37 + c_theta*(T(0.0137382340515)*s_beta1 + T(0.0137382340515)*c_beta2*s_alpha2 - T(0.0137382340515)*c_beta4*s_alpha4 - T(0.0137382340515)*s_beta3) - s_theta*(s_phi*t55 - c_phi*t56) - (c_phi*t21 - s_phi*t20));
-  const T h_2 = c_phi*(c_theta*psi_dot*t27 + theta_dot*t28) + t32 - s_phi*(theta_dot*t27 - c_theta*psi_dot*t28) + t43 - c_theta*(s_phi*t56 + c_phi*t55) + t22;
-  const T h_3 = -(c_beta1*c_theta*(T(0.0137382340515)*c_phi*s_alpha1 + T(0.0137382340515)*c_alpha1*s_phi) - c_beta1*gamma1_dot*(c_alpha1*t59 + T(0.000519918)*beta1_dot - s_alpha1*t60) - t42);
-  const T h_4 = -(c_theta*s_beta1*(T(0.0137382340515)*c_alpha1*c_phi - T(0.0137382340515)*s_alpha1*s_phi) + T(0.0137382340515)*c_beta1*s_theta + gamma1_dot*(t47 + s_beta1*(s_alpha1*t59 + c_alpha1*t60)));
-  const T h_5 = T(4.04e-06)*gamma1_dot*t33;
-  const T h_6 = -(c_beta2*(T(0.0137382340515)*c_phi*c_theta*s_alpha2 + T(0.0137382340515)*c_alpha2*s_theta) - t39 + c_beta2*gamma2_dot*(s_alpha2*t60 - t53 + t54));
-  const T h_7 = gamma2_dot*(s_beta2*(s_alpha2*t51 - c_alpha2*t60) - c_beta2*(t57 + t58 + T(0.000519918)*alpha2_dot)) - (c_theta*(T(0.0137382340515)*c_alpha2*c_phi*s_beta2 - T(0.0137382340515)*c_beta2*s_phi) - T(0.0137382340515)*s_alpha2*s_beta2*s_theta);
-  const T h_8 = T(4.04e-06)*gamma2_dot*t34;
-  const T h_9 = -(c_beta3*c_theta*(T(0.0137382340515)*c_phi*s_alpha3 - T(0.0137382340515)*c_alpha3*s_phi) - t41 + c_beta3*gamma3_dot*(c_alpha3*t59 + s_alpha3*t60 - T(0.000519918)*beta3_dot));
-  const T h_10 = -(c_theta*s_beta3*(T(0.0137382340515)*c_alpha3*c_phi + T(0.0137382340515)*s_alpha3*s_phi) - T(0.0137382340515)*c_beta3*s_theta - gamma3_dot*(s_beta3*(s_alpha3*t59 - c_alpha3*t60) + t49));
-  const T h_11 = T(4.04e-06)*gamma3_dot*t36;
-  const T h_12 = c_beta4*gamma4_dot*(t50 - s_alpha4*t60 + t52) + t38 - c_beta4*(T(0.0137382340515)*c_phi*c_theta*s_alpha4 - T(0.0137382340515)*c_alpha4*s_theta);
-  const T h_13 = -(gamma4_dot*(s_beta4*(s_alpha4*t51 + c_alpha4*t60) - c_beta4*(t57 - T(0.000519918)*alpha4_dot + t58)) + c_theta*(T(0.0137382340515)*c_alpha4*c_phi*s_beta4 + T(0.0137382340515)*c_beta4*s_phi) + T(0.0137382340515)*s_alpha4*s_beta4*s_theta);
-  const T h_14 = T(4.04e-06)*gamma4_dot*t35;
+  const T h_0 = (s_theta*t18 - c_theta*(s_phi*t21 - c_phi*t22)) + (c_theta*(c_phi*t31 - s_phi*t34) + s_theta*t37) - (c_theta*(c_phi*(gamma3_dot*(t38 + T(0.000519918)*alpha3_dot*c_beta3*s_alpha3) + gamma4_dot*(T(0.000519918)*beta4_dot*c_alpha4*s_beta4 + t39) + gamma2_dot*(T(0.000519918)*beta2_dot*c_alpha2*s_beta2 + t40) + gamma1_dot*(T(0.000519918)*alpha1_dot*c_beta1*s_alpha1 + t41) + phi_dot*t42) + s_phi*(phi_dot*t43 + gamma3_dot*(t44 - T(0.000519918)*alpha3_dot*c_alpha3*c_beta3) + T(0.000519918)*beta4_dot*c_beta4*gamma4_dot - T(0.000519918)*beta2_dot*c_beta2*gamma2_dot + gamma1_dot*(T(0.000519918)*alpha1_dot*c_alpha1*c_beta1 - t45)) + theta_dot*t46) + s_theta*(t47 + theta_dot*(c_phi*t43 - s_phi*t42)));
+  const T h_1 = -((s_phi*t22 + c_phi*t21) + c_phi*(gamma1_dot*(c_alpha1*t51 - t45) + gamma3_dot*(c_alpha3*t53 + t44) + c_beta4*gamma4_dot*(t54 + t56) - c_beta2*gamma2_dot*(t57 - t58)) - c_theta*psi_dot*t46 + s_phi*(gamma2_dot*(s_beta2*(t48 - t49 - T(0.000519918)*beta2_dot*c_alpha2) - t40) - (gamma3_dot*(t38 - c_beta3*s_alpha3*t52) + gamma4_dot*(t39 + s_beta4*(t48 - t49 + T(0.000519918)*beta4_dot*c_alpha4))) - gamma1_dot*(t41 + c_beta1*s_alpha1*t50)) + (c_phi*t34 + s_phi*t31) + c_theta*(T(0.0137382340515)*s_beta1 + T(0.0137382340515)*c_beta2*s_alpha2 - T(0.0137382340515)*c_beta4*s_alpha4 - T(0.0137382340515)*s_beta3) - s_theta*(s_phi*t59 - c_phi*t60));
+  const T h_2 = c_phi*(c_theta*psi_dot*t42 + theta_dot*t43) + t47 - s_phi*(theta_dot*t42 - c_theta*psi_dot*t43) - c_theta*(s_phi*t60 + c_phi*t59) - t37 - t18;
+  const T h_3 = -(c_beta1*c_theta*(T(0.0137382340515)*c_phi*s_alpha1 + T(0.0137382340515)*c_alpha1*s_phi) - c_beta1*gamma1_dot*(c_alpha1*t63 + T(0.000519918)*beta1_dot - s_alpha1*t64) - t36);
+  const T h_4 = -(c_theta*s_beta1*(T(0.0137382340515)*c_alpha1*c_phi - T(0.0137382340515)*s_alpha1*s_phi) + T(0.0137382340515)*c_beta1*s_theta + gamma1_dot*(t51 + s_beta1*(s_alpha1*t63 + c_alpha1*t64)));
+  const T h_5 = t25;
+  const T h_6 = -(c_beta2*(T(0.0137382340515)*c_phi*c_theta*s_alpha2 + T(0.0137382340515)*c_alpha2*s_theta) - t33 + c_beta2*gamma2_dot*(s_alpha2*t64 - t57 + t58));
+  const T h_7 = gamma2_dot*(s_beta2*(s_alpha2*t55 - c_alpha2*t64) - c_beta2*(t61 + t62 + T(0.000519918)*alpha2_dot)) - (c_theta*(T(0.0137382340515)*c_alpha2*c_phi*s_beta2 - T(0.0137382340515)*c_beta2*s_phi) - T(0.0137382340515)*s_alpha2*s_beta2*s_theta);
+  const T h_8 = t27;
+  const T h_9 = -(c_beta3*c_theta*(T(0.0137382340515)*c_phi*s_alpha3 - T(0.0137382340515)*c_alpha3*s_phi) + c_beta3*gamma3_dot*(c_alpha3*t63 + s_alpha3*t64 - T(0.000519918)*beta3_dot) - t35);
+  const T h_10 = -(c_theta*s_beta3*(T(0.0137382340515)*c_alpha3*c_phi + T(0.0137382340515)*s_alpha3*s_phi) - T(0.0137382340515)*c_beta3*s_theta - gamma3_dot*(s_beta3*(s_alpha3*t63 - c_alpha3*t64) + t53));
+  const T h_11 = t29;
+  const T h_12 = c_beta4*gamma4_dot*(t54 - s_alpha4*t64 + t56) + t32 - c_beta4*(T(0.0137382340515)*c_phi*c_theta*s_alpha4 - T(0.0137382340515)*c_alpha4*s_theta);
+  const T h_13 = -(gamma4_dot*(s_beta4*(s_alpha4*t55 + c_alpha4*t64) - c_beta4*(t61 - T(0.000519918)*alpha4_dot + t62)) + c_theta*(T(0.0137382340515)*c_alpha4*c_phi*s_beta4 + T(0.0137382340515)*c_beta4*s_phi) + T(0.0137382340515)*s_alpha4*s_beta4*s_theta);
+  const T h_14 = t23;
   tau[0] = h_0 + m_0_0*qdd[0] + m_0_1*qdd[1] + m_0_2*qdd[2] + m_0_3*qdd[3] + m_0_4*qdd[4] + m_0_6*qdd[6] + m_0_7*qdd[7] + m_0_9*qdd[9] + m_0_10*qdd[10] + m_0_12*qdd[12] + m_0_13*qdd[13];
   tau[1] = h_1 + m_0_1*qdd[0] + m_1_1*qdd[1] + m_1_2*qdd[2] + m_1_4*qdd[4] + m_1_6*qdd[6] + m_1_7*qdd[7] + m_1_10*qdd[10] + m_1_12*qdd[12] + m_1_13*qdd[13];
   tau[2] = h_2 + m_0_2*qdd[0] + m_1_2*qdd[1] + m_2_2*qdd[2] + m_2_3*qdd[3] + m_2_7*qdd[7] + m_2_9*qdd[9] + m_2_13*qdd[13];
@@ -1503,7 +1511,7 @@ inline void inverse_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
 }
 
 // qdd solving M(q) qdd = tau - h, h = C(q, qd) qd + f(q, qd) + d(q, qd) + g(q): M = L^T D L unrolled over M's structural nonzeros (the last coordinate eliminated first, as MuJoCo's mj_factorM), then two triangular solves
-// 881 operations (278 add, 584 mul, 15 div, 4 abs), 20 sin/cos, 61 temporaries, 21 off-diagonal factor entries, 0 fill-in
+// 849 operations (278 add, 552 mul, 15 div, 4 abs), 20 sin/cos, 65 temporaries, 21 off-diagonal factor entries, 0 fill-in
 template <typename T>
 inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const T* qd, [[maybe_unused]] const T* tau, T* qdd) {
   const T psi_dot = qd[k_psi];
@@ -1560,51 +1568,55 @@ inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
   const T t13 = T(1.566595241)*s_theta;
   const T t14 = T(1.566595241)*c_theta*s_phi;
   const T t15 = T(1.566595241)*c_phi;
-  const T t16 = gamma2_dot*gamma2_dot;
-  const T t17 = gamma3_dot*gamma3_dot;
-  const T t18 = gamma4_dot*gamma4_dot;
-  const T t19 = gamma1_dot*gamma1_dot;
-  const T t20 = T(3.7909978e-05)*c_beta2*s_alpha2*t16 + T(3.7909978e-05)*c_beta3*s_alpha3*t17 + T(3.7909978e-05)*c_beta4*s_alpha4*t18 + T(3.7909978e-05)*c_beta1*s_alpha1*t19;
-  const T t21 = T(3.7909978e-05)*c_alpha1*c_beta1*t19 - T(3.7909978e-05)*c_alpha3*c_beta3*t17;
-  const T t22 = T(3.7909978e-05)*c_alpha4*c_beta4*t18 - T(3.7909978e-05)*c_alpha2*c_beta2*t16;
-  const T t23 = T(0.000519918)*beta3_dot*c_alpha3*s_beta3;
-  const T t24 = T(0.000519918)*alpha4_dot*c_beta4*s_alpha4;
-  const T t25 = T(0.000519918)*alpha2_dot*c_beta2*s_alpha2;
-  const T t26 = T(0.000519918)*beta1_dot*c_alpha1*s_beta1;
-  const T t27 = T(0.000519918)*gamma4_dot*s_beta4 - T(0.000519918)*gamma2_dot*s_beta2 + T(0.000519918)*c_beta1*gamma1_dot*s_alpha1 - T(0.000519918)*c_beta3*gamma3_dot*s_alpha3;
-  const T t28 = T(0.000519918)*c_alpha1*c_beta1*gamma1_dot + T(0.000519918)*c_alpha4*c_beta4*gamma4_dot + T(0.000519918)*c_alpha2*c_beta2*gamma2_dot + T(0.000519918)*c_alpha3*c_beta3*gamma3_dot;
-  const T t29 = T(0.000519918)*beta3_dot*s_alpha3*s_beta3;
-  const T t30 = T(0.000519918)*beta1_dot*s_alpha1*s_beta1;
-  const T t31 = T(0.000519918)*gamma1_dot*s_beta1 + T(0.000519918)*c_beta2*gamma2_dot*s_alpha2 - T(0.000519918)*gamma3_dot*s_beta3 - T(0.000519918)*c_beta4*gamma4_dot*s_alpha4;
-  const T t32 = gamma2_dot*(T(0.000519918)*alpha2_dot*c_alpha2*c_beta2 - T(0.000519918)*beta2_dot*s_alpha2*s_beta2) + T(0.000519918)*beta1_dot*c_beta1*gamma1_dot - T(0.000519918)*beta3_dot*c_beta3*gamma3_dot - gamma4_dot*(T(0.000519918)*alpha4_dot*c_alpha4*c_beta4 - T(0.000519918)*beta4_dot*s_alpha4*s_beta4);
-  const T t33 = std::abs(gamma1_dot);
-  const T t34 = std::abs(gamma2_dot);
-  const T t35 = std::abs(gamma4_dot);
-  const T t36 = std::abs(gamma3_dot);
-  const T t37 = T(4.04e-06)*c_alpha1*c_beta1*gamma1_dot*t33 + T(4.04e-06)*c_alpha2*c_beta2*gamma2_dot*t34 + T(4.04e-06)*c_alpha4*c_beta4*gamma4_dot*t35 + T(4.04e-06)*c_alpha3*c_beta3*gamma3_dot*t36;
-  const T t38 = T(4.04e-06)*gamma4_dot*s_beta4*t35;
-  const T t39 = T(4.04e-06)*gamma2_dot*s_beta2*t34;
-  const T t40 = t38 + T(4.04e-06)*c_beta1*gamma1_dot*s_alpha1*t33 - t39 - T(4.04e-06)*c_beta3*gamma3_dot*s_alpha3*t36;
-  const T t41 = T(4.04e-06)*gamma3_dot*s_beta3*t36;
-  const T t42 = T(4.04e-06)*gamma1_dot*s_beta1*t33;
-  const T t43 = T(4.04e-06)*c_beta2*gamma2_dot*s_alpha2*t34 - t41 - T(4.04e-06)*c_beta4*gamma4_dot*s_alpha4*t35 + t42;
-  const T t44 = T(0.000519918)*phi_dot;
-  const T t45 = T(0.000519918)*psi_dot*s_theta;
-  const T t46 = t44 - t45 + T(0.000519918)*alpha1_dot;
-  const T t47 = c_beta1*t46;
-  const T t48 = t44 - t45 - T(0.000519918)*alpha3_dot;
-  const T t49 = c_beta3*t48;
-  const T t50 = T(0.000519918)*beta4_dot;
-  const T t51 = t44 - t45;
-  const T t52 = c_alpha4*t51;
-  const T t53 = T(0.000519918)*beta2_dot;
-  const T t54 = c_alpha2*t51;
-  const T t55 = T(0.0137382340515)*s_beta4 + T(0.0137382340515)*c_beta1*s_alpha1 - T(0.0137382340515)*c_beta3*s_alpha3 - T(0.0137382340515)*s_beta2;
-  const T t56 = T(0.0137382340515)*c_alpha4*c_beta4 + T(0.0137382340515)*c_alpha1*c_beta1 + T(0.0137382340515)*c_alpha3*c_beta3 + T(0.0137382340515)*c_alpha2*c_beta2;
-  const T t57 = T(0.000519918)*c_phi*theta_dot;
-  const T t58 = T(0.000519918)*c_theta*psi_dot*s_phi;
-  const T t59 = t57 + t58;
-  const T t60 = T(0.000519918)*s_phi*theta_dot - T(0.000519918)*c_phi*c_theta*psi_dot;
+  const T t16 = T(0.41477)*c_beta2*T(9.14e-05)*gamma2_dot*gamma2_dot;
+  const T t17 = T(0.41477)*c_beta4*T(9.14e-05)*gamma4_dot*gamma4_dot;
+  const T t18 = c_alpha2*t16 - c_alpha4*t17;
+  const T t19 = T(0.41477)*c_beta3*T(9.14e-05)*gamma3_dot*gamma3_dot;
+  const T t20 = T(0.41477)*c_beta1*T(9.14e-05)*gamma1_dot*gamma1_dot;
+  const T t21 = c_alpha3*t19 - c_alpha1*t20;
+  const T t22 = s_alpha1*t20 + s_alpha4*t17 + s_alpha2*t16 + s_alpha3*t19;
+  const T t23 = T(4.04e-06)*gamma4_dot*std::abs(gamma4_dot);
+  const T t24 = c_beta4*t23;
+  const T t25 = T(4.04e-06)*gamma1_dot*std::abs(gamma1_dot);
+  const T t26 = c_beta1*t25;
+  const T t27 = T(4.04e-06)*gamma2_dot*std::abs(gamma2_dot);
+  const T t28 = c_beta2*t27;
+  const T t29 = T(4.04e-06)*gamma3_dot*std::abs(gamma3_dot);
+  const T t30 = c_beta3*t29;
+  const T t31 = c_alpha4*t24 + c_alpha1*t26 + c_alpha2*t28 + c_alpha3*t30;
+  const T t32 = s_beta4*t23;
+  const T t33 = s_beta2*t27;
+  const T t34 = s_alpha1*t26 + t32 - s_alpha3*t30 - t33;
+  const T t35 = s_beta3*t29;
+  const T t36 = s_beta1*t25;
+  const T t37 = s_alpha4*t24 + t35 - s_alpha2*t28 - t36;
+  const T t38 = T(0.000519918)*beta3_dot*c_alpha3*s_beta3;
+  const T t39 = T(0.000519918)*alpha4_dot*c_beta4*s_alpha4;
+  const T t40 = T(0.000519918)*alpha2_dot*c_beta2*s_alpha2;
+  const T t41 = T(0.000519918)*beta1_dot*c_alpha1*s_beta1;
+  const T t42 = T(0.000519918)*gamma4_dot*s_beta4 - T(0.000519918)*gamma2_dot*s_beta2 + T(0.000519918)*c_beta1*gamma1_dot*s_alpha1 - T(0.000519918)*c_beta3*gamma3_dot*s_alpha3;
+  const T t43 = T(0.000519918)*c_alpha1*c_beta1*gamma1_dot + T(0.000519918)*c_alpha4*c_beta4*gamma4_dot + T(0.000519918)*c_alpha2*c_beta2*gamma2_dot + T(0.000519918)*c_alpha3*c_beta3*gamma3_dot;
+  const T t44 = T(0.000519918)*beta3_dot*s_alpha3*s_beta3;
+  const T t45 = T(0.000519918)*beta1_dot*s_alpha1*s_beta1;
+  const T t46 = T(0.000519918)*gamma1_dot*s_beta1 + T(0.000519918)*c_beta2*gamma2_dot*s_alpha2 - T(0.000519918)*gamma3_dot*s_beta3 - T(0.000519918)*c_beta4*gamma4_dot*s_alpha4;
+  const T t47 = gamma2_dot*(T(0.000519918)*alpha2_dot*c_alpha2*c_beta2 - T(0.000519918)*beta2_dot*s_alpha2*s_beta2) + T(0.000519918)*beta1_dot*c_beta1*gamma1_dot - T(0.000519918)*beta3_dot*c_beta3*gamma3_dot - gamma4_dot*(T(0.000519918)*alpha4_dot*c_alpha4*c_beta4 - T(0.000519918)*beta4_dot*s_alpha4*s_beta4);
+  const T t48 = T(0.000519918)*phi_dot;
+  const T t49 = T(0.000519918)*psi_dot*s_theta;
+  const T t50 = t48 - t49 + T(0.000519918)*alpha1_dot;
+  const T t51 = c_beta1*t50;
+  const T t52 = t48 - t49 - T(0.000519918)*alpha3_dot;
+  const T t53 = c_beta3*t52;
+  const T t54 = T(0.000519918)*beta4_dot;
+  const T t55 = t48 - t49;
+  const T t56 = c_alpha4*t55;
+  const T t57 = T(0.000519918)*beta2_dot;
+  const T t58 = c_alpha2*t55;
+  const T t59 = T(0.0137382340515)*s_beta4 + T(0.0137382340515)*c_beta1*s_alpha1 - T(0.0137382340515)*c_beta3*s_alpha3 - T(0.0137382340515)*s_beta2;
+  const T t60 = T(0.0137382340515)*c_alpha4*c_beta4 + T(0.0137382340515)*c_alpha1*c_beta1 + T(0.0137382340515)*c_alpha3*c_beta3 + T(0.0137382340515)*c_alpha2*c_beta2;
+  const T t61 = T(0.000519918)*c_phi*theta_dot;
+  const T t62 = T(0.000519918)*c_theta*psi_dot*s_phi;
+  const T t63 = t61 + t62;
+  const T t64 = T(0.000519918)*s_phi*theta_dot - T(0.000519918)*c_phi*c_theta*psi_dot;
   T a_0_0 = -(s_theta*(c_phi*c_theta*(T(3.117498524)*c_alpha2*s_alpha2 - T(3.117498524)*c_alpha4*s_alpha4) - s_theta*(T(3.117498524)*t0 - T(4.143885600071574) + T(3.117498524)*t1 + t3 + t5)) - (T(8.333590982143148) - t6 - t3 - t5 - t7) + s_phi*(c_phi*(c_alpha3*s_alpha3*t8 - c_alpha1*s_alpha1*t8) + s_phi*(t9 - s_theta*s_theta*t9)));
   T a_1_0 = s_phi*s_theta*t10 - c_theta*(T(1.558749262)*c_alpha1*s_alpha1 - T(1.558749262)*c_alpha3*s_alpha3 + s_phi*(c_phi*t9 + s_phi*t11));
   T a_2_0 = -(s_theta*t12 - c_phi*c_theta*t10);
@@ -1641,21 +1653,21 @@ inline void forward_dynamics([[maybe_unused]] const T* q, [[maybe_unused]] const
   T a_12_12 = T(1.566595241);
   T a_13_13 = T(0.003933947);
   T a_14_14 = T(0.000519918);
-  const T h_0 = c_theta*(c_phi*t20 + s_phi*t21) - s_theta*t22 - (c_theta*(c_phi*(gamma3_dot*(t23 + T(0.000519918)*alpha3_dot*c_beta3*s_alpha3) + gamma4_dot*(T(0.000519918)*beta4_dot*c_alpha4*s_beta4 + t24) + gamma2_dot*(T(0.000519918)*beta2_dot*c_alpha2*s_beta2 + t25) + gamma1_dot*(T(0.000519918)*alpha1_dot*c_beta1*s_alpha1 + t26) + phi_dot*t27) + s_phi*(phi_dot*t28 + gamma3_dot*(t29 - T(0.000519918)*alpha3_dot*c_alpha3*c_beta3) + T(0.000519918)*beta4_dot*c_beta4*gamma4_dot - T(0.000519918)*beta2_dot*c_beta2*gamma2_dot + gamma1_dot*(T(0.000519918)*alpha1_dot*c_alpha1*c_beta1 - t30)) + theta_dot*t31) + s_theta*(t32 + theta_dot*(c_phi*t28 - s_phi*t27))) + c_theta*(c_phi*t37 - s_phi*t40) - s_theta*t43;
-  const T h_1 = -(c_phi*(gamma1_dot*(c_alpha1*t47 - t30) + gamma3_dot*(c_alpha3*t49 + t29) + c_beta4*gamma4_dot*(t50 + t52) - c_beta2*gamma2_dot*(t53 - t54)) - c_theta*psi_dot*t31 + s_phi*(gamma2_dot*(s_beta2*(t44 - t45 - T(0.000519918)*beta2_dot*c_alpha2) - t25) - (gamma3_dot*(t23 - c_beta3*s_alpha3*t48) + gamma4_dot*(t24 + s_beta4*(t44 - t45 + T(0.000519918)*beta4_dot*c_alpha4))) - gamma1_dot*(t26 + c_beta1*s_alpha1*t46)) + c_phi*t40 + s_phi*t37 + c_theta*(T(0.0137382340515)*s_beta1 + T(0.0137382340515)*c_beta2*s_alpha2 - T(0.0137382340515)*c_beta4*s_alpha4 - T(0.0137382340515)*s_beta3) - s_theta*(s_phi*t55 - c_phi*t56) - (c_phi*t21 - s_phi*t20));
-  const T h_2 = c_phi*(c_theta*psi_dot*t27 + theta_dot*t28) + t32 - s_phi*(theta_dot*t27 - c_theta*psi_dot*t28) + t43 - c_theta*(s_phi*t56 + c_phi*t55) + t22;
-  const T h_3 = -(c_beta1*c_theta*(T(0.0137382340515)*c_phi*s_alpha1 + T(0.0137382340515)*c_alpha1*s_phi) - c_beta1*gamma1_dot*(c_alpha1*t59 + T(0.000519918)*beta1_dot - s_alpha1*t60) - t42);
-  const T h_4 = -(c_theta*s_beta1*(T(0.0137382340515)*c_alpha1*c_phi - T(0.0137382340515)*s_alpha1*s_phi) + T(0.0137382340515)*c_beta1*s_theta + gamma1_dot*(t47 + s_beta1*(s_alpha1*t59 + c_alpha1*t60)));
-  const T h_5 = T(4.04e-06)*gamma1_dot*t33;
-  const T h_6 = -(c_beta2*(T(0.0137382340515)*c_phi*c_theta*s_alpha2 + T(0.0137382340515)*c_alpha2*s_theta) - t39 + c_beta2*gamma2_dot*(s_alpha2*t60 - t53 + t54));
-  const T h_7 = gamma2_dot*(s_beta2*(s_alpha2*t51 - c_alpha2*t60) - c_beta2*(t57 + t58 + T(0.000519918)*alpha2_dot)) - (c_theta*(T(0.0137382340515)*c_alpha2*c_phi*s_beta2 - T(0.0137382340515)*c_beta2*s_phi) - T(0.0137382340515)*s_alpha2*s_beta2*s_theta);
-  const T h_8 = T(4.04e-06)*gamma2_dot*t34;
-  const T h_9 = -(c_beta3*c_theta*(T(0.0137382340515)*c_phi*s_alpha3 - T(0.0137382340515)*c_alpha3*s_phi) - t41 + c_beta3*gamma3_dot*(c_alpha3*t59 + s_alpha3*t60 - T(0.000519918)*beta3_dot));
-  const T h_10 = -(c_theta*s_beta3*(T(0.0137382340515)*c_alpha3*c_phi + T(0.0137382340515)*s_alpha3*s_phi) - T(0.0137382340515)*c_beta3*s_theta - gamma3_dot*(s_beta3*(s_alpha3*t59 - c_alpha3*t60) + t49));
-  const T h_11 = T(4.04e-06)*gamma3_dot*t36;
-  const T h_12 = c_beta4*gamma4_dot*(t50 - s_alpha4*t60 + t52) + t38 - c_beta4*(T(0.0137382340515)*c_phi*c_theta*s_alpha4 - T(0.0137382340515)*c_alpha4*s_theta);
-  const T h_13 = -(gamma4_dot*(s_beta4*(s_alpha4*t51 + c_alpha4*t60) - c_beta4*(t57 - T(0.000519918)*alpha4_dot + t58)) + c_theta*(T(0.0137382340515)*c_alpha4*c_phi*s_beta4 + T(0.0137382340515)*c_beta4*s_phi) + T(0.0137382340515)*s_alpha4*s_beta4*s_theta);
-  const T h_14 = T(4.04e-06)*gamma4_dot*t35;
+  const T h_0 = (s_theta*t18 - c_theta*(s_phi*t21 - c_phi*t22)) + (c_theta*(c_phi*t31 - s_phi*t34) + s_theta*t37) - (c_theta*(c_phi*(gamma3_dot*(t38 + T(0.000519918)*alpha3_dot*c_beta3*s_alpha3) + gamma4_dot*(T(0.000519918)*beta4_dot*c_alpha4*s_beta4 + t39) + gamma2_dot*(T(0.000519918)*beta2_dot*c_alpha2*s_beta2 + t40) + gamma1_dot*(T(0.000519918)*alpha1_dot*c_beta1*s_alpha1 + t41) + phi_dot*t42) + s_phi*(phi_dot*t43 + gamma3_dot*(t44 - T(0.000519918)*alpha3_dot*c_alpha3*c_beta3) + T(0.000519918)*beta4_dot*c_beta4*gamma4_dot - T(0.000519918)*beta2_dot*c_beta2*gamma2_dot + gamma1_dot*(T(0.000519918)*alpha1_dot*c_alpha1*c_beta1 - t45)) + theta_dot*t46) + s_theta*(t47 + theta_dot*(c_phi*t43 - s_phi*t42)));
+  const T h_1 = -((s_phi*t22 + c_phi*t21) + c_phi*(gamma1_dot*(c_alpha1*t51 - t45) + gamma3_dot*(c_alpha3*t53 + t44) + c_beta4*gamma4_dot*(t54 + t56) - c_beta2*gamma2_dot*(t57 - t58)) - c_theta*psi_dot*t46 + s_phi*(gamma2_dot*(s_beta2*(t48 - t49 - T(0.000519918)*beta2_dot*c_alpha2) - t40) - (gamma3_dot*(t38 - c_beta3*s_alpha3*t52) + gamma4_dot*(t39 + s_beta4*(t48 - t49 + T(0.000519918)*beta4_dot*c_alpha4))) - gamma1_dot*(t41 + c_beta1*s_alpha1*t50)) + (c_phi*t34 + s_phi*t31) + c_theta*(T(0.0137382340515)*s_beta1 + T(0.0137382340515)*c_beta2*s_alpha2 - T(0.0137382340515)*c_beta4*s_alpha4 - T(0.0137382340515)*s_beta3) - s_theta*(s_phi*t59 - c_phi*t60));
+  const T h_2 = c_phi*(c_theta*psi_dot*t42 + theta_dot*t43) + t47 - s_phi*(theta_dot*t42 - c_theta*psi_dot*t43) - c_theta*(s_phi*t60 + c_phi*t59) - t37 - t18;
+  const T h_3 = -(c_beta1*c_theta*(T(0.0137382340515)*c_phi*s_alpha1 + T(0.0137382340515)*c_alpha1*s_phi) - c_beta1*gamma1_dot*(c_alpha1*t63 + T(0.000519918)*beta1_dot - s_alpha1*t64) - t36);
+  const T h_4 = -(c_theta*s_beta1*(T(0.0137382340515)*c_alpha1*c_phi - T(0.0137382340515)*s_alpha1*s_phi) + T(0.0137382340515)*c_beta1*s_theta + gamma1_dot*(t51 + s_beta1*(s_alpha1*t63 + c_alpha1*t64)));
+  const T h_5 = t25;
+  const T h_6 = -(c_beta2*(T(0.0137382340515)*c_phi*c_theta*s_alpha2 + T(0.0137382340515)*c_alpha2*s_theta) - t33 + c_beta2*gamma2_dot*(s_alpha2*t64 - t57 + t58));
+  const T h_7 = gamma2_dot*(s_beta2*(s_alpha2*t55 - c_alpha2*t64) - c_beta2*(t61 + t62 + T(0.000519918)*alpha2_dot)) - (c_theta*(T(0.0137382340515)*c_alpha2*c_phi*s_beta2 - T(0.0137382340515)*c_beta2*s_phi) - T(0.0137382340515)*s_alpha2*s_beta2*s_theta);
+  const T h_8 = t27;
+  const T h_9 = -(c_beta3*c_theta*(T(0.0137382340515)*c_phi*s_alpha3 - T(0.0137382340515)*c_alpha3*s_phi) + c_beta3*gamma3_dot*(c_alpha3*t63 + s_alpha3*t64 - T(0.000519918)*beta3_dot) - t35);
+  const T h_10 = -(c_theta*s_beta3*(T(0.0137382340515)*c_alpha3*c_phi + T(0.0137382340515)*s_alpha3*s_phi) - T(0.0137382340515)*c_beta3*s_theta - gamma3_dot*(s_beta3*(s_alpha3*t63 - c_alpha3*t64) + t53));
+  const T h_11 = t29;
+  const T h_12 = c_beta4*gamma4_dot*(t54 - s_alpha4*t64 + t56) + t32 - c_beta4*(T(0.0137382340515)*c_phi*c_theta*s_alpha4 - T(0.0137382340515)*c_alpha4*s_theta);
+  const T h_13 = -(gamma4_dot*(s_beta4*(s_alpha4*t55 + c_alpha4*t64) - c_beta4*(t61 - T(0.000519918)*alpha4_dot + t62)) + c_theta*(T(0.0137382340515)*c_alpha4*c_phi*s_beta4 + T(0.0137382340515)*c_beta4*s_phi) + T(0.0137382340515)*s_alpha4*s_beta4*s_theta);
+  const T h_14 = t23;
   const T inv_d_14 = T(1)/a_14_14;
   const T inv_d_13 = T(1)/a_13_13;
   const T l_13_0 = a_13_0*inv_d_13;

@@ -8,6 +8,13 @@
 namespace ttgen::test {
 namespace {
 
+std::vector<std::pair<int, GiNaC::ex>> entries(const ExMatrix& m) {
+  std::vector<std::pair<int, GiNaC::ex>> e;
+  for (size_t i = 0; i < m.size(); ++i)
+    for (size_t j = 0; j < m.size(); ++j) e.emplace_back(static_cast<int>(i * m.size() + j), m[i][j]);
+  return e;
+}
+
 // The double pendulum's exact equations (the Euler-Lagrange reference, whose entries can be
 // edited), whose Mdot - 2C is skew (2 DOF: settled symbolically).
 struct Fixture {
@@ -23,8 +30,9 @@ struct Fixture {
         C.emplace_back(i * n + j, eq.C[i][j]);
       }
     const GiNaC::exmap values = r.model->parameter_values();
-    const Program M(M_upper, values), C_baked(C, values), M_symbolic(M_upper), C_symbolic(C);
-    return run_checks(*r.model, {&M, &C_baked, &M_symbolic, &C_symbolic, &eq.C_dropped});
+    const Program M(M_upper, values), C_baked(C, values), M_symbolic(M_upper), C_symbolic(C),
+        dropped(entries(eq.C_dropped), values);
+    return run_checks(*r.model, {&M, &C_baked, &M_symbolic, &C_symbolic, &dropped});
   }
 };
 
@@ -95,7 +103,7 @@ TEST(Checks, DroppedTermsAreNamedAsTheResidualsOrigin) {
 // Above 6 DOF the verdict is numeric: the same fixture on the 15-DOF copter.
 TEST(Checks, NumericVerdictFailsForANonSkewCoriolisMatrix) {
   Derived r = derive_model("spherical", "thesis-ch3", "ideal");
-  Equations eq = r.d.equations;
+  Equations eq = euler_lagrange_reference(r.d);
   const int n = r.model->size();
   const GiNaC::exmap values = r.model->parameter_values();
   const auto programs = [&] {
@@ -108,12 +116,13 @@ TEST(Checks, NumericVerdictFailsForANonSkewCoriolisMatrix) {
     return std::make_pair(Program(M_upper, values), Program(C, values));
   };
   auto [M0, C0] = programs();
-  const CheckReport good = run_checks(*r.model, {&M0, &C0, nullptr, nullptr, &eq.C_dropped});
+  const Program dropped(entries(eq.C_dropped), values);
+  const CheckReport good = run_checks(*r.model, {&M0, &C0, nullptr, nullptr, &dropped});
   EXPECT_TRUE(good.skew);
   EXPECT_EQ(good.skew_method, "numeric, 20 states");
   eq.C[0][1] = eq.C[0][1] + 2 * eq.C[0][1];  // (psi, theta) tripled
   auto [M1, C1] = programs();
-  const CheckReport bad = run_checks(*r.model, {&M1, &C1, nullptr, nullptr, &eq.C_dropped});
+  const CheckReport bad = run_checks(*r.model, {&M1, &C1, nullptr, nullptr, &dropped});
   EXPECT_FALSE(bad.skew);
   EXPECT_FALSE(bad.residual_from_dropped_terms);
 }

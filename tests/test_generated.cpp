@@ -33,7 +33,7 @@ std::vector<std::vector<double>> ginac_values(const Derived& r, const State& s) 
   for (const auto& k : r.model->coordinates)
     for (const GiNaC::realsymbol* sym : {&k.q, &k.qd, &k.s, &k.c}) at[*sym] = GiNaC::numeric(in.at(sym->get_name()));
   std::vector<std::vector<double>> out;
-  for (const auto& eq : equation_outputs(r.d, is_exact(r.d) ? euler_lagrange_reference(r.d) : r.d.equations)) {
+  for (const auto& eq : equation_outputs(r.d, euler_lagrange_reference(r.d))) {
     std::vector<double> v;
     for (const auto& e : eq.entries) v.push_back(GiNaC::ex_to<GiNaC::numeric>(e.subs(at).evalf()).to_double());
     out.push_back(v);

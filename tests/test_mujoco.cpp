@@ -43,7 +43,8 @@ struct Case {
 
 std::vector<Case> all_cases() {
   std::vector<std::string> paths;
-  for (const char* file : {"twist_tilt", "hexa_twist_tilt", "x_twist_tilt", "double_pendulum", "iiwa_arm", "quadruped"})
+  for (const char* file : {"twist_tilt", "hexa_twist_tilt", "x_twist_tilt", "octo_twist_tilt", "double_pendulum", "iiwa_arm",
+                           "quadruped"})
     paths.push_back(std::string(TTGEN_SOURCE_DIR "/models/") + file + ".yaml");
   paths.push_back(TTGEN_CHAIN_DIR "/chain12.yaml");  // scripts/chain-model 12
   std::vector<Case> cases;

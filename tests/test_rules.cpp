@@ -34,7 +34,7 @@ TEST(Rules, AveragedRotorRemovesThePropellerAngles) {
     for (const auto& k : exact.model->coordinates) {
       if (!k.fast) continue;
       EXPECT_TRUE(depends_on_angle(exact_eq.M, k)) << k.name << " " << params;
-      const Equations& eq = averaged.d.equations;
+      const Equations eq = euler_lagrange_reference(averaged.d);
       EXPECT_FALSE(depends_on_angle(eq.M, k) || depends_on_angle(eq.C, k) || depends_on_angle(eq.g, k) ||
                    depends_on_angle(eq.f, k) || depends_on_angle(eq.d, k))
           << k.name << " " << params;
@@ -61,7 +61,7 @@ TEST(Rules, AveragedRotorIsTheMeanOverARevolution) {
 TEST(Rules, SpinDominantPropellerKeepsOnlyTheSpinEnergyAndAddsTheGyroscope) {
   const Derived r = derive_model("spherical", "spin-dominant-propeller", "ideal");
   const Model& m = *r.model;
-  const Equations& eq = r.d.equations;
+  const Equations eq = euler_lagrange_reference(r.d);
   for (int i = 0; i < m.size(); ++i) {
     if (!m.coordinates[i].fast) continue;
     EXPECT_TRUE((eq.M[i][i] - m.parameters.at("I_P_zz")).is_zero()) << eq.M[i][i];
@@ -79,11 +79,12 @@ TEST(Rules, SpinDominantPropellerKeepsOnlyTheSpinEnergyAndAddsTheGyroscope) {
 // gyro-dominant-coupling: every velocity product left in C qd contains a propeller speed.
 TEST(Rules, GyroDominantCouplingKeepsOnlyProductsWithAPropellerSpeed) {
   const Derived r = derive_model("spherical", "gyro-dominant-coupling", "ideal");
+  const Equations r_eq = euler_lagrange_reference(r.d);
   const Model& m = *r.model;
   GiNaC::exmap slow_only;
   for (const auto& k : m.coordinates)
     if (k.fast) slow_only[k.qd] = 0;
-  for (const auto& e : r.d.equations.Cqd) EXPECT_TRUE(trig_canonical(e.subs(slow_only), m).is_zero());
+  for (const auto& e : r_eq.Cqd) EXPECT_TRUE(trig_canonical(e.subs(slow_only), m).is_zero());
   // ...while the exact model has such products.
   const Derived exact = derive_model("spherical", "exact", "ideal");
   const Equations exact_eq = euler_lagrange_reference(exact.d);
@@ -95,6 +96,7 @@ TEST(Rules, GyroDominantCouplingKeepsOnlyProductsWithAPropellerSpeed) {
 // symmetric-shaft: I_S^z gone, and I_S^x in its place: M is the exact M with I_S^z := I_S^x.
 TEST(Rules, SymmetricShaftReplacesIszzByIsxx) {
   const Derived r = derive_model("spherical", "symmetric-shaft", "cad");
+  const Equations r_eq = euler_lagrange_reference(r.d);
   const Derived exact = derive_model("spherical", "exact", "cad");
   const Equations exact_eq = euler_lagrange_reference(exact.d);
   const GiNaC::realsymbol& I_S_zz = r.model->parameters.at("I_S_zz");
@@ -105,7 +107,7 @@ TEST(Rules, SymmetricShaftReplacesIszzByIsxx) {
   int entries_with_I_S_zz = 0;
   for (int i = 0; i < n; ++i)
     for (int j = i; j < n; ++j) {
-      const GiNaC::ex& e = r.d.equations.M[i][j];
+      const GiNaC::ex& e = r_eq.M[i][j];
       EXPECT_FALSE(e.has(I_S_zz));
       const GiNaC::ex& x = exact_eq.M[i][j];
       if (!x.has(I_S_zz_exact)) continue;
@@ -128,13 +130,14 @@ TEST(Rules, SymmetricShaftReplacesIszzByIsxx) {
 // and its translation-rotation coupling vanishes (arcs and shafts cancel in pairs, 5.10-5.12).
 TEST(Rules, DropPropellerTranslationKeepsThePropellerMassInTranslation) {
   const Derived r = derive_model("full", "drop-propeller-translation", "ideal");
+  const Equations r_eq = euler_lagrange_reference(r.d);
   const Model& m = *r.model;
   const auto P = [&](const char* n) -> GiNaC::ex { return m.parameters.at(n); };
   const GiNaC::ex total = P("m_B") + 4 * (P("m_A") + P("m_S") + P("m_P"));
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < m.size(); ++j)
-      EXPECT_TRUE(trig_canonical(r.d.equations.M[i][j] - (i == j ? total : GiNaC::ex(0)), m).is_zero())
-          << "M(" << i << "," << j << ") = " << r.d.equations.M[i][j];
+      EXPECT_TRUE(trig_canonical(r_eq.M[i][j] - (i == j ? total : GiNaC::ex(0)), m).is_zero())
+          << "M(" << i << "," << j << ") = " << r_eq.M[i][j];
   // Exact: the propellers' relative motion couples translation and rotation.
   const Derived exact = derive_model("full", "exact", "ideal");
   const Equations exact_eq = euler_lagrange_reference(exact.d);

@@ -34,7 +34,7 @@ Thesis thesis_equations(const Model& m) {
 TEST(ThesisChapter3, QuarterCopterEquationsAreEqs3_54To3_57Symbolically) {
   const Derived r = derive_model("quarter", "thesis-ch3", "ideal");
   const Model& m = *r.model;
-  const Equations& eq = r.d.equations;
+  const Equations eq = euler_lagrange_reference(r.d);
   const Thesis t = thesis_equations(m);
   // Eq. 3.56 is written for arm 1's positive spin: there gd |gd| = gd^2.
   const GiNaC::exmap positive_spin = {{GiNaC::abs(m.coordinates[2].qd), m.coordinates[2].qd}};

@@ -22,6 +22,30 @@ std::string path_of(const Case& c) {
   return c.file.front() == '/' ? c.file : model_path(c.file);
 }
 
+// Per output of a derivation: max |tree - reference| and max |reference| over its entries at 20
+// random states, the reference being the Euler-Lagrange programs of the expanded entries.
+std::vector<std::pair<double, double>> differences(const Derived& r, unsigned seed) {
+  const Model& model = *r.model;
+  const auto outputs = equation_outputs(r.d, euler_lagrange_reference(r.d));
+  const GiNaC::exmap values = model.parameter_values();
+  const auto slots = state_slots(model);
+  std::vector<std::pair<double, double>> result;
+  for (size_t k = 0; k < outputs.size(); ++k) {
+    const CompiledProgram tree(r.d.compiled[k], slots), lagrange(compile_output(outputs[k], values), slots);
+    double worst = 0, scale = 0;
+    for (const State& s : sample_states(model, 20, seed)) {
+      const std::vector<double> in = state_array(model, s);
+      const std::vector<double> a = evaluate_output(outputs[k], tree, in), b = evaluate_output(outputs[k], lagrange, in);
+      for (size_t e = 0; e < a.size(); ++e) {
+        worst = std::max(worst, std::abs(a[e] - b[e]));
+        scale = std::max(scale, std::abs(b[e]));
+      }
+    }
+    result.emplace_back(worst, scale);
+  }
+  return result;
+}
+
 // Entry by entry, max |tree - reference| / max |reference| over each output: measured at most 5.8e-16.
 TEST(Tree, EqualsTheEulerLagrangeReference) {
   const std::vector<Case> cases = {{"double_pendulum", "two_links", "offset"}, {"twist_tilt", "quarter", "cad"},
@@ -33,27 +57,37 @@ TEST(Tree, EqualsTheEulerLagrangeReference) {
     r.model = std::make_unique<Model>(load_model(path_of(c), c.variant, c.params));
     r.d = derive(*r.model, parse_rule_set("exact"), false);
     const Model& model = *r.model;
-    const Equations reference = euler_lagrange_reference(r.d);
-    const auto outputs = equation_outputs(r.d, reference);
-    const GiNaC::exmap values = model.parameter_values();
-    const auto slots = state_slots(model);
+    const auto outputs = equation_outputs(r.d);
+    const auto diff = differences(r, 7u);
     for (size_t k = 0; k < outputs.size(); ++k) {
-      const CompiledProgram tree(r.d.compiled[k], slots), lagrange(compile_output(outputs[k], values), slots);
-      double worst = 0, scale = 0;
-      for (const State& s : sample_states(model, 20, 7u)) {
-        const std::vector<double> in = state_array(model, s);
-        const std::vector<double> a = evaluate_output(outputs[k], tree, in), b = evaluate_output(outputs[k], lagrange, in);
-        for (size_t e = 0; e < a.size(); ++e) {
-          worst = std::max(worst, std::abs(a[e] - b[e]));
-          scale = std::max(scale, std::abs(b[e]));
-        }
-      }
+      const auto [worst, scale] = diff[k];
       EXPECT_LE(worst, 6e-15 * scale) << model.name << "/" << model.variant << " " << outputs[k].name;
       std::printf("  [%s/%s] %-18s max |tree - reference| %.2e (max |reference| %.2e)\n", model.name.c_str(),
                   model.variant.c_str(), outputs[k].name.c_str(), worst, scale);
       if (outputs[k].name == "coriolis_matrix") EXPECT_GT(scale, 0.0) << model.name;  // not a comparison of zeros
     }
   }
+}
+
+// The rules act on the bodies (rules.hpp: apply_rules_to_bodies) and the same passes run on them;
+// the reference applies them to the energies and the expanded equations. Every rule alone and both
+// named sets, on the one-arm and the spherical copter, agree entry by entry.
+TEST(Tree, RuleRewrittenModelsEqualTheReference) {
+  std::vector<std::string> rule_sets = {"thesis-ch3", "thesis"};
+  for (const RuleInfo& info : all_rules()) rule_sets.push_back(info.name);
+  for (const char* variant : {"quarter", "spherical"})
+    for (const std::string& rules : rule_sets) {
+      const Derived r = derive_model(variant, rules, "cad");
+      const auto outputs = equation_outputs(r.d);
+      const auto diff = differences(r, 11u);
+      for (size_t k = 0; k < outputs.size(); ++k) {
+        const auto [worst, scale] = diff[k];
+        EXPECT_LE(worst, 6e-15 * scale) << variant << " " << rules << " " << outputs[k].name;
+        if (worst > 1e-16 * scale)
+          std::printf("  [%s %s] %-18s max |tree - reference| / max |reference| %.2e\n", variant, rules.c_str(),
+                      outputs[k].name.c_str(), worst / scale);
+      }
+    }
 }
 
 // A 30-link spatial chain with full inertias: derived with its checks, which it passes.
