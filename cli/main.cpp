@@ -48,6 +48,16 @@ double parse_bytes(const std::string& flag, const std::string& text) {
   return v * unit;
 }
 
+// mkdir -p.
+void create_directories(const std::string& dir) {
+  for (size_t slash = dir.find('/', 1);; slash = dir.find('/', slash + 1)) {
+    const std::string prefix = dir.substr(0, slash);
+    if (!prefix.empty() && ::mkdir(prefix.c_str(), 0777) != 0 && errno != EEXIST)
+      throw InputError("--out: cannot create '" + prefix + "' (" + std::strerror(errno) + ")");
+    if (slash == std::string::npos) return;
+  }
+}
+
 // Progress on stderr and the memory limit, for the commands that derive.
 void start_progress(const ModelFlags& f) {
   if (!(f.progress_after >= 0)) throw InputError("--progress-after: expected seconds >= 0");
@@ -128,14 +138,21 @@ int run_derive(const ModelFlags& f, const std::string& out_dir, bool runtime, co
       std::printf("%s/%s\n", out_dir.c_str(), file.c_str());
     return 0;
   }
+  // --out is created if missing, but only once the derivation has succeeded; before it, the
+  // nearest existing folder on its path must be a writable directory. A probe file, not access(2):
+  // access says yes to root on any directory, and only a real write sees a read-only mount or a
+  // pseudo file system.
+  std::string existing = out_dir;
   struct stat st{};
-  if (stat(out_dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
-    throw InputError("--out: '" + out_dir + "' is not a directory");
-  // Writable too, found before the computation. A probe file, not access(2): access says yes to
-  // root on any directory, and only a real write sees a read-only mount or a pseudo file system.
-  const std::string probe = out_dir + "/.ttgen_probe." + std::to_string(::getpid());
+  while (stat(existing.c_str(), &st) != 0) {
+    const size_t slash = existing.find_last_of('/', existing.size() > 1 ? existing.size() - 2 : 0);
+    existing = slash == std::string::npos ? "." : slash == 0 ? "/" : existing.substr(0, slash);
+  }
+  if (!S_ISDIR(st.st_mode))
+    throw InputError("--out: '" + existing + "' is not a directory" + (existing == out_dir ? "" : " (on the path of '" + out_dir + "')"));
+  const std::string probe = existing + "/.ttgen_probe." + std::to_string(::getpid());
   const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0600);
-  if (fd < 0) throw InputError("--out: '" + out_dir + "' is not writable (" + std::strerror(errno) + ")");
+  if (fd < 0) throw InputError("--out: '" + existing + "' is not writable (" + std::strerror(errno) + ")");
   ::close(fd);
   ::unlink(probe.c_str());
   const Model model = load_model(f.model, f.variant, f.params);
@@ -150,6 +167,7 @@ int run_derive(const ModelFlags& f, const std::string& out_dir, bool runtime, co
   EmitOptions opts{runtime, template_dir_for(template_dir), command, language};
   const EmitResult r = render(d, opts);
   progress::stop();
+  create_directories(out_dir);
   // C: the source first, so a header never names a definition file that is not there.
   if (!r.source_name.empty()) write_atomically(out_dir + "/" + r.source_name, r.source_text);
   write_atomically(out_dir + "/" + r.file_name, r.text);

@@ -60,6 +60,9 @@ function(ttgen_add_equations)
     OUTPUT ${files}
     COMMAND "${CMAKE_COMMAND}" -E make_directory "${out}"
     COMMAND ttgen::ttgen derive ${flags} --out "${out}"
+    # derive leaves a file with unchanged bytes untouched; the build still needs the outputs newer
+    # than what they were made from, or it would derive again on every build.
+    COMMAND "${CMAKE_COMMAND}" -E touch_nocreate ${files}
     DEPENDS "${model}" ttgen::ttgen ${templates}
     COMMENT "ttgen: deriving ${arg_VARIANT}/${arg_RULES}/${arg_PARAMS} (${arg_LANGUAGE}) from ${arg_MODEL}"
     VERBATIM)

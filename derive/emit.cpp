@@ -6,6 +6,7 @@
 #include <kainjow/mustache.hpp>
 
 #include <algorithm>
+#include <sys/stat.h>
 #include <cctype>
 #include <charconv>
 #include <cmath>
@@ -1110,6 +1111,14 @@ EmitResult render(const Derivation& d, const EmitOptions& options) {
 }
 
 void write_atomically(const std::string& path, const std::string& text) {
+  struct stat st{};
+  if (::stat(path.c_str(), &st) == 0) {
+    if (S_ISDIR(st.st_mode)) throw InputError(path + ": is a directory, expected the path of a file to write");
+    std::ifstream old(path, std::ios::binary);
+    std::ostringstream bytes;
+    bytes << old.rdbuf();
+    if (old && bytes.str() == text) return;
+  }
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);

@@ -40,7 +40,9 @@ std::string generated_name(const Model& model, const RuleSet& rules, bool runtim
 // The files render() writes for that name: NAME.hpp, or NAME.h and NAME.c.
 std::vector<std::string> generated_files(const std::string& name, Language language);
 EmitResult render(const Derivation& d, const EmitOptions& options);
-// Writes text to path via a temporary file and rename, so a reader never sees a partial file.
+// Writes text to path via a temporary file and rename, so a reader never sees a partial file. A
+// file that already holds exactly `text` is left untouched (its time stamp too, so a build that
+// depends on it does not redo its work). A directory at path is refused with an InputError.
 void write_atomically(const std::string& path, const std::string& text);
 
 }  // namespace ttgen

@@ -152,6 +152,33 @@ std::string show(const ex& e) {
   return os.str();
 }
 
+// " (did you mean 'm_P'?)" for the known name closest to `name` by edit distance, if close; of
+// equally close names, the one sharing the longest prefix.
+template <typename Names>
+std::string closest_name_hint(const std::string& name, const Names& known) {
+  std::string best;
+  size_t best_distance = std::string::npos, best_prefix = 0;
+  for (const auto& entry : known) {
+    const std::string& candidate = entry.first;
+    std::vector<size_t> row(candidate.size() + 1);
+    for (size_t j = 0; j <= candidate.size(); ++j) row[j] = j;
+    for (size_t i = 1; i <= name.size(); ++i) {
+      size_t diagonal = row[0];
+      row[0] = i;
+      for (size_t j = 1; j <= candidate.size(); ++j) {
+        const size_t up = row[j];
+        row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (name[i - 1] == candidate[j - 1] ? 0 : 1)});
+        diagonal = up;
+      }
+    }
+    size_t prefix = 0;
+    while (prefix < name.size() && prefix < candidate.size() && name[prefix] == candidate[prefix]) ++prefix;
+    if (row.back() < best_distance || (row.back() == best_distance && prefix > best_prefix))
+      best_distance = row.back(), best_prefix = prefix, best = candidate;
+  }
+  return best_distance <= std::max<size_t>(2, name.size() / 3) ? " (did you mean '" + best + "'?)" : "";
+}
+
 class Parser {
  public:
   Parser(const Context& ctx, const std::map<std::string, realsymbol>& params) : ctx_(ctx) {
@@ -163,17 +190,30 @@ class Parser {
     const std::string text = n.Scalar();
     if (const std::string why = unbounded_number(text); !why.empty())
       ctx_.fail(key, "cannot read '" + text + "': " + why);
+    ex e;
     try {
       GiNaC::parser reader(table_, /*strict=*/true, functions());
-      ex e = reader(text);
       // The parser reads "0.5" as an inexact float: make every number an exact rational so no
       // inexact exponent or coefficient enters the derivation (GiNaC's C printer trap).
-      return rationalize(e);
+      e = rationalize(reader(text));
     } catch (const std::exception& err) {
-      ctx_.fail(key, "cannot read '" + text + "' as an expression in the declared parameters (" +
-                         err.what() + ")");
+      // GiNaC names an unknown symbol as 'find_or_insert_symbol: symbol "m_P" not found'.
+      const std::string what = err.what();
+      const std::string marker = "symbol \"";
+      const size_t at = what.find(marker), end = at == std::string::npos ? at : what.find('"', at + marker.size());
+      if (end != std::string::npos) {
+        const std::string name = what.substr(at + marker.size(), end - at - marker.size());
+        ctx_.fail(key, "'" + name + "' in '" + text + "' is not a parameter: no parameter set gives it a value" +
+                           closest_name_hint(name, table_));
+      }
+      ctx_.fail(key, "cannot read '" + text + "' as an expression in the declared parameters (" + what + ")");
     }
+    for (auto it = e.preorder_begin(); it != e.preorder_end(); ++it)
+      if (GiNaC::is_a<GiNaC::symbol>(*it)) used_.insert(GiNaC::ex_to<GiNaC::symbol>(*it).get_name());
+    return e;
   }
+  // The parameters the expressions read so far.
+  const std::set<std::string>& used() const { return used_; }
   // The functions an expression may call. GiNaC's full table has factorial, pow, zeta and
   // others whose exact value can take forever (factorial(10^9)); a model needs none of them.
   static const GiNaC::prototype_table& functions() {
@@ -259,6 +299,7 @@ class Parser {
  private:
   const Context& ctx_;
   GiNaC::symtab table_;
+  mutable std::set<std::string> used_;
 };
 
 Mat3 rotation_z_degrees(double deg) {
@@ -603,7 +644,7 @@ Model load_model_text(const std::string& text, const std::string& path, const st
   // Every body is read and checked, whatever the variant keeps.
   std::vector<BodyEntry> entries;
   std::map<std::string, int> entry_index;
-  std::set<std::string> coordinate_names;
+  std::set<std::string> coordinate_names, torque_limits;  // torque_limits: the names joints give, in every variant
   for (const auto& [node, key] : body_nodes) {
     check_keys(ctx, node, key,
                {"name", "parent", "origin", "mount_yaw_deg", "joint", "mass", "com", "inertia",
@@ -661,7 +702,9 @@ Model load_model_text(const std::string& text, const std::string& path, const st
       if (joint["torque_limit"]) {
         c.torque_limit = str(ctx, joint["torque_limit"], jkey + ".torque_limit");
         if (!model.parameters.count(c.torque_limit))
-          ctx.fail(jkey + ".torque_limit", "unknown parameter '" + c.torque_limit + "'");
+          ctx.fail(jkey + ".torque_limit", "unknown parameter '" + c.torque_limit + "'" +
+                                               closest_name_hint(c.torque_limit, model.parameters));
+        torque_limits.insert(c.torque_limit);  // used, whether or not the variant keeps the joint
       }
       if (node["spin"]) {
         const std::string spin = str(ctx, node["spin"], key + ".spin");
@@ -777,6 +820,21 @@ Model load_model_text(const std::string& text, const std::string& path, const st
     model.bodies.push_back(body);
   }
   if (!base.empty()) model.base_body = body_index.at(base);
+
+  // A value no expression reads is a mistake (a misspelled name, a leftover): named, with the
+  // closest name an expression does read.
+  std::set<std::string> used = parse.used();
+  used.insert(torque_limits.begin(), torque_limits.end());
+  for (const auto& kv : root["parameter_sets"])
+    for (const auto& p : kv.second) {
+      const std::string name = p.first.Scalar();
+      if (name == "inherit" || used.count(name)) continue;
+      std::map<std::string, int> candidates;
+      for (const std::string& u : used) candidates[u] = 0;
+      ctx.fail("parameter_sets." + kv.first.Scalar() + "." + name,
+               "parameter '" + name + "' is given a value but no expression of the model uses it" +
+                   closest_name_hint(name, candidates));
+    }
 
   // The chosen set's structural zeros are folded in once, here: every later stage sees the ideal
   // geometry's products of inertia and offsets as plain zeros, and never substitutes again.

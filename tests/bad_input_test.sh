@@ -243,7 +243,20 @@ missing_parameter_case parameter_set_missing_parameter_name_sorts_first bench
 new_case undeclared_parameter_in_expression
 replace '    com: [0, 0, 0]' '    com: [l_Q, 0, 0]'
 derive_bad "${BASE_ARGS[@]}"
-expect_error "$MODEL" "bodies[5].com[0]" "declared parameters" "l_Q"
+expect_error "$MODEL" "bodies[5].com[0]" "'l_Q' in 'l_Q' is not a parameter: no parameter set gives it a value"
+
+# A misspelled name in a set: the expression's name is unknown, the set's is the closest.
+new_case misspelled_parameter_in_a_set
+replace '    m_P: 0.049' '    m_Px: 0.049'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "(templates.arm[2]).mass" "'m_P' in 'm_P' is not a parameter" "(did you mean 'm_Px'?)"
+
+new_case unused_parameter
+replace '    m_P: 0.049' "    m_P: 0.049
+    m_Pp: 1"
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "parameter_sets.cad.m_Pp" "parameter 'm_Pp' is given a value but no expression of the model uses it" \
+  "(did you mean 'm_P'?)"
 
 # --- values of the wrong type (yaml-cpp would throw its own exception: an abort) -----------------
 new_case name_is_a_list
@@ -466,9 +479,16 @@ new_case out_is_a_file
 run derive --model "$MODEL" "${BASE_ARGS[@]}" --out "$OUT/sentinel.txt"
 expect_error "--out" "$OUT/sentinel.txt" "not a directory"
 
-new_case out_does_not_exist
-run derive --model "$MODEL" "${BASE_ARGS[@]}" --out "$OUT/missing"
-expect_error "--out" "$OUT/missing" "not a directory"
+# A missing --out is created, but only once the derivation has succeeded: bad input leaves no
+# folder behind; and a file on its path is refused before anything is derived.
+new_case out_does_not_exist_and_the_input_is_bad
+replace '    m_P: 0.049' '    m_P: -0.049'
+run derive --model "$MODEL" "${BASE_ARGS[@]}" --out "$OUT/missing/deeper"
+expect_error "$MODEL" "expected a positive mass"
+
+new_case out_below_a_file
+run derive --model "$MODEL" "${BASE_ARGS[@]}" --out "$OUT/sentinel.txt/sub"
+expect_error "--out" "$OUT/sentinel.txt" "not a directory" "(on the path of '$OUT/sentinel.txt/sub')"
 
 new_case out_not_writable
 if [ "$(id -u)" -eq 0 ]; then
