@@ -1,7 +1,9 @@
 // All-or-nothing output of a command into a directory (--out). The directory is checked before
 // any computation; files are written into a fresh temporary folder inside it and moved in only
 // when the command has succeeded, replacing the command's own files of an earlier run (none is
-// left stale beside the new ones). A command that fails leaves the directory as it was.
+// left stale beside the new ones). A command that fails leaves the directory as it was; so does
+// one interrupted by SIGINT or SIGTERM: the signal removes the temporary folder (and `dir` if the
+// command created it) and ends the process with exit code 130 or 143.
 #pragma once
 
 #include <functional>
@@ -30,6 +32,7 @@ class OutputDir {
  private:
   std::string dir_, staging_;
   bool created_dir_ = false, committed_ = false;
+  int slot_ = -1;  // its entry among the folders an interruption removes
 };
 
 }  // namespace ttgen::experiments

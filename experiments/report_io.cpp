@@ -1,6 +1,12 @@
 #include "report_io.hpp"
 
+#include "model.hpp"
+
+#include <sys/wait.h>
+
 #include <charconv>
+#include <csignal>
+#include <fstream>
 #include <cstdio>
 #include <cstdlib>
 
@@ -42,10 +48,18 @@ bool run_gnuplot(const std::string& dir, const std::string& script) {
     return false;
   }
   const std::string cmd = "cd " + shell_quote(dir) + " && gnuplot " + shell_quote(script) + " > gnuplot.log 2>&1";
-  if (std::system(cmd.c_str()) != 0) {
-    std::fprintf(stderr, "ttgen: warning: gnuplot failed on %s (see %s); plots may be missing\n", script.c_str(),
-                 log.c_str());
-    return false;
+  const int status = std::system(cmd.c_str());
+  // system() ignores SIGINT in this process while gnuplot runs: Ctrl-C ends gnuplot only. Passed
+  // on, it ends the command as an interruption anywhere else would (output_dir.hpp).
+  if (WIFSIGNALED(status) && (WTERMSIG(status) == SIGINT || WTERMSIG(status) == SIGTERM)) std::raise(WTERMSIG(status));
+  if (WIFEXITED(status) && (WEXITSTATUS(status) == 128 + SIGINT || WEXITSTATUS(status) == 128 + SIGTERM))
+    std::raise(WEXITSTATUS(status) - 128);  // the shell reports a signalled child as 128 + signal
+  if (status != 0) {
+    std::ifstream in(log);
+    std::string first, line;
+    for (int k = 0; k < 3 && std::getline(in, line); ++k) first += (first.empty() ? "" : " | ") + line;
+    throw InputError("gnuplot failed on " + script + ": " + (first.empty() ? "no output" : first) +
+                     " (the plots are part of the output; --no-plots leaves them out)");
   }
   std::remove(log.c_str());
   return true;

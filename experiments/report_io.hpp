@@ -23,7 +23,9 @@ std::string shell_quote(const std::string& s);
 std::string gnuplot_png_terminal();
 
 // Runs `gnuplot SCRIPT` in DIR, its output to DIR/gnuplot.log (removed on success). False, with
-// a warning on stderr naming the log, if gnuplot is missing or fails: plots are optional.
+// a warning on stderr, if gnuplot is not installed (the script stays, to be run later). gnuplot
+// failing is an InputError quoting its log; gnuplot ended by SIGINT or SIGTERM (a Ctrl-C) ends
+// the command as the same interruption.
 bool run_gnuplot(const std::string& dir, const std::string& script);
 
 }  // namespace ttgen::experiments

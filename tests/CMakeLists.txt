@@ -58,6 +58,7 @@ add_test(NAME cli_contract COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_contract
 add_test(NAME deep_tree COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deep_tree_test.sh $<TARGET_FILE:ttgen> ${CMAKE_SOURCE_DIR})
 add_test(NAME eval_states COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/eval_states_test.sh $<TARGET_FILE:ttgen> ${CMAKE_SOURCE_DIR})
 add_test(NAME outputs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/outputs_test.sh $<TARGET_FILE:ttgen> ${CMAKE_SOURCE_DIR})
+add_test(NAME interrupt COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interrupt_test.sh $<TARGET_FILE:ttgen> ${CMAKE_SOURCE_DIR})
 add_test(NAME model_files COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/model_files_test.sh $<TARGET_FILE:ttgen> ${CMAKE_SOURCE_DIR})
 add_test(NAME generated_is_current COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/generated_is_current.sh $<TARGET_FILE:ttgen> ${CMAKE_SOURCE_DIR})
 # Every table of measured figures in README.md and docs/ is what scripts/tables computes now.
