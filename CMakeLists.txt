@@ -64,11 +64,12 @@ target_compile_options(ttgen_experiments PRIVATE -Wall -Wextra)
 add_executable(ttgen cli/main.cpp)
 target_link_libraries(ttgen PRIVATE ttgen_derive ttgen_experiments)
 
-# The installed package (cmake --install): the program, its templates, and find_package(ttgen)
-# with ttgen_add_equations (cmake/ttgenConfig.cmake). The installed program is told where the
-# templates are (--templates): its built-in default is this source tree.
+# The installed package (cmake --install): the program, its templates (found beside the program,
+# wherever the prefix is moved), the runtime's headers, and find_package(ttgen) with the targets
+# ttgen::ttgen, ttgen::runtime and the function ttgen_add_equations (cmake/ttgenConfig.cmake).
 include(CMakePackageConfigHelpers)
 install(TARGETS ttgen RUNTIME DESTINATION bin)
+install(DIRECTORY runtime/ DESTINATION include/ttgen/runtime FILES_MATCHING PATTERN "*.hpp")
 install(FILES templates/dynamics.hpp.mustache templates/dynamics.h.mustache templates/dynamics.c.mustache
         DESTINATION share/ttgen/templates)
 write_basic_package_version_file(${CMAKE_BINARY_DIR}/ttgenConfigVersion.cmake COMPATIBILITY SameMinorVersion)

@@ -76,9 +76,21 @@ void add_model_flags(CLI::App* cmd, ModelFlags& f) {
       ->capture_default_str();
 }
 
+// --templates, else the installed ones beside the program (<prefix>/bin/ttgen ->
+// <prefix>/share/ttgen/templates: the install can move), else the source tree's, fixed at build
+// time (the build tree's program).
 std::string template_dir_for(const std::string& flag) {
   if (!flag.empty()) return flag;
-  return TTGEN_TEMPLATE_DIR;  // the source tree's templates/, fixed at build time
+  char exe[4096];
+  const ssize_t n = ::readlink("/proc/self/exe", exe, sizeof exe - 1);
+  if (n > 0) {
+    std::string dir(exe, static_cast<size_t>(n));
+    dir = dir.substr(0, dir.find_last_of('/'));  // <prefix>/bin
+    const std::string installed = dir.substr(0, dir.find_last_of('/')) + "/share/ttgen/templates";
+    struct stat st{};
+    if (stat((installed + "/dynamics.hpp.mustache").c_str(), &st) == 0) return installed;
+  }
+  return TTGEN_TEMPLATE_DIR;
 }
 
 // "1, 2,3" -> numbers; the error names the flag and the expected length.

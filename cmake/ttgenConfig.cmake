@@ -9,6 +9,7 @@ include(CMakeFindDependencyMacro)
 get_filename_component(_ttgen_prefix "${CMAKE_CURRENT_LIST_DIR}/../../.." ABSOLUTE)
 set(TTGEN_EXECUTABLE "${_ttgen_prefix}/bin/ttgen")
 set(TTGEN_TEMPLATE_DIR "${_ttgen_prefix}/share/ttgen/templates")
+set(_ttgen_runtime_dir "${_ttgen_prefix}/include/ttgen/runtime")
 unset(_ttgen_prefix)
 if(NOT EXISTS "${TTGEN_EXECUTABLE}")
   set(ttgen_FOUND FALSE)
@@ -19,6 +20,15 @@ if(NOT TARGET ttgen::ttgen)
   add_executable(ttgen::ttgen IMPORTED)
   set_target_properties(ttgen::ttgen PROPERTIES IMPORTED_LOCATION "${TTGEN_EXECUTABLE}")
 endif()
+# The runtime (controllers over any generated model; header-only, Eigen on the host side): link
+# ttgen::runtime and add the equations with ttgen_add_equations.
+if(NOT TARGET ttgen::runtime)
+  find_dependency(Eigen3)
+  add_library(ttgen::runtime INTERFACE IMPORTED)
+  set_target_properties(ttgen::runtime PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_ttgen_runtime_dir}"
+                                                  INTERFACE_LINK_LIBRARIES Eigen3::Eigen)
+endif()
+unset(_ttgen_runtime_dir)
 
 function(ttgen_add_equations)
   cmake_parse_arguments(PARSE_ARGV 0 arg "RUNTIME_PARAMS" "TARGET;MODEL;VARIANT;RULES;PARAMS;LANGUAGE" "")
@@ -41,6 +51,9 @@ function(ttgen_add_equations)
     message(FATAL_ERROR "ttgen_add_equations: TARGET ${arg_TARGET} is not a target (add_executable or add_library first)")
   endif()
   get_filename_component(model "${arg_MODEL}" ABSOLUTE BASE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
+  # The generated files' names come from the model (its `name:`): an edited model reconfigures,
+  # so a renamed model derives into its new files instead of every build re-running the old rule.
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${model}")
   set(out "${CMAKE_CURRENT_BINARY_DIR}/ttgen_generated")
   set(flags --model "${model}" --variant "${arg_VARIANT}" --rules "${arg_RULES}" --params "${arg_PARAMS}"
             --language "${arg_LANGUAGE}" --templates "${TTGEN_TEMPLATE_DIR}")
@@ -55,6 +68,14 @@ function(ttgen_add_equations)
     message(FATAL_ERROR "ttgen_add_equations(${arg_TARGET}): ${error}")
   endif()
   string(REPLACE "\n" ";" files "${files}")
+  # Files an earlier configuration generated for this target that this one does not (the model was
+  # renamed): removed, so that no stale header is compiled in their place.
+  foreach(old IN LISTS TTGEN_GENERATED_${arg_TARGET})
+    if(NOT old IN_LIST files)
+      file(REMOVE "${old}")
+    endif()
+  endforeach()
+  set(TTGEN_GENERATED_${arg_TARGET} "${files}" CACHE INTERNAL "the files ttgen_add_equations generates for ${arg_TARGET}")
   file(GLOB templates "${TTGEN_TEMPLATE_DIR}/*.mustache")
   add_custom_command(
     OUTPUT ${files}

@@ -1064,7 +1064,9 @@ EmitResult render(const Derivation& d, const EmitOptions& options) {
     const Coordinate& c = model.coordinates[k];
     data l;
     l.set("value", c.torque_limit.empty() ? "kNoLimit" : "ParameterSet::" + c.torque_limit);
+    l.set("c_value", c.torque_limit.empty() ? "HUGE_VAL" : Syntax::upper(ns) + "_P_" + c.torque_limit);
     l.set("name", c.name);
+    l.set("last", k + 1 == n);
     torque_limits.push_back(l);
   }
   data parameters{data::type::list};
@@ -1089,6 +1091,7 @@ EmitResult render(const Derivation& d, const EmitOptions& options) {
   ctx.set("namespace", ns);
   ctx.set("prefix", ns);
   ctx.set("guard", Syntax::upper(ns) + "_H");
+  ctx.set("prefix_upper", Syntax::upper(ns));
   ctx.set("size", std::to_string(n));
   ctx.set("coordinates", coordinates);
   ctx.set("functions", functions);

@@ -17,7 +17,7 @@ marker="ttgen: deriving two_links/exact/offset"
 
 if cmake --install "$build" --prefix "$tmp/prefix" > "$tmp/install.log" 2>&1; then ok install; else fail install "$(tail -5 "$tmp/install.log")"; finish; fi
 for f in bin/ttgen share/ttgen/templates/dynamics.hpp.mustache share/ttgen/templates/dynamics.c.mustache \
-         lib/cmake/ttgen/ttgenConfig.cmake lib/cmake/ttgen/ttgenConfigVersion.cmake; do
+         lib/cmake/ttgen/ttgenConfig.cmake lib/cmake/ttgen/ttgenConfigVersion.cmake include/ttgen/runtime/controllers.hpp; do
   [ -e "$tmp/prefix/$f" ] || fail install "$f not installed"
 done
 
@@ -62,4 +62,21 @@ new_cpp=$("$tmp/consumer/consumer_cpp") new_c=$("$tmp/consumer/consumer_c")
 echo "  after d1_x 0.012 -> 0.05: $new_cpp"
 [ "$new_cpp" != "$out_cpp" ] && [ "${new_cpp#cpp }" = "${new_c#c }" ] && ok "a changed parameter reaches both consumers" ||
   fail "changed build" "'$out_cpp' -> '$new_cpp', C '$new_c'"
+
+# The install moves: the program finds its templates beside it, not in the tree it was built from.
+cp -r "$tmp/prefix" "$tmp/moved"
+echo "// from the moved prefix" >> "$tmp/moved/share/ttgen/templates/dynamics.hpp.mustache"
+mkdir "$tmp/relocated"
+"$tmp/moved/bin/ttgen" derive --model "$tmp/model.yaml" --out "$tmp/relocated" > /dev/null &&
+  grep -q "// from the moved prefix" "$tmp"/relocated/*.hpp &&
+  ok "a moved install uses its own templates" || fail "moved install" "did not use the moved templates"
+
+# A renamed model: the old header is gone (no stale header compiles in its place), the new one is
+# derived, and the consumer that includes the old name fails to build.
+sed -i 's/^name: double_pendulum$/name: renamed_pendulum/' "$tmp/model.yaml"
+build_consumer renamed && fail "renamed model" "the consumer still built against the old header" || true
+[ ! -e "$tmp/consumer/ttgen_generated/double_pendulum_two_links_exact_offset.hpp" ] &&
+  [ -e "$tmp/consumer/ttgen_generated/renamed_pendulum_two_links_exact_offset.hpp" ] &&
+  ok "a renamed model derives its new files, the old ones removed" ||
+  fail "renamed model" "$(ls "$tmp/consumer/ttgen_generated")"
 finish

@@ -89,6 +89,22 @@ TEST(COutput, FullExactCadEqualsTheCppHeader) {
   std::printf("  full/exact/cad: C vs C++ max rel. difference %.1e\n", w);
 }
 
+// The model file's numbers a controller needs, as the C++ header has them: the set's parameter
+// values and each coordinate's torque limit (infinite where there is none).
+TEST(COutput, ParametersAndTorqueLimitsEqualTheCppHeader) {
+  namespace cpp = gen::twist_tilt_full_exact_cad;
+  EXPECT_EQ(TWIST_TILT_FULL_EXACT_CAD_P_m_P, cpp::ParameterSet::m_P);
+  EXPECT_EQ(TWIST_TILT_FULL_EXACT_CAD_P_c_p, cpp::ParameterSet::c_p);
+  EXPECT_EQ(TWIST_TILT_FULL_EXACT_CAD_P_I_B_xy, 0.0);  // a structural zero of the set is there too
+  const double limits[twist_tilt_full_exact_cad_size] = TWIST_TILT_FULL_EXACT_CAD_TORQUE_LIMITS;
+  int finite = 0;
+  for (int k = 0; k < twist_tilt_full_exact_cad_size; ++k) {
+    EXPECT_EQ(limits[k], cpp::kTorqueLimit[k]) << k;
+    finite += std::isfinite(limits[k]);
+  }
+  EXPECT_EQ(finite, 12);  // the arms' 12 joints; the base's 6 coordinates have no motor
+}
+
 TEST(COutput, DoublePendulumEqualsTheCppHeader) {
   const double w = worst("double_pendulum", "two_links", "offset",
                          BAKED_PAIRS(double_pendulum_two_links_exact_offset, double_pendulum_two_links_exact_offset), 4, 2);

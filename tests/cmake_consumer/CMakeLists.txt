@@ -11,6 +11,7 @@ set(CONSUMER_MODEL "" CACHE FILEPATH "the model file (a copy of models/double_pe
 
 add_executable(consumer_cpp main.cpp)
 ttgen_add_equations(TARGET consumer_cpp MODEL ${CONSUMER_MODEL} VARIANT two_links RULES exact PARAMS offset)
+target_link_libraries(consumer_cpp PRIVATE ttgen::runtime)  # the installed controllers
 
 add_executable(consumer_c main.c)
 set_target_properties(consumer_c PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)

@@ -1,6 +1,7 @@
 // Prints the gravity torque and the free-fall accelerations of the derived double pendulum at a
 // fixed state: the test compares them before and after a parameter change.
 #include "double_pendulum_two_links_exact_offset.hpp"
+#include "controllers.hpp"  // the installed runtime (ttgen::runtime): compiles outside the source tree
 
 #include <cstdio>
 
