@@ -51,7 +51,7 @@ void look() {
     }
   }
   const double elapsed = seconds_since(state.started);
-  if (elapsed < state.options.report_after_seconds) return;
+  if (elapsed < state.options.report_after_seconds || (state.options.terminal_only && !state.terminal)) return;
   if (state.terminal) {
     if (seconds_since(state.last_print) < 0.2 && state.line_open) return;
     std::fprintf(stderr, "\r\033[Kttgen: %.0f s, %s", elapsed, where().c_str());
@@ -88,7 +88,7 @@ void stage(const std::string& name) {
   state.stage = name;
   state.done = state.total = 0;
   state.stage_printed = false;
-  state.last_check = clock_type::time_point{};  // look now: a new stage is worth a line
+  state.last_check = state.last_print = clock_type::time_point{};  // look now: a new stage is worth a line
   if (state.terminal) look();  // a log gets the stage's line with its first count (step)
 }
 

@@ -18,6 +18,7 @@ struct MemoryLimitError : std::runtime_error {
 struct Options {
   double report_after_seconds = 2;  // silence for work shorter than this
   double max_memory_bytes = 0;      // resident memory limit; 0: none
+  bool terminal_only = false;       // silent when stderr is not a terminal (a command's log stays clean)
 };
 
 // The reporting and the limit hold from start() to stop() (no-ops outside).

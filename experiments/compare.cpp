@@ -5,6 +5,7 @@
 #include "commands.hpp"
 #include "emit.hpp"
 #include "output_dir.hpp"
+#include "progress.hpp"
 #include "profiles.hpp"
 #include "report_io.hpp"
 #include "torque_comparison.hpp"
@@ -386,6 +387,10 @@ Command add_compare_command(CLI::App& app) {
             std::printf("models\n");
             std::fflush(stdout);
             const Comparison r = compare_torques(flags->model, plant.variant, tr, models, &std::cout, flags->measured);
+            // stdout has listed the models as they were done; the long writing and plotting after
+            // them say where they are on stderr, on a terminal only.
+            progress::start({0, progress::default_max_memory_bytes(), true});
+            progress::stage("writing the CSV files");
 
             std::vector<std::vector<double>> meas_avg;
             std::vector<std::vector<std::vector<double>>> pred_avg;
@@ -400,8 +405,10 @@ Command add_compare_command(CLI::App& app) {
             if (!flags->no_plots) {
               write_file(out.staged("plot_envelope.csv"), envelope_csv(r, tr));
               write_file(out.staged("plots.gp"), gnuplot_script(plant, r, gnuplot_png_terminal()));
+              progress::stage("plotting (gnuplot)");
               plotted = run_gnuplot(out.staging(), "plots.gp");
             }
+            progress::stop();
             // What compare writes: an earlier run's plots do not stay beside new CSVs.
             static const std::set<std::string> kFiles = {"trajectory.csv", "torques.csv", "torques_revolution_averaged.csv",
                                                          "errors.csv", "plot_envelope.csv", "plots.gp", "gnuplot.log"};

@@ -427,9 +427,10 @@ Command add_simulate_command(CLI::App& app) {
   auto f = std::make_shared<Flags>();
   CLI::App* cmd = app.add_subcommand(
       "simulate",
-      "closed-loop simulation of one arm (thesis ch. 3): SISO or MIMO controller on the exact model, both derived "
-      "from --model when the command runs (a parameter change needs no rebuild). Writes "
-      "DIR/<experiment>_<controller>.csv, .gp and .png; prints a table and, last, one JSON line.");
+      "closed-loop control experiments of the thesis: one arm (ch. 3, SISO or MIMO, plant and controller's model "
+      "derived from --model when the command runs), the spherical copter's attitude (ch. 4) and the free copter's "
+      "flight (ch. 5) with the hierarchical controller. Writes CSV, gnuplot scripts and PNGs into --out; prints a "
+      "table and, last, one JSON line.");
   cmd->add_option("--model", f->model, "model file")->capture_default_str();
   cmd->add_option("--variant", f->variant, "variant with one arm: twist, tilt, propeller (default: the file's default); spherical (15 DOF, ch. 4) | full (18 DOF, ch. 5) for --controller hierarchical");
   cmd->add_option("--params", f->params, "parameter set of the plant")->capture_default_str();
@@ -454,7 +455,8 @@ Command add_simulate_command(CLI::App& app) {
                   "mujoco (--variant spherical|full: MuJoCo on the model's MJCF)")
       ->capture_default_str();
   cmd->add_option("--reference", f->reference,
-                  "thesis (alpha_d, beta_d, gamma_dot_d only) | full (with speeds and accelerations)")
+                  "thesis (alpha_d, beta_d, gamma_dot_d only) | full (with speeds and accelerations) | printed "
+                  "(--controller hierarchical: eq. 4.298 to the letter, no set-point rates or accelerations)")
       ->capture_default_str();
   cmd->add_option("--plant-hz", f->plant_hz, "RK4 rate of the plant")->capture_default_str();
   cmd->add_option("--monte-carlo", f->monte_carlo,
