@@ -90,6 +90,25 @@ std::string trim(const std::string& s) {
   return s.substr(a, b - a);
 }
 
+namespace {
+
+// The rows of a CSV text that hold a header or data: (line number, fields); blank lines and
+// lines starting with '#' are skipped, a trailing CR dropped.
+std::vector<std::pair<int, std::vector<std::string>>> csv_rows(const std::string& text) {
+  std::vector<std::pair<int, std::vector<std::string>>> rows;
+  std::stringstream lines(text);
+  std::string line;
+  for (int line_no = 1; std::getline(lines, line); ++line_no) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const std::string stripped = trim(line);
+    if (stripped.empty() || stripped[0] == '#') continue;
+    rows.emplace_back(line_no, split_fields(line));
+  }
+  return rows;
+}
+
+}  // namespace
+
 // ---------------------------------------------------------------------------------------------
 
 Trajectory thesis_trajectory(const Model& model, double dt) {
@@ -191,16 +210,8 @@ Trajectory parse_trajectory_csv(const std::string& text, const std::string& sour
   std::vector<std::string> names;
   Trajectory tr;
   for (const auto& c : model.coordinates) tr.coordinates.push_back(c.name);
-  std::stringstream lines(text);
-  std::string line;
-  int line_no = 0;
   bool header = false;
-  while (std::getline(lines, line)) {
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    const std::string stripped = trim(line);
-    if (stripped.empty() || stripped[0] == '#') continue;
-    const std::vector<std::string> fields = split_fields(line);
+  for (const auto& [line_no, fields] : csv_rows(text)) {
     if (!header) {
       header = true;
       std::set<std::string> seen;
@@ -275,15 +286,10 @@ std::vector<StateRow> read_states_csv(const std::string& path, const std::string
   std::vector<std::pair<int, int>> columns;  // per CSV column; (-1, -1) ignored
   std::vector<std::string> names;
   std::vector<StateRow> rows;
-  std::string line;
-  int line_no = 0;
+  std::stringstream text;
+  text << in.rdbuf();
   bool header = false;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    const std::string stripped = trim(line);
-    if (stripped.empty() || stripped[0] == '#') continue;
-    const std::vector<std::string> fields = split_fields(line);
+  for (const auto& [line_no, fields] : csv_rows(text.str())) {
     if (!header) {
       header = true;
       std::set<std::string> seen;

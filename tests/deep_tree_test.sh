@@ -4,14 +4,7 @@
 # with an error naming the stage, exit code 3 and no output; a bad limit is bad input.
 #
 #   bash tests/deep_tree_test.sh <path-to-ttgen> <source-dir>
-set -u
-TTGEN=$1
-SRC=$2
-WORK=$(mktemp -d "${TMPDIR:-/tmp}/ttgen_deep_tree.XXXXXX")
-trap 'rm -rf "$WORK"' EXIT
-failed=0
-fail() { echo "FAIL $1"; failed=$((failed + 1)); }
-ok() { echo "ok $1"; }
+source "$(dirname "$0")/shell_harness.sh" "$@"
 
 python3 "$SRC/scripts/chain-model" 30 --out "$WORK/chain30.yaml" || { echo "FAIL setup: chain-model"; exit 1; }
 mkdir "$WORK/out" "$WORK/limited"
@@ -43,4 +36,4 @@ code=$?
 [ $code -eq 2 ] && grep -q "^ttgen: error: --max-memory: '12X' is not a size" "$WORK/stderr4" &&
   ok "bad --max-memory is bad input" || fail "bad --max-memory: exit $code, $(cat "$WORK/stderr4")"
 
-[ $failed -eq 0 ] && echo "all passed" || { echo "$failed failed"; exit 1; }
+finish

@@ -4,14 +4,7 @@
 # column or a bad number is bad input with nothing on stdout.
 #
 #   bash tests/eval_states_test.sh <path-to-ttgen> <source-dir>
-set -u
-TTGEN=$1
-SRC=$2
-WORK=$(mktemp -d "${TMPDIR:-/tmp}/ttgen_eval_states.XXXXXX")
-trap 'rm -rf "$WORK"' EXIT
-failed=0
-fail() { echo "FAIL $1"; failed=$((failed + 1)); }
-ok() { echo "ok $1"; }
+source "$(dirname "$0")/shell_harness.sh" "$@"
 MODEL=$SRC/models/twist_tilt.yaml
 flags=(--model "$MODEL" --variant quarter --params cad)
 
@@ -45,4 +38,4 @@ code=$?
 [ $code -eq 2 ] && [ -z "$out" ] && grep -q "bad.csv: column 'q_beta1', line 3: 'nan' is not a finite number" "$WORK/err" &&
   ok "a bad number is named by column and line" || fail "bad number: exit $code, $(cat "$WORK/err")"
 
-[ $failed -eq 0 ] && echo "all passed" || { echo "$failed failed"; exit 1; }
+finish

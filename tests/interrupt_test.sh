@@ -3,14 +3,7 @@
 # remove its staging folder and the --out it created, and end it with exit code 130 and 143.
 #
 #   bash tests/interrupt_test.sh <path-to-ttgen> <source-dir>
-set -u
-TTGEN=$1
-SRC=$2
-WORK=$(mktemp -d "${TMPDIR:-/tmp}/ttgen_interrupt.XXXXXX")
-trap 'rm -rf "$WORK"' EXIT
-failed=0
-fail() { echo "FAIL $1"; failed=$((failed + 1)); }
-ok() { echo "ok $1"; }
+source "$(dirname "$0")/shell_harness.sh" "$@"
 # The spherical comparison takes about 30 s; the signal comes after 2 s, in its computation.
 run_and_signal() {  # $1: signal, $2: --out
   "$TTGEN" compare --model "$SRC/models/twist_tilt.yaml" --variant spherical --trajectory thesis --out "$2" \
@@ -34,4 +27,4 @@ code=$?
 [ $code -eq 143 ] && ok "SIGTERM: exit 143" || fail "SIGTERM: exit $code"
 [ ! -e "$WORK/created" ] && ok "SIGTERM: the --out it created is gone" || fail "SIGTERM left: $(ls -A "$WORK/created")"
 
-[ $failed -eq 0 ] && echo "all passed" || { echo "$failed failed"; exit 1; }
+finish

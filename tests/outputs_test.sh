@@ -4,14 +4,7 @@
 # depend on it do not redo their work); mjcf --out naming a directory is refused.
 #
 #   bash tests/outputs_test.sh <path-to-ttgen> <source-dir>
-set -u
-TTGEN=$1
-SRC=$2
-WORK=$(mktemp -d "${TMPDIR:-/tmp}/ttgen_outputs.XXXXXX")
-trap 'rm -rf "$WORK"' EXIT
-failed=0
-fail() { echo "FAIL $1"; failed=$((failed + 1)); }
-ok() { echo "ok $1"; }
+source "$(dirname "$0")/shell_harness.sh" "$@"
 MODEL=$SRC/models/double_pendulum.yaml
 header=$WORK/new/deeper/double_pendulum_two_links_exact_rods.hpp
 
@@ -34,4 +27,4 @@ code=$?
 [ $code -eq 2 ] && [ -z "$out" ] && grep -q "^ttgen: error: $WORK: is a directory, expected the path of a file to write" "$WORK/err" &&
   ok "mjcf --out DIR is refused" || fail "mjcf --out DIR: exit $code, $(cat "$WORK/err")"
 
-[ $failed -eq 0 ] && echo "all passed" || { echo "$failed failed"; exit 1; }
+finish
