@@ -145,6 +145,7 @@ std::map<int, ex> coriolis_entries(const Model& model, const Kinematics& kin, co
   // skew in (i, j), so each pair is formed once and mirrored with its sign (exactly skew in floating
   // point too).
   for (const Gyroscope& g : options.gyroscopes) {
+    if (model.bodies[g.body].parent < 0) continue;  // on the world: no joint above to couple
     const std::vector<Column>& above = columns[model.bodies[g.body].parent];
     for (size_t a = 0; a < above.size(); ++a)
       for (size_t b = a + 1; b < above.size(); ++b) {

@@ -90,6 +90,37 @@ TEST(Tree, RuleRewrittenModelsEqualTheReference) {
     }
 }
 
+// A propeller on the world itself: no joint above it, so its gyroscope couples nothing (the
+// passes must not look for a parent there); every rule set still equals the reference.
+TEST(Tree, PropellerOnTheWorld) {
+  const std::string text = R"(name: rotor_alone
+gravity: g0
+bodies:
+  - name: rotor
+    parent: world
+    origin: [0.1, 0, 0]
+    joint: {type: revolute, axis: [0, 1, 0], coordinate: gamma, actuated: true, fast: true}
+    mass: m
+    com: [0.01, 0, 0.02]
+    inertia: [[I_x, 0, 0], [0, I_y, 0], [0, 0, I_z]]
+    propeller: {thrust: c_p, drag: c_t}
+variants:
+  only: {}
+parameter_sets:
+  nominal: {g0: 9.81, m: 0.1, I_x: 0.001, I_y: 0.0015, I_z: 0.0012, c_p: 1e-5, c_t: 1e-6}
+)";
+  for (const char* rules : {"exact", "thesis-ch3", "thesis"}) {
+    Derived r;
+    r.model = std::make_unique<Model>(load_model_text(text, "rotor_alone.yaml"));
+    r.d = derive(*r.model, parse_rule_set(rules), true);
+    EXPECT_TRUE(r.d.checks.M_positive_definite) << rules;
+    const auto outputs = equation_outputs(r.d);
+    const auto diff = differences(r, 3u);
+    for (size_t k = 0; k < outputs.size(); ++k)
+      EXPECT_LE(diff[k].first, 6e-15 * diff[k].second) << rules << " " << outputs[k].name;
+  }
+}
+
 // A 30-link spatial chain with full inertias: derived with its checks, which it passes.
 TEST(Tree, ThirtyLinkChainDerivesAndPassesItsChecks) {
   const Model model = load_model(TTGEN_CHAIN_DIR "/chain30.yaml");
