@@ -28,7 +28,7 @@ using ttgen::runtime::sim::kDeg;
 
 const std::string kSource = TTGEN_SOURCE_DIR;
 
-// Closed-loop limits (deg) on the shortened yaw-pitch: the targets, 1 / 1 with `full` (on
+// Closed-loop limits (deg) on the shortened yaw-pitch: the targets, 1 / 1 with `full` (on
 // the thesis-ch3/cad model) and 4 / 2 with `thesis` (attitude / arm). Measured (Release): full
 // 0.465 / 0.546, thesis 3.632 / 1.265. The negative control without the gyroscopic terms measured
 // 0.503 / 2.647: it costs a factor 5 in the arm error, which these limits catch.
@@ -466,7 +466,7 @@ void print(const char* what, const at::Result& r) {
 
 // The shortened yaw-pitch experiment (hover, yaw 0 -> 180 deg, hold, pitch 0 -> 30 deg: 27.5 s; the
 // first 4 s under the sanitizers) on the exact/cad plant: `full` on the thesis-ch3/cad model (the
-// configuration of the 1 deg targets), `thesis` on the thesis/ideal one (like for like).
+// configuration of the 1 deg targets), `thesis` on the thesis/ideal one (like for like).
 double scenario_s() { return ttgen::test::short_closed_loops() ? 4.0 : at::make_experiment("yaw-pitch", true).duration; }
 using FullModel = at::ThesisCh3CadModel;
 

@@ -1,6 +1,6 @@
 // The free copter's 6-DOF flight (thesis 5.3): the LQI gains (position_gains.hpp), the hierarchical
 // controller with the base free (hierarchical_controller.hpp), and its closed loop on the exact/cad
-// and MuJoCo plants (attitude.hpp) against the targets.
+// and MuJoCo plants (attitude.hpp) against the targets.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include "attitude.hpp"
@@ -28,7 +28,7 @@ constexpr int kN = at::kNFull;
 
 const std::string kSource = TTGEN_SOURCE_DIR;
 
-// Closed-loop limits on the shortened experiments (27.5 s: the first two moves), the issue's
+// Closed-loop limits on the shortened experiments (27.5 s: the first two moves), the
 // targets: on the spot 2 cm / 1 deg and the level square 2 cm / 0.5 cm / 0.3 deg with `full` (on
 // the thesis-ch3/cad model), the square 1 cm (z) / 0.6 deg with `thesis` (thesis/ideal, like for
 // like with Figs. 5.9-5.11). Measured (Release) in the comments of the tests.
