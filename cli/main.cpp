@@ -130,8 +130,13 @@ void print_checks(const Derivation& d) {
   std::printf("checks (%d sample states):\n", c.samples);
   std::printf("  M positive definite          %s (min eigenvalue %.3e)\n", c.M_positive_definite ? "yes" : "NO",
               c.M_min_eigenvalue);
-  std::printf("  Mdot - 2C skew-symmetric     %s (%s; max |sym part|/max |Mdot| = %.2e)\n", c.skew ? "yes" : "NO",
-              c.skew_method.c_str(), c.skew_residual);
+  // A symbolic verdict is exact; the residual beside it is the numeric one at the sample states.
+  if (c.skew_method == "symbolic")
+    std::printf("  Mdot - 2C skew-symmetric     %s (%s symbolically; at %d states max |sym part|/max |Mdot| = %.2e)\n",
+                c.skew ? "yes" : "NO", c.skew ? "proved" : "disproved", c.samples, c.skew_residual);
+  else
+    std::printf("  Mdot - 2C skew-symmetric     %s (%s; max |sym part|/max |Mdot| = %.2e)\n", c.skew ? "yes" : "NO",
+                c.skew_method.c_str(), c.skew_residual);
   if (!c.skew)
     std::printf("    largest residual at (%s); %s\n", c.skew_worst_entry.c_str(),
                 c.residual_from_dropped_terms ? "it equals 2 (C_dropped + C_dropped^T): the velocity products "
