@@ -24,7 +24,10 @@ TreePrograms tree_programs(const Derivation& d, const GiNaC::exmap& constants) {
   const Kinematics& kin = d.kinematics;
   const int n = model.size();
   TreePrograms t;
-  if (is_exact(d)) {
+  // The rule-rewritten bodies: as the kinetic energy sees them, as the potential does.
+  const std::optional<RuledBodies> ruled =
+      is_exact(d) ? std::nullopt : std::optional<RuledBodies>(apply_rules_to_bodies(d.rules, model, kin, d.energies));
+  if (!ruled) {
     progress::stage("mass matrix (composite rigid bodies)");
     t.outputs.push_back(composite_mass_matrix(model, kin, constants));
     progress::stage("Coriolis matrix (recursive, Christoffel-consistent)");
@@ -33,63 +36,109 @@ TreePrograms tree_programs(const Derivation& d, const GiNaC::exmap& constants) {
     t.outputs.push_back(newton_euler(model, kin, {false, false}, constants));
   } else {
     progress::stage("mass matrix of the rule-rewritten bodies");
-    const RuledBodies ruled = apply_rules_to_bodies(d.rules, model, kin, d.energies);
     // M: the kinetic bodies' composite inertias, plus each spin-only propeller's spin inertia.
-    const Program crb = composite_mass_matrix(ruled.kinetic, kin, constants);
+    const Program crb = composite_mass_matrix(ruled->kinetic, kin, constants);
     std::vector<std::pair<int, ex>> spin_entries;
-    for (const SpinOnlyPropeller& p : ruled.spins) spin_entries.emplace_back(p.coordinate * n + p.coordinate, p.spin_inertia);
+    for (const SpinOnlyPropeller& p : ruled->spins) spin_entries.emplace_back(p.coordinate * n + p.coordinate, p.spin_inertia);
     const Program spin(spin_entries, constants);
     std::vector<Program::Sum> M;
     for (int i = 0; i < n; ++i)
       for (int j = i; j < n; ++j) M.push_back({i * n + j, {{&crb, i * n + j}, {&spin, i * n + j}}});
     t.outputs.push_back(Program::combine(M));
+
     // C: the pass with the gyroscopes; gyro-dominant-coupling keeps, in a slow speed's column,
     // only the terms of the fast speeds: the same pass with the slow speeds at 0.
     progress::stage("Coriolis matrix of the rule-rewritten bodies");
     CoriolisOptions options;
-    for (const SpinOnlyPropeller& p : ruled.spins) options.gyroscopes.push_back({p.body, p.h_parent});
+    for (const SpinOnlyPropeller& p : ruled->spins) options.gyroscopes.push_back({p.body, p.h_parent});
     Intermediates lets;
-    const std::map<int, ex> full = coriolis_entries(ruled.kinetic, kin, options, lets);
-    std::map<int, ex> kept = full, dropped;
-    if (ruled.drop_slow_velocity_products) {
+    std::map<int, ex> kept = coriolis_entries(ruled->kinetic, kin, options, lets);
+    std::vector<std::pair<int, ex>> dropped;
+    if (ruled->drop_slow_velocity_products) {
       for (const auto& k : model.coordinates) options.speed_kept.push_back(k.fast);
-      const std::map<int, ex> fast = coriolis_entries(ruled.kinetic, kin, options, lets);
-      for (const auto& [index, e] : full) {
+      const std::map<int, ex> fast = coriolis_entries(ruled->kinetic, kin, options, lets);
+      for (auto& [index, e] : kept) {
         if (model.coordinates[index % n].fast) continue;
         const auto it = fast.find(index);
-        kept[index] = it == fast.end() ? ex(0) : it->second;
-        dropped[index] = e - kept[index];
+        const ex fast_part = it == fast.end() ? ex(0) : it->second;
+        dropped.emplace_back(index, e - fast_part);
+        e = fast_part;
       }
     }
-    std::vector<std::pair<int, ex>> C, Cqd(n), C_dropped(dropped.begin(), dropped.end());
-    for (int i = 0; i < n; ++i) Cqd[i] = {i, 0};
-    const auto add_times_speed = [&](const std::map<int, ex>& entries) {
-      for (const auto& [index, e] : entries) Cqd[index / n].second += e * model.coordinates[index % n].qd;
-    };
+    std::vector<std::pair<int, ex>> C;
     for (const auto& [index, e] : kept)
       if (!e.is_zero()) C.emplace_back(index, e);
     t.outputs.push_back(Program(lets.definitions, C, constants));
-    if (ruled.drop_slow_velocity_products) {
-      add_times_speed(kept);  // C qd of the kept terms
+
+    // C qd: with terms dropped, the kept columns times the speeds; else the kinetic bodies' C qd
+    // by Newton-Euler plus the gyroscopes' (their entries alone).
+    std::vector<std::pair<int, ex>> Cqd;
+    for (int i = 0; i < n; ++i) Cqd.emplace_back(i, 0);
+    const auto add_times_speed = [&](const std::map<int, ex>& entries) {
+      for (const auto& [index, e] : entries) Cqd[index / n].second += e * model.coordinates[index % n].qd;
+    };
+    if (ruled->drop_slow_velocity_products) {
+      add_times_speed(kept);
       t.outputs.push_back(Program(lets.definitions, Cqd, constants));
+      t.dropped = Program(lets.definitions, dropped, constants);
     } else {
-      // The kinetic bodies' C qd by Newton-Euler, plus the gyroscopes' (their entries alone).
       options.bodies = false;
-      add_times_speed(coriolis_entries(ruled.kinetic, kin, options, lets));
-      const Program ne = newton_euler(ruled.kinetic, kin, {false, false}, constants), gyro(lets.definitions, Cqd, constants);
+      add_times_speed(coriolis_entries(ruled->kinetic, kin, options, lets));
+      const Program ne = newton_euler(ruled->kinetic, kin, {false, false}, constants), gyro(lets.definitions, Cqd, constants);
       std::vector<Program::Sum> sums;
       for (int i = 0; i < n; ++i) sums.push_back({i, {{&ne, i}, {&gyro, i}}});
       t.outputs.push_back(Program::combine(sums));
     }
-    if (ruled.drop_slow_velocity_products) t.dropped = Program(lets.definitions, C_dropped, constants);
   }
   progress::stage("thrust and drag (propeller wrenches)");
   t.outputs.push_back(propeller_forces(model, kin, PropellerForce::Thrust, constants));
   t.outputs.push_back(propeller_forces(model, kin, PropellerForce::Drag, constants));
   progress::stage("gravity (Newton-Euler at rest)");
-  const Model& potential = is_exact(d) ? model : apply_rules_to_bodies(d.rules, model, kin, d.energies).potential;
-  t.outputs.push_back(newton_euler(potential, kin, {false, true, false}, constants));
+  t.outputs.push_back(newton_euler(ruled ? ruled->potential : model, kin, {false, true, false}, constants));
   return t;
+}
+
+// compile_outputs, keeping what the checks need of the passes: the dropped terms' program and,
+// where the expansion computed them, the passes with the parameters as symbols.
+struct Compiled {
+  std::vector<Program> programs;
+  std::vector<std::string> methods;
+  std::optional<Program> dropped;
+  std::optional<std::vector<Program>> symbolic;
+};
+
+Compiled compile(const Derivation& d, const GiNaC::exmap& values) {
+  const Model& model = *d.model;
+  Compiled c;
+  c.methods = {", by the composite-rigid-body algorithm", ", by the recursive Christoffel-consistent algorithm over the body tree",
+               d.rules.has(Rule::GyroDominantCoupling) ? ", as the sum of C's columns times the speeds"
+                                                       : ", by the recursive Newton-Euler algorithm without gravity",
+               ", by a backward pass of the propellers' wrenches", ", by a backward pass of the propellers' wrenches",
+               ", by the recursive Newton-Euler algorithm at rest"};
+  TreePrograms tree = tree_programs(d, values);
+  c.programs = std::move(tree.outputs);
+  c.dropped = std::move(tree.dropped);
+  // Where the expanded entries are known to be small (kExpandedTermsBudget), they can take fewer
+  // operations than the passes (a pendulum's C, a copter's M under the thesis's rules): read back
+  // with the parameters as symbols, expanded in trigonometric canonical form, and kept where
+  // smaller. Deep trees stay far above the budget and are never expanded.
+  const std::map<std::string, ex> symbols = input_symbols(model);
+  for (size_t k = 0; k < c.programs.size(); ++k) {
+    Program& program = c.programs[k];
+    if (program.outputs().empty() || program.expanded_terms_bound() > kExpandedTermsBudget) continue;
+    progress::stage("expanding the small programs");
+    if (!c.symbolic) c.symbolic = tree_programs(d, {}).outputs;
+    const Program& symbolic = (*c.symbolic)[k];
+    if (symbolic.expanded_terms_bound() > kExpandedTermsBudget) continue;
+    std::vector<std::pair<int, ex>> entries;
+    for (const auto& [index, e] : symbolic.expressions(symbols)) entries.emplace_back(index, trig_canonical(e, model));
+    Program expanded(entries, values);
+    if (expanded.op_count().total() < program.op_count().total()) {
+      program = std::move(expanded);
+      c.methods[k] += ", expanded";
+    }
+  }
+  return c;
 }
 
 }  // namespace
@@ -105,20 +154,19 @@ Derivation derive(const Model& model, const RuleSet& rules, bool checks) {
   d.kinematics = compute_kinematics(model);
   d.energies = apply_rules(rules, model, compute_energies(model));
   const auto t_eq = clock::now();
-  d.compiled = compile_outputs(d, model.parameter_values(), d.methods);
+  Compiled compiled = compile(d, model.parameter_values());
+  d.compiled = std::move(compiled.programs);
+  d.methods = std::move(compiled.methods);
   const auto t1 = clock::now();
   if (checks) {
     progress::stage("checks");
     CheckedPrograms programs{&d.compiled[0], &d.compiled[1]};
-    const std::optional<Program> dropped =
-        rules.has(Rule::GyroDominantCoupling) ? tree_programs(d, model.parameter_values()).dropped : std::nullopt;
-    if (dropped) programs.C_dropped = &*dropped;
-    std::vector<Program> symbolic;
-    std::vector<std::string> methods;
+    if (compiled.dropped) programs.C_dropped = &*compiled.dropped;
+    // The exact proof reads the passes with the parameters as symbols (the same functions).
     if (cheap_to_expand(model)) {
-      symbolic = compile_outputs(d, {}, methods);
-      programs.M_upper_symbolic = &symbolic[0];
-      programs.C_symbolic = &symbolic[1];
+      if (!compiled.symbolic) compiled.symbolic = tree_programs(d, {}).outputs;
+      programs.M_upper_symbolic = &(*compiled.symbolic)[0];
+      programs.C_symbolic = &(*compiled.symbolic)[1];
     }
     d.checks = run_checks(model, programs);
   }
@@ -169,33 +217,9 @@ Program compile_output(const EquationOutputs& out, const GiNaC::exmap& values) {
 }
 
 std::vector<Program> compile_outputs(const Derivation& d, const GiNaC::exmap& values, std::vector<std::string>& methods) {
-  const Model& model = *d.model;
-  methods = {", by the composite-rigid-body algorithm", ", by the recursive Christoffel-consistent algorithm over the body tree",
-             d.rules.has(Rule::GyroDominantCoupling) ? ", as the sum of C's columns times the speeds"
-                                                     : ", by the recursive Newton-Euler algorithm without gravity",
-             ", by a backward pass of the propellers' wrenches", ", by a backward pass of the propellers' wrenches",
-             ", by the recursive Newton-Euler algorithm at rest"};
-  std::vector<Program> programs = tree_programs(d, values).outputs;
-  // Where the expanded entries are known to be small (kExpandedTermsBudget), they can take fewer
-  // operations than the passes (a pendulum's C, a copter's M under the thesis's rules): read back
-  // with the parameters as symbols, expanded in trigonometric canonical form, and kept where
-  // smaller. Deep trees stay far above the budget and are never expanded.
-  const std::map<std::string, ex> symbols = input_symbols(model);
-  std::optional<std::vector<Program>> symbolic;
-  for (size_t k = 0; k < programs.size(); ++k) {
-    if (programs[k].outputs().empty() || programs[k].expanded_terms_bound() > kExpandedTermsBudget) continue;
-    progress::stage("expanding the small programs");
-    if (!symbolic) symbolic = tree_programs(d, {}).outputs;
-    if ((*symbolic)[k].expanded_terms_bound() > kExpandedTermsBudget) continue;
-    std::vector<std::pair<int, ex>> entries;
-    for (const auto& [index, e] : (*symbolic)[k].expressions(symbols)) entries.emplace_back(index, trig_canonical(e, model));
-    Program expanded(entries, values);
-    if (expanded.op_count().total() < programs[k].op_count().total()) {
-      programs[k] = std::move(expanded);
-      methods[k] += ", expanded";
-    }
-  }
-  return programs;
+  Compiled c = compile(d, values);
+  methods = std::move(c.methods);
+  return std::move(c.programs);
 }
 
 std::vector<double> evaluate_output(const EquationOutputs& out, const CompiledProgram& p, const std::vector<double>& state) {

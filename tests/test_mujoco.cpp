@@ -29,9 +29,9 @@ namespace {
 
 // Per quantity, about 10x the largest error measured over every model file, variant and set:
 // M agrees to round-off; C qd + g carries MuJoCo's own round-off in its RNE pass.
-constexpr double kToleranceM = 2e-14;         // measured 2.2e-15 (iiwa_arm)
+constexpr double kToleranceM = 1e-14;         // measured 2.2e-15 (iiwa_arm)
 constexpr double kToleranceBias = 3e-11;     // measured 3.2e-12 (quarter/ideal)
-constexpr double kToleranceForces = 1e-13;   // measured 9.1e-15
+constexpr double kToleranceForces = 1e-13;   // measured 8.0e-15
 constexpr double kToleranceFrames = 1e-14;   // measured 1.0e-15
 constexpr int kStates = 60;
 constexpr unsigned kSeed = 20210611u;
