@@ -76,23 +76,6 @@ void add_model_flags(CLI::App* cmd, ModelFlags& f) {
       ->capture_default_str();
 }
 
-// --templates, else the installed ones beside the program (<prefix>/bin/ttgen ->
-// <prefix>/share/ttgen/templates: the install can move), else the source tree's, fixed at build
-// time (the build tree's program).
-std::string template_dir_for(const std::string& flag) {
-  if (!flag.empty()) return flag;
-  char exe[4096];
-  const ssize_t n = ::readlink("/proc/self/exe", exe, sizeof exe - 1);
-  if (n > 0) {
-    std::string dir(exe, static_cast<size_t>(n));
-    dir = dir.substr(0, dir.find_last_of('/'));  // <prefix>/bin
-    const std::string installed = dir.substr(0, dir.find_last_of('/')) + "/share/ttgen/templates";
-    struct stat st{};
-    if (stat((installed + "/dynamics.hpp.mustache").c_str(), &st) == 0) return installed;
-  }
-  return TTGEN_TEMPLATE_DIR;
-}
-
 // "1, 2,3" -> numbers; the error names the flag and the expected length.
 std::vector<double> parse_list(const std::string& flag, const std::string& text, int expected,
                                const Model& model) {
@@ -181,7 +164,7 @@ int run_derive(const ModelFlags& f, const std::string& out_dir, bool runtime, co
   start_progress(f);
   const Derivation d = derive(model, rules);
   const auto t0 = clock::now();
-  EmitOptions opts{runtime, template_dir_for(template_dir), command, language};
+  EmitOptions opts{runtime, find_template_dir(template_dir), command, language};
   const EmitResult r = render(d, opts);
   progress::stop();
   create_directories(out_dir);
@@ -392,7 +375,7 @@ int main(int argc, char** argv) {
   table_cmd->add_option("--params", table_params, "parameter set (default: the file's default)");
 
   std::vector<experiments::Command> more = {experiments::add_mjcf_command(app), experiments::add_simulate_command(app),
-                                           experiments::add_compare_command(app)};
+                                           experiments::add_compare_command(app), experiments::add_cache_command(app)};
 
   app.set_version_flag("--version", kGeneratorVersion);  // the version the provenance header names
 

@@ -1113,6 +1113,20 @@ EmitResult render(const Derivation& d, const EmitOptions& options) {
   return result;
 }
 
+std::string find_template_dir(const std::string& flag) {
+  if (!flag.empty()) return flag;
+  char exe[4096];
+  const ssize_t n = ::readlink("/proc/self/exe", exe, sizeof exe - 1);
+  if (n > 0) {
+    std::string dir(exe, static_cast<size_t>(n));
+    dir = dir.substr(0, dir.find_last_of('/'));  // <prefix>/bin
+    const std::string installed = dir.substr(0, dir.find_last_of('/')) + "/share/ttgen/templates";
+    struct stat st{};
+    if (stat((installed + "/dynamics.hpp.mustache").c_str(), &st) == 0) return installed;
+  }
+  return TTGEN_TEMPLATE_DIR;
+}
+
 void write_atomically(const std::string& path, const std::string& text) {
   struct stat st{};
   if (::stat(path.c_str(), &st) == 0) {

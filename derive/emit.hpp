@@ -40,6 +40,10 @@ std::string generated_name(const Model& model, const RuleSet& rules, bool runtim
 // The files render() writes for that name: NAME.hpp, or NAME.h and NAME.c.
 std::vector<std::string> generated_files(const std::string& name, Language language);
 EmitResult render(const Derivation& d, const EmitOptions& options);
+// --templates if given, else the installed ones beside the program (<prefix>/bin/ttgen ->
+// <prefix>/share/ttgen/templates: the install can move), else the source tree's, fixed at build
+// time (the build tree's program).
+std::string find_template_dir(const std::string& flag = "");
 // Writes text to path via a temporary file and rename, so a reader never sees a partial file. A
 // file that already holds exactly `text` is left untouched (its time stamp too, so a build that
 // depends on it does not redo its work). A directory at path is refused with an InputError.

@@ -75,6 +75,31 @@ Copter copter_from_model(const Model& model) {
     c.coordinates.push_back(co.name);
     c.torque_limit.push_back(co.torque_limit.empty() ? INFINITY : value_of(model, co.torque_limit, "the torque limit"));
   }
+  // The layout the controller indexes: the base's 3 or 6 coordinates first, then per arm (in the
+  // propellers' order) its twist, tilt and propeller.
+  const std::string where = model.file + ": variants." + model.variant + ": ";
+  if (c.arms.empty())
+    throw InputError(where + "no propeller on a tilt joint on a twist joint: the hierarchical controller flies twist-tilt arms");
+  const int base = base_size(c);
+  if (base != 3 && base != 6)
+    throw InputError(where + std::to_string(model.size()) + " coordinates for " + std::to_string(c.arms.size()) +
+                     " arms: the hierarchical controller needs the base's 3 angles (spherical) or 6 coordinates (free) "
+                     "and 3 per arm");
+  int arm = 0;
+  for (const auto& body : model.bodies) {
+    if (!body.propeller || body.coordinate < 0) continue;
+    const int shaft = body.parent, arc = model.bodies[static_cast<size_t>(shaft)].parent;
+    const int expected[3] = {model.bodies[static_cast<size_t>(arc)].coordinate,
+                             model.bodies[static_cast<size_t>(shaft)].coordinate, body.coordinate};
+    for (int j = 0; j < 3; ++j)
+      if (expected[j] != base + 3 * arm + j)
+        throw InputError(where + "coordinate " + std::to_string(base + 3 * arm + j) + " is '" +
+                         model.coordinates[static_cast<size_t>(base + 3 * arm + j)].name +
+                         "': the hierarchical controller needs each arm's twist, tilt and propeller in a row after the "
+                         "base (arm " + std::to_string(arm + 1) + "'s " + (j == 0 ? "twist" : j == 1 ? "tilt" : "propeller") +
+                         " is '" + model.coordinates[static_cast<size_t>(expected[j])].name + "')");
+    ++arm;
+  }
   return c;
 }
 
@@ -208,7 +233,8 @@ Experiment make_experiment(const std::string& name, bool shortened, bool free_ba
 
 template <int N>
 MetricsN<N> compute_metrics(const std::vector<SampleN<N>>& log, const Copter& c, double controller_hz) {
-  using L = Layout<N>;
+  const int base = base_size(c), rot = base - 3;
+  const auto arm_angle = [base](int i) { return i >= base && (i - base) % 3 != 2; };
   MetricsN<N> m{};
   double sq = 0, rough = 0;
   long rough_n = 0;
@@ -216,20 +242,20 @@ MetricsN<N> compute_metrics(const std::vector<SampleN<N>>& log, const Copter& c,
   for (size_t k = 0; k < log.size(); ++k) {
     const SampleN<N>& s = log[k];
     double position = 0;
-    for (int i = 0; i < L::kRot; ++i) position += (s.q[i] - s.ref[i]) * (s.q[i] - s.ref[i]);
+    for (int i = 0; i < rot; ++i) position += (s.q[i] - s.ref[i]) * (s.q[i] - s.ref[i]);
     m.max_position_error = std::max(m.max_position_error, std::sqrt(position));
-    if (L::kRot > 0) m.max_z_error = std::max(m.max_z_error, std::abs(s.q[2] - s.ref[2]));
-    for (int i = L::kRot; i < L::kBase; ++i) {
+    if (rot > 0) m.max_z_error = std::max(m.max_z_error, std::abs(s.q[2] - s.ref[2]));
+    for (int i = rot; i < base; ++i) {
       const double e = std::abs(s.q[i] - s.ref[i]);
       m.max_attitude_error = std::max(m.max_attitude_error, e);
       sq += e * e;
     }
-    for (int i = L::kBase; i < N; ++i) {
-      if (L::arm_angle(i)) m.max_arm_error = std::max(m.max_arm_error, std::abs(s.q[i] - s.q_d[i]));
+    for (int i = base; i < N; ++i) {
+      if (arm_angle(i)) m.max_arm_error = std::max(m.max_arm_error, std::abs(s.q[i] - s.q_d[i]));
       m.peak_torque[i] = std::max(m.peak_torque[i], std::abs(s.tau_cmd[i]));
       m.peak_torque_applied[i] = std::max(m.peak_torque_applied[i], std::abs(s.tau[i]));
       if (k + 1 < log.size() && std::abs(s.tau_cmd[i]) > c.torque_limit[static_cast<size_t>(i)]) m.saturated_s[i] += dt;
-      if (L::arm_angle(i) && k >= 1 && k + 1 < log.size()) {
+      if (arm_angle(i) && k >= 1 && k + 1 < log.size()) {
         const double dd = (log[k + 1].q_d[i] - 2.0 * s.q_d[i] + log[k - 1].q_d[i]) / (dt * dt);
         rough += dd * dd;
         ++rough_n;
@@ -240,7 +266,10 @@ MetricsN<N> compute_metrics(const std::vector<SampleN<N>>& log, const Copter& c,
   m.setpoint_roughness = std::sqrt(rough / static_cast<double>(std::max<long>(1, rough_n)));
   return m;
 }
-template MetricsN<kN> compute_metrics<kN>(const std::vector<SampleN<kN>>&, const Copter&, double);
-template MetricsN<kNFull> compute_metrics<kNFull>(const std::vector<SampleN<kNFull>>&, const Copter&, double);
+// Every size of a copter of 2 to 8 arms (attitude_simulate.cpp's).
+#define TTGEN_METRICS(N) template MetricsN<N> compute_metrics<N>(const std::vector<SampleN<N>>&, const Copter&, double);
+TTGEN_METRICS(9) TTGEN_METRICS(12) TTGEN_METRICS(15) TTGEN_METRICS(18) TTGEN_METRICS(21) TTGEN_METRICS(24)
+TTGEN_METRICS(27) TTGEN_METRICS(30)
+#undef TTGEN_METRICS
 
 }  // namespace ttgen::experiments::attitude

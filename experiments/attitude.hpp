@@ -43,13 +43,14 @@ static_assert(ControlModel::kSize == kN && ControlModelCad::kSize == kN, "the sp
 using FullControlModel = ttgen_generated::twist_tilt_full_thesis_ideal::Equations;
 using FullControlModelCad = ttgen_generated::twist_tilt_full_thesis_cad::Equations;
 static_assert(FullControlModel::kSize == kNFull && FullControlModelCad::kSize == kNFull, "the free copter: 18 coordinates");
-template <class Gen = ControlModel>
-using Controller = rt::HierarchicalController<Gen, kArms, double>;
+template <class Gen = ControlModel, int Arms = kArms>
+using Controller = rt::HierarchicalController<Gen, Arms, double>;
 
-// Where the base's coordinates end (3 spherical, 6 free) and its angles start in a model of size N.
-template <int N>
+// Where the base's coordinates end (3 spherical, 6 free) and its angles start in a model of size N
+// with Arms arms.
+template <int N, int Arms = kArms>
 struct Layout {
-  static constexpr int kBase = N - 3 * kArms;
+  static constexpr int kBase = N - 3 * Arms;
   static constexpr int kRot = kBase - 3;
   static constexpr bool arm_angle(int i) { return i >= kBase && (i - kBase) % 3 != 2; }  // alpha_i, beta_i
 };
@@ -65,8 +66,12 @@ struct Copter {
 
 // Arm geometry at the zero pose from the model's own kinematics (MuJoCo on its MJCF, with the base
 // at rest): the twist and tilt joints' axes, the tilt joint's anchor, the propeller's spin. Any arm
-// count; each propeller's parent must be the tilt joint's body and its parent the twist joint's.
+// count; each propeller's parent must be the tilt joint's body and its parent the twist joint's,
+// and the coordinates q = [(x, y, z,) psi, theta, phi, then alpha_i, beta_i, gamma_i per arm] (an
+// InputError naming the file says which of these a model breaks).
 Copter copter_from_model(const Model& model);
+// The base's coordinates of a copter of n coordinates: 3 (spherical) or 6 (free).
+inline int base_size(const Copter& c) { return static_cast<int>(c.coordinates.size() - 3 * c.arms.size()); }
 
 // MuJoCo 2.2.2 on to_mjcf(model): its RK4 at the step h, the joint torques as qfrc_applied and the
 // thrust c_p gd^2 and drag -c_t gd |gd| about the propeller axis at the hub site by mj_applyFT,
@@ -145,7 +150,7 @@ struct Options {
 template <int N>
 struct SampleN {
   double t;
-  double ref[Layout<N>::kBase];  // the base's reference (x, y, z,) psi, theta, phi
+  double ref[6];  // the base's reference (x, y, z,) psi, theta, phi: base_size() of them
   double q[N], qd[N];
   double q_d[N], qd_d[N];
   double tau_cmd[N];  // the law in every row (base rows: Xi, tau_B, not applied)
@@ -179,12 +184,12 @@ using Result = ResultN<kN>;
 // The controller for this copter: the attitude gains from the thesis's weights
 // (design_attitude_gains; the free copter's twists critically damped under `full`, below), for the
 // free copter the LQI's from 5.3's (design_position_gains).
-template <class Gen = ControlModel>
-typename Controller<Gen>::Config controller_config(const Copter& c, rt::AttitudeReference reference,
-                                                   double controller_hz = 1000.0, rt::ArmIk ik = rt::ArmIk::Atan) {
-  using L = Layout<Gen::kSize>;
-  typename Controller<Gen>::Config cfg;
-  for (int i = 0; i < kArms; ++i) cfg.arms[i] = c.arms[static_cast<size_t>(i)];
+template <class Gen = ControlModel, int Arms = kArms>
+typename Controller<Gen, Arms>::Config controller_config(const Copter& c, rt::AttitudeReference reference,
+                                                         double controller_hz = 1000.0, rt::ArmIk ik = rt::ArmIk::Atan) {
+  using L = Layout<Gen::kSize, Arms>;
+  typename Controller<Gen, Arms>::Config cfg;
+  for (int i = 0; i < Arms; ++i) cfg.arms[i] = c.arms[static_cast<size_t>(i)];
   cfg.c_p = c.c_p;
   cfg.c_t = c.c_t;
   cfg.mass = c.mass;
@@ -205,8 +210,8 @@ typename Controller<Gen>::Config controller_config(const Copter& c, rt::Attitude
     w.arm.Q[3] = 2.0;
     w.arm.R[1] = 2.5e-4;
   }
-  const rt::AttitudeGains g = rt::design_attitude_gains(kArms, w);
-  for (int k = 0; k < kN; ++k) {
+  const rt::AttitudeGains g = rt::design_attitude_gains(Arms, w);
+  for (int k = 0; k < 3 + 3 * Arms; ++k) {
     cfg.kp[L::kRot + k] = g.Kp(k, k);
     cfg.kd[L::kRot + k] = g.Kd(k, k);
   }
@@ -239,18 +244,24 @@ typename Controller<Gen>::Config controller_config(const Copter& c, rt::Attitude
 // it the worst error is the mistrimmed start's fall, not the maneuver's).
 constexpr double kMonteCarloSettleS = 10.0;
 
-// Monte Carlo run `seed`'s plant (--monte-carlo, --seed): every parameter of the run-time header
-// scaled by its own factor from U[1 - perturb, 1 + perturb], drawn in parameter_names() order from
-// std::mt19937(seed). Returns the factors.
-inline std::vector<double> perturb_plant(ScaledFullPlant& plant, unsigned seed, double perturb) {
+// Monte Carlo run `seed`'s plant (--monte-carlo, --seed): each of `values` whose `scaled` is true
+// multiplied by its own factor from U[1 - perturb, 1 + perturb], drawn in order from
+// std::mt19937(seed). Returns the factors of the scaled ones.
+inline std::vector<double> perturb_values(std::vector<double>& values, const std::vector<bool>& scaled, unsigned seed,
+                                          double perturb) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> factor(1.0 - perturb, 1.0 + perturb);
   std::vector<double> factors;
-  for (double& v : plant.model.values) {
+  for (size_t k = 0; k < values.size(); ++k) {
+    if (!scaled[k]) continue;
     factors.push_back(factor(rng));
-    v *= factors.back();
+    values[k] *= factors.back();
   }
   return factors;
+}
+// The committed run-time header's plant: every parameter of parameter_names() scaled.
+inline std::vector<double> perturb_plant(ScaledFullPlant& plant, unsigned seed, double perturb) {
+  return perturb_values(plant.model.values, std::vector<bool>(plant.model.values.size(), true), seed, perturb);
 }
 
 // Hover: every propeller at spin sqrt(m g0 / (N c_p)), arms at zero, base level at the origin.
@@ -260,7 +271,7 @@ void initial_state(const Copter& c, VecN<N>& q, VecN<N>& qd) {
   qd.setZero();
   const double n = static_cast<double>(c.arms.size());
   const double hover = std::sqrt(c.mass * c.g0 / (n * c.c_p));
-  for (size_t i = 0; i < c.arms.size(); ++i) qd(Layout<N>::kBase + 2 + 3 * static_cast<int>(i)) = c.arms[i].spin * hover;
+  for (size_t i = 0; i < c.arms.size(); ++i) qd(base_size(c) + 2 + 3 * static_cast<int>(i)) = c.arms[i].spin * hover;
 }
 
 // Envelope of `bounded`: attitude and arm errors below 30 deg, position error below 1 m.
@@ -270,11 +281,11 @@ constexpr double kPositionEnvelope = 1.0;
 template <int N>
 MetricsN<N> compute_metrics(const std::vector<SampleN<N>>& log, const Copter& c, double controller_hz);
 
-template <class Plant, class Gen>
-ResultN<Gen::kSize> simulate(const Plant& plant, Controller<Gen>& controller, const Experiment& e, const Copter& c,
+template <class Plant, class Gen, int Arms>
+ResultN<Gen::kSize> simulate(const Plant& plant, Controller<Gen, Arms>& controller, const Experiment& e, const Copter& c,
                              const Options& o) {
   constexpr int N = Gen::kSize;
-  using L = Layout<N>;
+  using L = Layout<N, Arms>;
   using V = VecN<N>;
   const int substeps = static_cast<int>(std::lround(o.plant_hz / o.controller_hz));
   const double h = 1.0 / o.plant_hz;
@@ -283,14 +294,14 @@ ResultN<Gen::kSize> simulate(const Plant& plant, Controller<Gen>& controller, co
   res.log.reserve(static_cast<size_t>(samples + 1));
   V q, qd;
   initial_state<N>(c, q, qd);
-  typename Controller<Gen>::Output out{};
+  typename Controller<Gen, Arms>::Output out{};
   std::mt19937 rng(o.noise_seed);
   std::normal_distribution<double> unit(0.0, 1.0);
   V q_meas, qd_meas;
   const long settle = std::lround(o.settle_s * o.controller_hz);
   for (long k = -settle; k <= samples; ++k) {
     const double t = static_cast<double>(std::max(k, 0L)) / o.controller_hz;
-    const auto ref = e.at<typename Controller<Gen>::BaseReference>(t);
+    const auto ref = e.at<typename Controller<Gen, Arms>::BaseReference>(t);
     q_meas = q;
     qd_meas = qd;
     if (o.noise)

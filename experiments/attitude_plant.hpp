@@ -3,8 +3,11 @@
 // translation unit of its own.
 #pragma once
 
+#include "compiled_equations.hpp"
+
 #include <Eigen/Dense>
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -64,6 +67,21 @@ struct ScaledFullCadModel : CompiledModel<kNFull> {
   void thrust(const double* q, const double* qd, double* out) const;
   void drag(const double* q, const double* qd, double* out) const;
   void gravity(const double* q, const double* qd, double* out) const;
+};
+
+// Equations compiled at run time (compiled_equations.hpp) as a model of size N: a controller's
+// model or a plant's. `params` empty for an object with the values baked in, else the values of
+// its parameter_names() (the Monte Carlo runs scale them).
+template <int N>
+struct LoadedModel : CompiledModel<N> {
+  std::shared_ptr<const CompiledEquations> eq;
+  std::vector<double> params;
+  const double* p() const { return params.empty() ? nullptr : params.data(); }
+  void mass_matrix(const double* q, const double* qd, double* M) const { eq->mass_matrix(p(), q, qd, M); }
+  void coriolis_times_qd(const double* q, const double* qd, double* out) const { eq->coriolis_times_qd(p(), q, qd, out); }
+  void thrust(const double* q, const double* qd, double* out) const { eq->thrust(p(), q, qd, out); }
+  void drag(const double* q, const double* qd, double* out) const { eq->drag(p(), q, qd, out); }
+  void gravity(const double* q, const double* qd, double* out) const { eq->gravity(p(), q, qd, out); }
 };
 
 // A model as the plant: M(q) qdd = tau - (C qd + f + d + g), RK4.

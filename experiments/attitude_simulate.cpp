@@ -39,40 +39,18 @@ void require(const std::string& flag, const std::string& v, const std::vector<st
   throw InputError(flag + ": '" + v + "': expected one of " + all);
 }
 
-// The models of one copter: the plant, and the controller's per --controller-rules/-params.
-template <int N>
-struct Models;
-template <>
-struct Models<kN> {
-  using Plant = ExactPlant;
-  using Exact = ExactCadModel;
-  using Ch3 = ThesisCh3CadModel;
-  using Thesis = ControlModel;
-  using ThesisCad = ControlModelCad;
-  static constexpr const char* kPrefix = "twist_tilt_spherical_";
-};
-template <>
-struct Models<kNFull> {
-  using Plant = FullExactPlant;
-  using Exact = FullExactCadModel;
-  using Ch3 = FullThesisCh3CadModel;
-  using Thesis = FullControlModel;
-  using ThesisCad = FullControlModelCad;
-  static constexpr const char* kPrefix = "twist_tilt_full_";
-};
-
-// CSV columns (1-based): 1 t; 2-4 psi_d, theta_d, phi_d; 5-7 psi, theta, phi (deg); per arm i
-// (0-based) from 8 + 9 i: alpha_d, alpha, beta_d, beta (deg), gamma_dot_d, gamma_dot (RPM),
-// commanded tau_alpha, tau_beta, tau_gamma (N m); then 44-46 tau_B (psi, theta, phi rows, N m);
-// 47-52 the wrench [F_B; tau_body] (N, N m); the free copter also 53-55 x_d, y_d, z_d, 56-58 x,
-// y, z (m), 59-61 Xi (N).
-constexpr int kPositionColumn = 53;
-template <int N>
+// CSV columns (1-based), for A arms: 1 t; 2-4 psi_d, theta_d, phi_d; 5-7 psi, theta, phi (deg); per
+// arm i (0-based) from 8 + 9 i: alpha_d, alpha, beta_d, beta (deg), gamma_dot_d, gamma_dot (RPM),
+// commanded tau_alpha, tau_beta, tau_gamma (N m); then from 8 + 9 A tau_B (psi, theta, phi rows,
+// N m) and the wrench [F_B; tau_body] (N, N m); the free copter also from 17 + 9 A x_d, y_d, z_d,
+// x, y, z (m) and Xi (N).
+int position_column(int arms) { return 17 + 9 * arms; }
+template <int N, int Arms>
 void write_csv(const std::string& path, const ResultN<N>& r) {
-  using L = Layout<N>;
+  using L = Layout<N, Arms>;
   std::ofstream o(path);
   o << "t_s,psi_d_deg,theta_d_deg,phi_d_deg,psi_deg,theta_deg,phi_deg";
-  for (int i = 1; i <= kArms; ++i)
+  for (int i = 1; i <= Arms; ++i)
     o << ",alpha" << i << "_d_deg,alpha" << i << "_deg,beta" << i << "_d_deg,beta" << i << "_deg,gamma_dot" << i
       << "_d_rpm,gamma_dot" << i << "_rpm,tau_alpha" << i << "_Nm,tau_beta" << i << "_Nm,tau_gamma" << i << "_Nm";
   o << ",tauB_psi_Nm,tauB_theta_Nm,tauB_phi_Nm,F_x_N,F_y_N,F_z_N,T_x_Nm,T_y_Nm,T_z_Nm";
@@ -88,7 +66,7 @@ void write_csv(const std::string& path, const ResultN<N>& r) {
     o << b;
     for (int k = 0; k < 3; ++k) put(s.ref[L::kRot + k] / kDeg);
     for (int k = 0; k < 3; ++k) put(s.q[L::kRot + k] / kDeg);
-    for (int i = 0; i < kArms; ++i) {
+    for (int i = 0; i < Arms; ++i) {
       const int a = L::kBase + 3 * i;
       put(s.q_d[a] / kDeg), put(s.q[a] / kDeg), put(s.q_d[a + 1] / kDeg), put(s.q[a + 1] / kDeg);
       put(s.qd_d[a + 2] / kRpm), put(s.qd[a + 2] / kRpm);
@@ -110,8 +88,8 @@ std::string header(const std::string& png, int w, int h, bool cairo) {
   else g << "set terminal png size " << w << "," << h << "\n";
   g << "set output '" << png << "'\nset datafile separator ','\nset grid\nset key outside right top\n"
     << "set lmargin at screen 0.08\nset rmargin at screen 0.80\nunset xlabel\n";
-  const char* colors[4] = {"#0060ad", "#dd181f", "#009e73", "#e69f00"};
-  for (int i = 0; i < 4; ++i)
+  const char* colors[8] = {"#0060ad", "#dd181f", "#009e73", "#e69f00", "#8c564b", "#9467bd", "#17becf", "#7f7f7f"};
+  for (int i = 0; i < 8; ++i)
     g << "set style line " << i + 1 << " lc rgb '" << colors[i] << "' lw 2\nset style line " << i + 11 << " lc rgb '"
       << colors[i] << "' lw 1.5 dt 2\n";
   return g.str();
@@ -124,6 +102,7 @@ std::vector<std::string> plot(const std::string& dir, const std::string& stem, c
   std::vector<std::string> pngs = {stem + ".png", stem + "_arms.png", stem + "_torque.png"};
   if (free_base) pngs.push_back(stem + "_position.png");
   const char* base[3] = {"ψ (yaw)", "θ (pitch)", "φ (roll)"};
+  const int arms = static_cast<int>(c.arms.size());
   std::ostringstream g;
   // Figs. 4.5/4.7: (a) the three angles over their references, (b) pitch and roll in detail.
   g << header(pngs[0], 1000, 800, cairo) << "set multiplot layout 2,1 title 'Base attitude, " << e.name << ", " << what
@@ -144,7 +123,7 @@ std::vector<std::string> plot(const std::string& dir, const std::string& stem, c
   for (int j = 0; j < 3; ++j) {
     if (j == 2) g << "set xlabel 'time (s)'\n";
     g << "set ylabel '" << arm_label[j] << "'\nplot ";
-    for (int i = 0; i < kArms; ++i) {
+    for (int i = 0; i < arms; ++i) {
       const int col = 8 + 9 * i + 2 * j;
       g << (i ? ", " : "") << "'" << csv << "' using 1:" << col + 1 << " with lines ls " << i + 1 << " title '" << sym[j]
         << i + 1 << "', '' using 1:" << col << " with lines ls " << i + 11 << " title '" << sym[j] << i + 1 << ",d'";
@@ -158,9 +137,9 @@ std::vector<std::string> plot(const std::string& dir, const std::string& stem, c
   const char* tl[3] = {"τ_α (N m)", "τ_β (N m)", "τ_γ (N m)"};
   for (int j = 0; j < 3; ++j) {
     if (j == 2) g << "set xlabel 'time (s)'\n";
-    const double lim = c.torque_limit[c.torque_limit.size() - 3 * kArms + static_cast<size_t>(j)];
+    const double lim = c.torque_limit[static_cast<size_t>(base_size(c) + j)];
     g << "set ylabel '" << tl[j] << "'\nplot ";
-    for (int i = 0; i < kArms; ++i)
+    for (int i = 0; i < arms; ++i)
       g << (i ? ", " : "") << "'" << csv << "' using 1:" << 14 + 9 * i + j << " with lines ls " << i + 1 << " title 'arm "
         << i + 1 << "'";
     if (std::isfinite(lim)) g << ", " << lim << " with lines lc rgb 'black' dt 2 title 'limit', " << -lim << " with lines lc rgb 'black' dt 2 notitle";
@@ -174,8 +153,8 @@ std::vector<std::string> plot(const std::string& dir, const std::string& stem, c
     const char* axis[3] = {"x (m)", "y (m)", "z (m)"};
     for (int k = 0; k < 3; ++k) {
       if (k == 2) g << "set xlabel 'time (s)'\n";
-      g << "set ylabel '" << axis[k] << "'\nplot '" << csv << "' using 1:" << kPositionColumn + 3 + k
-        << " with lines ls " << k + 1 << " title 'measured', '' using 1:" << kPositionColumn + k << " with lines ls "
+      g << "set ylabel '" << axis[k] << "'\nplot '" << csv << "' using 1:" << position_column(arms) + 3 + k
+        << " with lines ls " << k + 1 << " title 'measured', '' using 1:" << position_column(arms) + k << " with lines ls "
         << k + 11 << " title 'desired'\n";
     }
     g << "unset xlabel\nunset multiplot\n";
@@ -185,72 +164,47 @@ std::vector<std::string> plot(const std::string& dir, const std::string& stem, c
   return run_gnuplot(dir, gp) ? pngs : std::vector<std::string>{};
 }
 
-// The 15-DOF runs compile the committed headers in; the mapper, IK and limits come from the file.
-// So the file's equations (rules, parameter set) must be the header's: a copy with an edited value
-// or another arm geometry would otherwise run one model's allocation on another's dynamics.
-// Compared at a few random states (the interpreted program against the compiled header).
-template <class Gen>
-void require_committed(const std::string& file, const std::string& variant, const std::string& rules,
-                       const std::string& params, const std::string& header) {
-  const Model m = load_model(file, variant, params);
-  const Derivation d = derive(m, parse_rule_set(rules), false);
-  const NumericEquations eq(d);
-  std::mt19937 rng(1);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  double worst = 0, scale = 0;
-  constexpr int n = Gen::kSize;
-  using L = Layout<n>;
-  for (int trial = 0; trial < 3; ++trial) {
-    double q[n], qd[n], M[n * n], c[n], fr[n], dr[n], g[n], M2[n * n], c2[n], f2[n], d2[n], g2[n];
-    for (int k = 0; k < n; ++k) q[k] = u(rng), qd[k] = (k < L::kBase || L::arm_angle(k) ? 1.0 : 300.0) * u(rng);  // propellers fast
-    eq.evaluate(q, qd, M, c, fr, dr, g);
-    Gen::mass_matrix(q, qd, M2);
-    Gen::coriolis_times_qd(q, qd, c2);
-    Gen::thrust(q, qd, f2);
-    Gen::drag(q, qd, d2);
-    Gen::gravity(q, qd, g2);
-    for (int k = 0; k < n * n; ++k) worst = std::max(worst, std::abs(M[k] - M2[k])), scale = std::max(scale, std::abs(M[k]));
-    for (int k = 0; k < n; ++k) {
-      const double n = c[k] + fr[k] + dr[k] + g[k], n2 = c2[k] + f2[k] + d2[k] + g2[k];
-      worst = std::max(worst, std::abs(n - n2));
-      scale = std::max(scale, std::abs(n));
-    }
-  }
-  if (!(worst <= 1e-9 * scale))
-    throw InputError(file + ": variants." + variant + ", rules " + rules + ", parameter_sets." + params +
-                     ": not the equations of the committed header " + header +
- " that the hierarchical experiments run (largest difference " + std::to_string(worst) +
-                     "); change models/twist_tilt.yaml itself, then scripts/regenerate and scripts/build");
-}
-
 // One Monte Carlo run's outcome (--monte-carlo).
 struct MonteCarloRun {
   unsigned seed = 0;
   bool bounded = false;
   double simulated_s = 0, max_position_error = 0, max_z_error = 0, max_attitude_error = 0;
-  std::vector<double> factors;  // per ScaledFullCadModel::parameter_names()
+  std::vector<double> factors;  // per scaled parameter
 };
 
-// `runs` closed loops of the free copter, run i on the exact/cad plant with every parameter scaled
-// by a factor drawn from U[1 - perturb, 1 + perturb] (std::mt19937(seed + i)), the controller
-// nominal; the runs share out every core.
-template <class Gen>
-std::vector<MonteCarloRun> monte_carlo(const Experiment& e, const Copter& c, const Options& o,
-                                       const typename Controller<Gen>::Config& cfg, int runs, double perturb,
-                                       unsigned seed) {
+// The plant's parameters a Monte Carlo run scales: all but gravity and the motors' torque limits
+// (the physics and the hardware's ratings, not the copter's build).
+std::vector<bool> scaled_parameters(const Model& model, const std::vector<std::string>& names) {
+  std::vector<bool> scaled;
+  for (const std::string& name : names) {
+    bool limit = false;
+    for (const Coordinate& c : model.coordinates) limit = limit || c.torque_limit == name;
+    scaled.push_back(!limit && !model.gravity.has(model.parameters.at(name)));
+  }
+  return scaled;
+}
+
+// `runs` closed loops, run i on the exact plant with its scaled parameters multiplied by factors
+// drawn from U[1 - perturb, 1 + perturb] (std::mt19937(seed + i)), the controller nominal; the runs
+// share out every core.
+template <int N, int Arms>
+std::vector<MonteCarloRun> monte_carlo(const Experiment& e, const Copter& c, const Options& o, const LoadedModel<N>& control,
+                                       const typename Controller<LoadedModel<N>, Arms>::Config& cfg,
+                                       const LoadedModel<N>& nominal, const std::vector<bool>& scaled, int runs,
+                                       double perturb, unsigned seed) {
   std::vector<MonteCarloRun> out(static_cast<size_t>(runs));
   std::atomic<int> next{0};
   const auto worker = [&] {
     for (int i = next++; i < runs; i = next++) {
       const unsigned s = seed + static_cast<unsigned>(i);
-      ScaledFullPlant plant;
-      const std::vector<double> factors = perturb_plant(plant, s, perturb);
-      Controller<Gen> controller;
+      RigidPlant<LoadedModel<N>> plant{nominal};
+      const std::vector<double> factors = perturb_values(plant.model.params, scaled, s, perturb);
+      Controller<LoadedModel<N>, Arms> controller(control);
       controller.configure(cfg);
       Options oi = o;
       oi.noise_seed = s;
       oi.settle_s = kMonteCarloSettleS;
-      const ResultN<kNFull> r = simulate(plant, controller, e, c, oi);
+      const ResultN<N> r = simulate(plant, controller, e, c, oi);
       out[static_cast<size_t>(i)] = {s, r.metrics.bounded(), r.simulated_s, r.metrics.max_position_error,
                                      r.metrics.max_z_error, r.metrics.max_attitude_error, factors};
     }
@@ -264,12 +218,12 @@ std::vector<MonteCarloRun> monte_carlo(const Experiment& e, const Copter& c, con
 // The runs' table (DIR/<stem>_monte_carlo.csv) and their distribution: each run's largest position
 // error against its largest attitude error, bounded runs and unbounded ones apart.
 std::vector<std::string> write_monte_carlo(OutputDir& out, const std::string& stem, const std::vector<MonteCarloRun>& runs,
-                                           const std::string& title) {
+                                           const std::vector<std::string>& scaled_names, const std::string& title) {
   const std::string csv = stem + "_monte_carlo.csv", png = stem + "_monte_carlo.png";
   {
     std::ofstream o(out.staged(csv));
     o << "seed,bounded,simulated_s,max_position_error_m,max_z_error_m,max_attitude_error_deg";
-    for (const std::string& name : ScaledFullCadModel::parameter_names()) o << ",factor_" << name;
+    for (const std::string& name : scaled_names) o << ",factor_" << name;
     o << "\n";
     for (const MonteCarloRun& r : runs) {
       o << r.seed << "," << (r.bounded ? 1 : 0) << "," << r.simulated_s << "," << r.max_position_error << ","
@@ -294,28 +248,22 @@ std::vector<std::string> write_monte_carlo(OutputDir& out, const std::string& st
   return files;
 }
 
-// One run on the copter of size N (kN spherical, kNFull free), after run_cli's checks.
-template <int N>
-int run_copter(const CliFlags& f, const Model& model, rt::ArmIk ik, OutputDir& out) {
-  using Mo = Models<N>;
-  using L = Layout<N>;
-  const bool free_base = L::kRot > 0;
-  // The committed headers' coordinates, which the file's must be.
-  std::vector<std::string> names;
-  if (free_base) names = {"x", "y", "z"};
-  for (const char* a : {"psi", "theta", "phi"}) names.push_back(a);
-  for (int i = 1; i <= kArms; ++i)
-    for (const char* a : {"alpha", "beta", "gamma"}) names.push_back(a + std::to_string(i));
-  for (int i = 0; i < N; ++i)
-    if (model.coordinates[static_cast<size_t>(i)].name != names[static_cast<size_t>(i)])
-      throw InputError(f.model + ": variants." + model.variant + ": coordinate " + std::to_string(i) + " is '" +
-                       model.coordinates[static_cast<size_t>(i)].name + "', the committed headers' is '" +
-                       names[static_cast<size_t>(i)] + "'");
-  const std::string prefix = Mo::kPrefix;
-  require_committed<typename Mo::Exact>(f.model, model.variant, "exact", "cad", prefix + "exact_cad.hpp");
-  const Copter c = copter_from_model(model);
-  if (c.arms.size() != static_cast<size_t>(kArms)) throw InputError(f.model + ": the hierarchical experiments need four arms");
+// The run's time before its closed loop (s): compiling equations (0 when all came from the cache),
+// and everything, the models loaded and the arms read included.
+struct Setup {
+  double compile_s = 0, setup_s = 0;
+};
 
+// One run on a copter of N coordinates and Arms arms, after run_cli's checks, on the equations
+// compiled for its file: eqs[0] the controller's model, eqs[1] the exact plant's (unless MuJoCo),
+// eqs[2] the plant's with run-time parameters (Monte Carlo).
+template <int N, int Arms>
+int run_copter(const CliFlags& f, const Model& model, const Copter& c, rt::ArmIk ik, OutputDir& out,
+               const std::vector<std::shared_ptr<const CompiledEquations>>& eqs, const Setup& setup) {
+  const double compile_s = setup.compile_s;
+  using L = Layout<N, Arms>;
+  using Gen = LoadedModel<N>;
+  const bool free_base = L::kRot > 0;
   const Experiment e = make_experiment(f.experiment, false, free_base);
   Options o;
   o.plant_hz = f.plant_hz;
@@ -323,29 +271,36 @@ int run_copter(const CliFlags& f, const Model& model, rt::ArmIk ik, OutputDir& o
   o.reference = f.reference == "full"      ? rt::AttitudeReference::Full
                 : f.reference == "printed" ? rt::AttitudeReference::Printed
                                            : rt::AttitudeReference::Thesis;
-  const std::string plant = f.plant == "mujoco" ? "mujoco" : "exact-cad";
-  const std::string header =
-      prefix + (f.controller_rules == "thesis-ch3" ? std::string("thesis_ch3") : f.controller_rules) + "_" +
-      f.controller_params + ".hpp";
+  const std::string plant = f.plant == "mujoco" ? "mujoco" : "exact-" + model.parameter_set.name;
   o.noise = f.noise;
   o.noise_seed = f.seed;
   const auto t0 = std::chrono::steady_clock::now();
+  Gen control;
+  control.eq = eqs[0];
+  const auto cfg = controller_config<Gen, Arms>(c, o.reference, o.controller_hz, ik);
+  Controller<Gen, Arms> controller(control);
+  if (!controller.configure(cfg))
+    throw InputError(f.model + ": variants." + model.variant + ": the arms' allocation matrix does not have rank 6: " +
+                     "the copter is not fully actuated, and the hierarchical controller needs it to be");
   std::vector<MonteCarloRun> mc;
-  const auto run_with = [&](auto gen) {
-    using Gen = decltype(gen);
-    require_committed<Gen>(f.model, model.variant, f.controller_rules, f.controller_params, header);
-    const auto cfg = controller_config<Gen>(c, o.reference, o.controller_hz, ik);
-    Controller<Gen> controller;
-    if (!controller.configure(cfg)) throw InputError(f.model + ": the arms' allocation matrix does not have rank 6");
-    if constexpr (N == kNFull)
-      if (f.monte_carlo > 0) mc = monte_carlo<Gen>(e, c, o, cfg, f.monte_carlo, f.perturb, f.seed);
-    if (plant == "mujoco") return simulate(MujocoPlant(model, 1.0 / o.plant_hz), controller, e, c, o);
-    return simulate(typename Mo::Plant{}, controller, e, c, o);
-  };
-  const ResultN<N> r = f.controller_rules == "exact"        ? run_with(typename Mo::Exact{})
-                       : f.controller_rules == "thesis-ch3" ? run_with(typename Mo::Ch3{})
-                       : f.controller_params == "cad"       ? run_with(typename Mo::ThesisCad{})
-                                                            : run_with(typename Mo::Thesis{});
+  std::vector<std::string> scaled_names;
+  if (f.monte_carlo > 0) {
+    Gen nominal;
+    nominal.eq = eqs[2];
+    nominal.params = eqs[2]->parameter_values;
+    const std::vector<bool> scaled = scaled_parameters(model, eqs[2]->parameter_names);
+    for (size_t k = 0; k < scaled.size(); ++k)
+      if (scaled[k]) scaled_names.push_back(eqs[2]->parameter_names[k]);
+    mc = monte_carlo<N, Arms>(e, c, o, control, cfg, nominal, scaled, f.monte_carlo, f.perturb, f.seed);
+  }
+  ResultN<N> r;
+  if (f.plant == "mujoco") {
+    r = simulate(MujocoPlant(model, 1.0 / o.plant_hz), controller, e, c, o);
+  } else {
+    RigidPlant<Gen> exact;
+    exact.model.eq = eqs[1];
+    r = simulate(exact, controller, e, c, o);
+  }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   const std::string stem = f.experiment + "_hierarchical_" + f.reference + "_" + plant +
@@ -354,10 +309,10 @@ int run_copter(const CliFlags& f, const Model& model, rt::ArmIk ik, OutputDir& o
                            (f.controller_rules == "thesis" ? "" : "_rules-" + f.controller_rules) +
                            (f.allocation == "thesis" ? "" : "_allocation-" + f.allocation) +
                            (f.noise ? "_noise" : "");
-  write_csv(out.staged(stem + ".csv"), r);
+  write_csv<N, Arms>(out.staged(stem + ".csv"), r);
   std::vector<std::string> mc_files;
   if (!mc.empty())
-    mc_files = write_monte_carlo(out, stem, mc,
+    mc_files = write_monte_carlo(out, stem, mc, scaled_names,
                                  std::to_string(mc.size()) + " runs, parameters scaled by U[" +
                                      std::to_string(1 - f.perturb).substr(0, 4) + ", " +
                                      std::to_string(1 + f.perturb).substr(0, 4) + "], " + e.name);
@@ -374,12 +329,15 @@ int run_copter(const CliFlags& f, const Model& model, rt::ArmIk ik, OutputDir& o
               "wrench mapper 2.27, arm IK)\n",
               e.name.c_str(), free_base ? "LQI position law 5.23, " : "", f.controller_rules.c_str(),
               model.variant.c_str());
-  std::printf("controller model: %s rules, %s parameters (committed header %s)\n", f.controller_rules.c_str(),
-              f.controller_params.c_str(), header.c_str());
+  std::printf("controller model: %s rules, %s parameters (%s, compiled at run time)\n", f.controller_rules.c_str(),
+              f.controller_params.c_str(), eqs[0]->name.c_str());
   std::printf("plant      %s, %g Hz (RK4), controller %g Hz, zero-order hold, torques clipped at the file's limits\n",
-              plant == "mujoco" ? "MuJoCo on the MJCF of the model, cad"
-                                : (std::string("exact/cad ") + std::to_string(N) + "-DOF (committed header)").c_str(),
+              plant == "mujoco" ? ("MuJoCo on the MJCF of the model, " + model.parameter_set.name).c_str()
+                                : ("exact/" + model.parameter_set.name + " " + std::to_string(N) + "-DOF, " +
+                                   std::to_string(Arms) + " arms (" + eqs[1]->name + ", compiled at run time)").c_str(),
               o.plant_hz, o.controller_hz);
+  std::printf("equations  %s\n", compile_s > 0 ? ("compiled now in " + std::to_string(compile_s).substr(0, 4) + " s").c_str()
+                                                 : "from the cache");
   std::printf("reference  %s; %g of %g s simulated in %.1f s\n",
               o.reference == rt::AttitudeReference::Full ? "full (rates and accelerations fed forward through the hierarchy)"
               : o.reference == rt::AttitudeReference::Printed
@@ -430,7 +388,8 @@ int run_copter(const CliFlags& f, const Model& model, rt::ArmIk ik, OutputDir& o
     return o;
   };
   ordered_json j = {{"experiment", e.name}, {"controller", "hierarchical"}, {"variant", model.variant},
-                    {"plant", plant}, {"reference", f.reference}, {"model", f.model}, {"params", f.params},
+                    {"plant", plant}, {"reference", f.reference}, {"model", f.model},
+                    {"params", model.parameter_set.name}, {"arms", Arms},
                     {"controller_params", f.controller_params},
                     {"controller_rules", f.controller_rules}, {"allocation", f.allocation}, {"integrator", "rk4"},
                     {"plant_rate_hz", o.plant_hz}, {"controller_rate_hz", o.controller_hz},
@@ -448,7 +407,7 @@ int run_copter(const CliFlags& f, const Model& model, rt::ArmIk ik, OutputDir& o
                         {"peak_torque_applied", per_joint(m.peak_torque_applied)},
                         {"torque_limit", per_joint(c.torque_limit.data())},
                         {"saturated_s", per_joint(m.saturated_s)}, {"bounded", m.bounded()},
-                        {"wall_s", wall}, {"csv", csv}, {"png", pngs}});
+                        {"wall_s", wall}, {"compile_s", compile_s}, {"setup_s", setup.setup_s}, {"csv", csv}, {"png", pngs}});
   if (f.noise) j["sensor_noise"] = true;
   if (!mc.empty())
     j["monte_carlo"] = {{"runs", mc.size()}, {"bounded_runs", bounded_runs}, {"perturb", f.perturb}, {"seed", f.seed},
@@ -463,47 +422,65 @@ int run_copter(const CliFlags& f, const Model& model, rt::ArmIk ik, OutputDir& o
 
 }  // namespace
 
+// The arm counts compiled in: each instantiates the controller and the closed loop once.
+constexpr int kMinArms = 2, kMaxArms = 8;
+
+template <int Arms>
+int run_with_arms(const CliFlags& f, const Model& model, const Copter& c, rt::ArmIk ik, OutputDir& out,
+                  const std::vector<std::shared_ptr<const CompiledEquations>>& eqs, const Setup& setup) {
+  if constexpr (Arms > kMaxArms) {
+    throw InputError(f.model + ": " + std::to_string(c.arms.size()) + " arms: the hierarchical controller is built for " +
+                     std::to_string(kMinArms) + " to " + std::to_string(kMaxArms));
+  } else {
+    if (static_cast<int>(c.arms.size()) != Arms) return run_with_arms<Arms + 1>(f, model, c, ik, out, eqs, setup);
+    if (base_size(c) == 6) return run_copter<6 + 3 * Arms, Arms>(f, model, c, ik, out, eqs, setup);
+    return run_copter<3 + 3 * Arms, Arms>(f, model, c, ik, out, eqs, setup);
+  }
+}
+
 int run_cli(const CliFlags& f) {
+  const auto t_start = std::chrono::steady_clock::now();
   const bool free_base = f.variant == "full";
   require("--experiment", f.experiment, experiment_names(free_base));
   require("--controller", f.controller, {"hierarchical"});
   require("--plant", f.plant, {"exact-cad", "exact", "mujoco"});
   require("--reference", f.reference, {"thesis", "full", "printed"});
-  const std::string prefix = free_base ? "twist_tilt_full_" : "twist_tilt_spherical_";
-  if (f.params != "cad")
-    throw InputError("--params: the plant is the committed header " + prefix +
-                     "exact_cad.hpp: only 'cad' (for another set add it to generated/targets.txt, regenerate and rebuild)");
-  if (f.controller_params != "ideal" && f.controller_params != "cad")
-    throw InputError("--controller-params: the controller's model is a committed header, " + prefix +
-                     "thesis_ideal.hpp or " + prefix + "thesis_cad.hpp: 'ideal' or 'cad'");
   require("--controller-rules", f.controller_rules, {"thesis", "thesis-ch3", "exact"});
   require("--allocation", f.allocation, {"thesis", "robust"});
   const rt::ArmIk ik = f.allocation == "robust" ? rt::ArmIk::Robust : rt::ArmIk::Atan;
-  if (f.controller_rules != "thesis" && f.controller_params != "cad")
-    throw InputError("--controller-rules: '" + f.controller_rules + "' is the committed header " + prefix +
-                     (f.controller_rules == "exact" ? "exact" : "thesis_ch3") + "_cad.hpp: it needs --controller-params cad");
   const double ratio = f.plant_hz / f.controller_hz;
   if (!(f.plant_hz > 0) || !(f.controller_hz > 0) || std::abs(ratio - std::round(ratio)) > 1e-9 || ratio < 1.0)
     throw InputError("--plant-hz: expected a positive integer multiple of a positive --controller-hz");
   if (f.monte_carlo < 0 || f.monte_carlo > 10000)
     throw InputError("--monte-carlo: " + std::to_string(f.monte_carlo) + ": expected a number of runs, 0 to 10000");
-  if (f.monte_carlo > 0 && !free_base)
-    throw InputError("--monte-carlo: needs --variant full (its plant with run-time parameters, " + prefix +
-                     "exact_cad_runtime.hpp, exists for the free copter only)");
   if (f.monte_carlo > 0 && f.plant == "mujoco")
-    throw InputError("--monte-carlo: runs on the exact-cad plant (the scaled parameters are the generated header's); "
+    throw InputError("--monte-carlo: runs on the exact plant (its parameters scaled in the compiled equations); "
                      "drop --plant mujoco");
   if (!(f.perturb >= 0.0 && f.perturb < 1.0))
     throw InputError("--perturb: " + std::to_string(f.perturb) + ": expected a relative spread in [0, 1)");
   OutputDir out(f.out);  // checked before the run; filled only if it succeeds
 
   const Model model = load_model(f.model, f.variant, f.params);
-  const int expected = free_base ? kNFull : kN;
-  if (static_cast<int>(model.size()) != expected)
-    throw InputError(f.model + ": variants." + model.variant + ": the hierarchical experiments need " +
-                     (free_base ? "the 18-DOF free copter" : "the 15-DOF spherical copter") + ", this variant has " +
-                     std::to_string(model.size()) + " coordinates");
-  return free_base ? run_copter<kNFull>(f, model, ik, out) : run_copter<kN>(f, model, ik, out);
+  const Model control_model = load_model(f.model, f.variant, f.controller_params);
+  const Copter c = copter_from_model(model);
+  if (c.arms.size() < static_cast<size_t>(kMinArms))
+    throw InputError(f.model + ": " + std::to_string(c.arms.size()) + " arm: the hierarchical controller is built for " +
+                     std::to_string(kMinArms) + " to " + std::to_string(kMaxArms));
+  // The controller's model, the exact plant and the Monte Carlo runs' plant: compiled together.
+  std::vector<EquationsRequest> requests = {{&control_model, f.controller_rules, false}};
+  requests.push_back({&model, "exact", false});
+  if (f.monte_carlo > 0) requests.push_back({&model, "exact", true});
+  if (f.plant == "mujoco") requests[1] = requests[0];  // no exact plant to compile
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto eqs = load_compiled_equations(requests);
+  bool compiled = false;
+  for (const auto& e : eqs) compiled = compiled || e->compiled_now;
+  const auto t1 = std::chrono::steady_clock::now();
+  const double compile_s = compiled ? std::chrono::duration<double>(t1 - t0).count() : 0.0;
+  // Everything before the closed loop: the models loaded, the arms read, the equations compiled or
+  // found in the cache.
+  const double setup_s = std::chrono::duration<double>(t1 - t_start).count();
+  return run_with_arms<kMinArms>(f, model, c, ik, out, eqs, {compile_s, setup_s});
 }
 
 }  // namespace ttgen::experiments::attitude

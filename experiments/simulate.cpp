@@ -432,14 +432,14 @@ Command add_simulate_command(CLI::App& app) {
       "flight (ch. 5) with the hierarchical controller. Writes CSV, gnuplot scripts and PNGs into --out; prints a "
       "table and, last, one JSON line.");
   cmd->add_option("--model", f->model, "model file")->capture_default_str();
-  cmd->add_option("--variant", f->variant, "variant with one arm: twist, tilt, propeller (default: the file's default); spherical (15 DOF, ch. 4) | full (18 DOF, ch. 5) for --controller hierarchical");
+  cmd->add_option("--variant", f->variant, "variant with one arm: twist, tilt, propeller (default: the file's default); spherical (ch. 4: the base on a spherical joint) | full (ch. 5: the base free) for --controller hierarchical, any number of twist-tilt arms");
   cmd->add_option("--params", f->params, "parameter set of the plant")->capture_default_str();
   cmd->add_option("--controller-params", f->controller_params, "parameter set of the controller's model")
       ->capture_default_str();
   cmd->add_option("--controller-rules", f->controller_rules,
                   "--variant spherical|full: thesis (the thesis's approximations, as in 4.9) | thesis-ch3 (every Coriolis "
                   "term, no propeller angle: the `full` reference's 1 deg configuration) | exact (the plant's own "
-                  "model); thesis-ch3 and exact need --controller-params cad")
+                  "model); every rule set and parameter set is compiled for the file at run time (cached)")
       ->capture_default_str();
   cmd->add_option("--allocation", f->allocation,
                   "--variant spherical|full: thesis (A+, then each arm's atan2 inverse kinematics) | robust (the wrench "
@@ -460,8 +460,9 @@ Command add_simulate_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--plant-hz", f->plant_hz, "RK4 rate of the plant")->capture_default_str();
   cmd->add_option("--monte-carlo", f->monte_carlo,
-                  "--variant full: also N runs on the exact/cad plant with every parameter scaled by a random "
-                  "factor in [1 - perturb, 1 + perturb] (the controller stays nominal), on every core")
+                  "--controller hierarchical: also N runs on the exact plant with every parameter but gravity and "
+                  "the torque limits scaled by a random factor in [1 - perturb, 1 + perturb] (the controller stays "
+                  "nominal), on every core")
       ->capture_default_str();
   cmd->add_option("--perturb", f->perturb, "the Monte Carlo runs' relative parameter spread")->capture_default_str();
   cmd->add_option("--seed", f->seed, "the Monte Carlo runs' first random seed (run i uses seed + i)")

@@ -9,6 +9,10 @@ if(TTGEN_SANITIZE OR TTGEN_FUZZ)
   set(ttgen_discovery_mode DISCOVERY_MODE PRE_TEST)
 endif()
 
+# Every test compiles its run-time equations into one cache of the build tree (shared, so each
+# model is compiled once a run of the suite; never the user's own cache).
+set(ttgen_test_environment "XDG_CACHE_HOME=${CMAKE_BINARY_DIR}/test-cache")
+
 # One test binary per stage or concern; each links the derive library.
 function(ttgen_test name)
   add_executable(${name} ${name}.cpp ${ARGN})
@@ -16,7 +20,8 @@ function(ttgen_test name)
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/experiments)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE TTGEN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 ${ttgen_discovery_mode} PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 ${ttgen_discovery_mode}
+    PROPERTIES TIMEOUT 600 ENVIRONMENT "${ttgen_test_environment}")
 endfunction()
 
 ttgen_test(test_independent)
@@ -59,6 +64,7 @@ add_test(NAME deep_tree COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deep_tree_test.
 add_test(NAME eval_states COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/eval_states_test.sh $<TARGET_FILE:ttgen> ${CMAKE_SOURCE_DIR})
 add_test(NAME outputs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/outputs_test.sh $<TARGET_FILE:ttgen> ${CMAKE_SOURCE_DIR})
 add_test(NAME interrupt COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interrupt_test.sh $<TARGET_FILE:ttgen> ${CMAKE_SOURCE_DIR})
+add_test(NAME run_time_models COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_time_models_test.sh $<TARGET_FILE:ttgen> ${CMAKE_SOURCE_DIR})
 add_test(NAME model_files COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/model_files_test.sh $<TARGET_FILE:ttgen> ${CMAKE_SOURCE_DIR})
 add_test(NAME generated_is_current COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/generated_is_current.sh $<TARGET_FILE:ttgen> ${CMAKE_SOURCE_DIR})
 # Every table of measured figures in README.md and docs/ is what scripts/tables computes now.
@@ -139,3 +145,8 @@ set_tests_properties(c_output PROPERTIES TIMEOUT 900)
 # The CMake package: install into a staging prefix, build tests/cmake_consumer against it.
 add_test(NAME cmake_package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cmake_package_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
 set_tests_properties(cmake_package PROPERTIES TIMEOUT 600)
+
+# The shell tests' cache (the test binaries' is set above).
+get_property(ttgen_tests DIRECTORY PROPERTY TESTS)
+set_tests_properties(${ttgen_tests} PROPERTIES ENVIRONMENT "${ttgen_test_environment}")
+set_tests_properties(run_time_models PROPERTIES ENVIRONMENT "SUITE_CACHE=${CMAKE_BINARY_DIR}/test-cache" TIMEOUT 600)

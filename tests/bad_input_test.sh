@@ -531,25 +531,16 @@ new_case simulate_unknown_allocation
 run simulate --model "$MODEL" --variant spherical --experiment yaw-pitch --controller hierarchical --allocation dls --out "$OUT"
 expect_error "--allocation" "'dls'" "expected one of thesis, robust"
 
-new_case simulate_exact_controller_needs_cad
-run simulate --model "$MODEL" --variant spherical --experiment yaw-pitch --controller hierarchical --controller-rules exact --controller-params ideal --out "$OUT"
-expect_error "--controller-rules" "twist_tilt_spherical_exact_cad.hpp" "--controller-params cad"
-
-# The 15-DOF experiments run the committed headers: an edited copy of the model is refused, not
-# simulated with one model's mapper on another's dynamics.
-new_case simulate_spherical_edited_model
-replace 'm_P: 0.049' 'm_P: 0.05'
-run simulate --model "$MODEL" --variant spherical --experiment yaw-pitch --controller hierarchical --out "$OUT"
-expect_error "$MODEL" "parameter_sets.cad" "not the equations of the committed header twist_tilt_spherical_exact_cad.hpp"
+# A model the hierarchical controller cannot serve: no twist-tilt arms.
+new_case simulate_model_without_arms
+cp "$SRC/models/double_pendulum.yaml" "$CASE_DIR/pendulum.yaml"
+run simulate --model "$CASE_DIR/pendulum.yaml" --variant two_links --params rods --controller-params rods --experiment yaw-pitch --controller hierarchical --out "$OUT"
+expect_error "pendulum.yaml" "no propeller on a tilt joint on a twist joint"
 
 # The free copter's flags (--variant full), refused before anything runs.
 new_case simulate_level_square_needs_free_copter
 run simulate --model "$MODEL" --variant spherical --experiment level-square --controller hierarchical --out "$OUT"
 expect_error "--experiment" "'level-square'" "expected one of yaw-pitch, yaw-roll, roll-90"
-
-new_case simulate_monte_carlo_needs_free_copter
-run simulate --model "$MODEL" --variant spherical --experiment yaw-pitch --controller hierarchical --monte-carlo 4 --out "$OUT"
-expect_error "--monte-carlo" "needs --variant full"
 
 new_case simulate_monte_carlo_negative
 run simulate --model "$MODEL" --variant full --experiment level-square --controller hierarchical --monte-carlo -3 --out "$OUT"
@@ -557,16 +548,11 @@ expect_error "--monte-carlo" "-3" "expected a number of runs"
 
 new_case simulate_monte_carlo_not_on_mujoco
 run simulate --model "$MODEL" --variant full --experiment level-square --controller hierarchical --monte-carlo 4 --plant mujoco --out "$OUT"
-expect_error "--monte-carlo" "exact-cad plant" "--plant mujoco"
+expect_error "--monte-carlo" "exact plant" "--plant mujoco"
 
 new_case simulate_perturb_out_of_range
 run simulate --model "$MODEL" --variant full --experiment level-square --controller hierarchical --monte-carlo 4 --perturb 1.5 --out "$OUT"
 expect_error "--perturb" "1.5" "expected a relative spread in [0, 1)"
-
-new_case simulate_full_edited_model
-replace 'm_P: 0.049' 'm_P: 0.05'
-run simulate --model "$MODEL" --variant full --experiment level-square --controller hierarchical --out "$OUT"
-expect_error "$MODEL" "parameter_sets.cad" "not the equations of the committed header twist_tilt_full_exact_cad.hpp"
 
 # --version prints the generator version the generated headers' provenance names, exit code 0.
 new_case version

@@ -15,7 +15,9 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <functional>
+#include <iterator>
 #include <random>
 #include <string>
 
@@ -320,3 +322,101 @@ TEST(FlightClosedLoop, MujocoPlantMatchesTheExactCadPlant) {
 }
 
 }  // namespace
+
+// ---- Equations compiled at run time ---------------------------------------------------------
+
+namespace run_time {
+
+using ttgen::experiments::CompiledEquations;
+using ttgen::experiments::EquationsRequest;
+
+// The exact/cad equations compiled from the model file when the test runs (the cache of the build
+// tree) are the committed header's: the same code through the same compiler and flags, so equal to
+// the last bit. With run-time parameters at the set's values they agree to rounding (the baked
+// header's constants are folded), and a changed value reaches them.
+TEST(RunTimeEquations, AreTheCommittedHeaders) {
+  const ttgen::Model m = model();
+  const auto eqs = ttgen::experiments::load_compiled_equations({{&m, "exact", false}, {&m, "exact", true}});
+  ASSERT_EQ(eqs.size(), 2u);
+  const CompiledEquations& baked = *eqs[0];
+  const CompiledEquations& scaled = *eqs[1];
+  EXPECT_EQ(baked.size, kN);
+  EXPECT_TRUE(baked.parameter_names.empty());
+  EXPECT_EQ(scaled.parameter_names, m.free_parameters());
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 5; ++trial) {
+    double q[kN], qd[kN], M[kN * kN], M2[kN * kN], M3[kN * kN], c[kN], c2[kN], g[kN], g2[kN];
+    for (int k = 0; k < kN; ++k) q[k] = u(rng), qd[k] = (at::Layout<kN>::arm_angle(k) || k < 6 ? 1.0 : 300.0) * u(rng);
+    baked.mass_matrix(nullptr, q, qd, M);
+    at::FullExactCadModel::mass_matrix(q, qd, M2);
+    for (int k = 0; k < kN * kN; ++k) ASSERT_EQ(M[k], M2[k]) << k;
+    baked.coriolis_times_qd(nullptr, q, qd, c);
+    at::FullExactCadModel::coriolis_times_qd(q, qd, c2);
+    baked.thrust(nullptr, q, qd, g);
+    at::FullExactCadModel::thrust(q, qd, g2);
+    for (int k = 0; k < kN; ++k) {
+      ASSERT_EQ(c[k], c2[k]) << k;
+      ASSERT_EQ(g[k], g2[k]) << k;
+    }
+    scaled.mass_matrix(scaled.parameter_values.data(), q, qd, M3);
+    for (int k = 0; k < kN * kN; ++k) EXPECT_NEAR(M3[k], M[k], 1e-13 * (1.0 + std::abs(M[k]))) << k;
+  }
+  // m_B times 1.2 adds 0.2 m_B to M's x-x entry.
+  std::vector<double> values = scaled.parameter_values;
+  const size_t m_B = static_cast<size_t>(std::find(scaled.parameter_names.begin(), scaled.parameter_names.end(), "m_B") -
+                                         scaled.parameter_names.begin());
+  ASSERT_LT(m_B, values.size());
+  double q[kN] = {}, qd[kN] = {}, M[kN * kN], M2[kN * kN];
+  scaled.mass_matrix(values.data(), q, qd, M);
+  values[m_B] *= 1.2;
+  scaled.mass_matrix(values.data(), q, qd, M2);
+  EXPECT_NEAR(M2[0] - M[0], 0.2 * scaled.parameter_values[m_B], 1e-15);
+}
+
+// A second load finds the entries in the cache; an edited copy of the file is another entry.
+TEST(RunTimeEquations, CachedByTheFilesContent) {
+  const ttgen::Model m = model();
+  const auto first = ttgen::experiments::load_compiled_equations({{&m, "exact", false}});
+  const auto again = ttgen::experiments::load_compiled_equations({{&m, "exact", false}});
+  EXPECT_FALSE(again[0]->compiled_now);
+  EXPECT_EQ(again[0]->library, first[0]->library);
+  std::ifstream in(kSource + "/models/twist_tilt.yaml");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t at_mass = text.find("m_P: 0.049");
+  ASSERT_NE(at_mass, std::string::npos);
+  text.replace(at_mass, 10, "m_P: 0.0735");
+  const ttgen::Model heavier = ttgen::load_model_text(text, "heavier.yaml", "full", "cad");
+  const auto edited = ttgen::experiments::load_compiled_equations({{&heavier, "exact", false}});
+  EXPECT_NE(edited[0]->library, first[0]->library);
+  double q[kN] = {}, qd[kN] = {}, M[kN * kN], M2[kN * kN];
+  first[0]->mass_matrix(nullptr, q, qd, M);
+  edited[0]->mass_matrix(nullptr, q, qd, M2);
+  EXPECT_NEAR(M2[0] - M[0], 4 * 0.0245, 1e-12);  // four propellers, 0.0245 kg heavier each
+}
+
+// The closed loop on the run-time compiled plant and controller's model is the one on the
+// committed headers, sample for sample.
+TEST(RunTimeEquations, FlyAsTheCommittedHeaders) {
+  const ttgen::Model m = model();
+  const auto eqs = ttgen::experiments::load_compiled_equations({{&m, "thesis-ch3", false}, {&m, "exact", false}});
+  at::LoadedModel<kN> control, exact;
+  control.eq = eqs[0];
+  exact.eq = eqs[1];
+  at::Experiment e = at::make_experiment("level-square", true, true);
+  e.duration = ttgen::test::short_closed_loops() ? 2.0 : 8.0;
+  const at::Copter c = copter();
+  at::Options o;
+  o.reference = rt::AttitudeReference::Full;
+  at::Controller<at::LoadedModel<kN>> loaded_controller(control);
+  ASSERT_TRUE(loaded_controller.configure(at::controller_config<at::LoadedModel<kN>>(c, o.reference)));
+  at::RigidPlant<at::LoadedModel<kN>> plant{exact};
+  const at::ResultN<kN> a = at::simulate(plant, loaded_controller, e, c, o);
+  const at::ResultN<kN> b = run<FullModel>("level-square", o.reference, false, e.duration);
+  ASSERT_EQ(a.log.size(), b.log.size());
+  for (size_t k = 0; k < a.log.size(); k += 97)
+    for (int i = 0; i < kN; ++i) ASSERT_EQ(a.log[k].q[i], b.log[k].q[i]) << "sample " << k << ", coordinate " << i;
+  EXPECT_EQ(a.metrics.max_position_error, b.metrics.max_position_error);
+}
+
+}  // namespace run_time
