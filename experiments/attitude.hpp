@@ -1,14 +1,16 @@
 // Closed-loop control of the twist-tilt copter by the hierarchical controller
 // (runtime/hierarchical_controller.hpp): the spherical copter's attitude (thesis 4.9, Figs. 4.5-4.8)
-// and the free copter's 6-DOF flight (5.3, Figs. 5.3-5.11), on the exact/cad plant (a committed
+// and the free copter's 6-DOF flight (5.3, Figs. 5.3-5.11), on the exact plant (compiled
 // generated header, RK4) or on MuJoCo stepping the MJCF of the same model; the experiments and their
-// metrics. N is the model's size: 15 (spherical, kN) or 18 (free, kNFull).
+// metrics. N is the model's size and Arms its arm count: 3 + 3 Arms (spherical) or 6 + 3 Arms
+// (free); the committed copter's are kN and kNFull with kArms arms.
 //
 // Host-side (std::vector logs, MuJoCo): the heap-free rule is for the controller it drives.
 //
-// The models are committed headers (attitude_plant.hpp): the interpreted derivation
-// (derive/evaluator.hpp) is too slow for RK4 at 10 kHz over a minute (docs/CONTROL.md). The arm
-// geometry, masses, coefficients and torque limits come from the model file at run time.
+// The models are compiled code (attitude_plant.hpp): the interpreted derivation
+// (derive/evaluator.hpp) is too slow for RK4 at 10 kHz over a minute (docs/CONTROL.md); `ttgen
+// simulate` compiles the model file's equations when it runs, the tests also fly the committed
+// headers. The arm geometry, masses, coefficients and torque limits come from the model file.
 #pragma once
 
 #include "hierarchical_controller.hpp"
@@ -35,6 +37,8 @@ namespace ttgen::experiments::attitude {
 namespace rt = ttgen::runtime;
 namespace sim = ttgen::runtime::sim;
 
+// The committed copter's controller models, the tests' defaults (the product compiles the file's):
+// the thesis's rules with the ideal parameters.
 using ControlModel = ttgen_generated::twist_tilt_spherical_thesis_ideal::Equations;
 // --controller-params cad: the same rules with Appendix A's parameters (the arms' CoM offsets).
 using ControlModelCad = ttgen_generated::twist_tilt_spherical_thesis_cad::Equations;

@@ -1,6 +1,8 @@
-// The exact/cad plants of the hierarchical controller's experiments (attitude.hpp): the spherical
-// copter (15 coordinates) and the free one (18), each a committed generated header compiled in a
-// translation unit of its own.
+// The models of the hierarchical controller's closed loops (attitude.hpp): equations compiled for
+// any model file at run time (LoadedModel, what `ttgen simulate` flies), and the committed copter's
+// generated headers compiled in, each in a translation unit of its own: the tests' references and
+// defaults (the spherical copter, 15 coordinates, and the free one, 18), which the product does not
+// link.
 #pragma once
 
 #include "compiled_equations.hpp"
