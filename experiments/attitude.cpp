@@ -161,10 +161,10 @@ void MujocoPlant::step(double* q, double* qd, const double* tau, int n, double h
 
 // A cycloid path (3.13) and its derivatives up to the fourth (jerk and snap for the `full`
 // reference): r = ri + d (s - sin(2 pi s) / (2 pi)), s = (t - t0) / T.
-static void cycloid_derivatives(const sim::CycloidPath& p, double t, double* r) {
+static void cycloid_derivatives(const CycloidPath& p, double t, double* r) {
   r[0] = p.initial;
   for (int k = 1; k < 5; ++k) r[k] = 0.0;
-  for (const sim::Move& m : p.moves) {
+  for (const Move& m : p.moves) {
     if (t < m.t0) break;
     const double from = r[0];
     if (t >= m.t0 + m.T) {
@@ -198,12 +198,12 @@ Experiment make_experiment(const std::string& name, bool shortened, bool free_ba
   e.name = name;
   const int rot = free_base ? 3 : 0;  // the first angle's path
   e.path.resize(static_cast<size_t>(rot + 3));
-  const auto path = [&](int k) -> std::vector<sim::Move>& { return e.path[static_cast<size_t>(k)].moves; };
+  const auto path = [&](int k) -> std::vector<Move>& { return e.path[static_cast<size_t>(k)].moves; };
   if (name == "roll-90") {
     // Through the IK's singularity: at 90 deg roll the weight is along the base's y axis, so arms
     // 2 and 4 (twist axes along y) must tilt to 90 deg, where the twist no longer moves p3.
     const double move = 8.0, hold = 4.0, t1 = 2.0;
-    path(rot + 2) = {{t1, move, 90.0 * sim::kDeg}, {t1 + move + hold, move, 0.0}};
+    path(rot + 2) = {{t1, move, 90.0 * kDeg}, {t1 + move + hold, move, 0.0}};
     e.duration = t1 + 2 * (move + hold);
     return e;
   }
@@ -221,7 +221,7 @@ Experiment make_experiment(const std::string& name, bool shortened, bool free_ba
     return e;
   }
   const int axis = rot + (name == "yaw-pitch" ? 1 : 2);
-  const double tilt = 30.0 * sim::kDeg, half = sim::kPi;
+  const double tilt = 30.0 * kDeg, half = kPi;
   path(rot) = {{t1, move, half}};
   path(axis) = {{t1 + stage, move, tilt}};
   if (!shortened) {

@@ -16,9 +16,10 @@
 #include "hierarchical_controller.hpp"
 #include "attitude_gains.hpp"
 #include "attitude_plant.hpp"
+#include "closed_loop.hpp"
 #include "model.hpp"
 #include "position_gains.hpp"
-#include "simulation.hpp"
+#include "profiles.hpp"
 #include "twist_tilt_full_thesis_cad.hpp"
 #include "twist_tilt_full_thesis_ideal.hpp"
 #include "twist_tilt_spherical_thesis_cad.hpp"
@@ -35,7 +36,6 @@
 namespace ttgen::experiments::attitude {
 
 namespace rt = ttgen::runtime;
-namespace sim = ttgen::runtime::sim;
 
 // The committed copter's controller models, the tests' defaults (the product compiles the file's):
 // the thesis's rules with the ideal parameters.
@@ -103,7 +103,7 @@ struct Experiment {
   std::string name;
   double duration = 0;
   // One path per base coordinate: psi, theta, phi (spherical), or x, y, z, psi, theta, phi (free).
-  std::vector<sim::CycloidPath> path;
+  std::vector<CycloidPath> path;
   // The reference at t: each path's value and its first four derivatives.
   template <class Reference>
   Reference at(double t) const {
@@ -133,9 +133,9 @@ const std::vector<std::string>& experiment_names(bool free_base = false);
 struct SensorNoise {
   double position = 1e-3;           // m
   double velocity = 1e-2;           // m/s
-  double angle = 0.1 * sim::kDeg;   // rad (base attitude)
+  double angle = 0.1 * kDeg;   // rad (base attitude)
   double rate = 1e-2;               // rad/s (base rates, arm rates)
-  double arm_angle = 0.05 * sim::kDeg;  // rad (alpha, beta)
+  double arm_angle = 0.05 * kDeg;  // rad (alpha, beta)
   double propeller_speed = 1.0;     // rad/s
 };
 
@@ -279,7 +279,7 @@ void initial_state(const Copter& c, VecN<N>& q, VecN<N>& qd) {
 }
 
 // Envelope of `bounded`: attitude and arm errors below 30 deg, position error below 1 m.
-constexpr double kEnvelope = 30.0 * sim::kDeg;
+constexpr double kEnvelope = 30.0 * kDeg;
 constexpr double kPositionEnvelope = 1.0;
 
 template <int N>
@@ -291,8 +291,7 @@ ResultN<Gen::kSize> simulate(const Plant& plant, Controller<Gen, Arms>& controll
   constexpr int N = Gen::kSize;
   using L = Layout<N, Arms>;
   using V = VecN<N>;
-  const int substeps = static_cast<int>(std::lround(o.plant_hz / o.controller_hz));
-  const double h = 1.0 / o.plant_hz;
+  const LoopRates rates{o.plant_hz, o.controller_hz};
   const long samples = std::lround(e.duration * o.controller_hz);
   ResultN<N> res;
   res.log.reserve(static_cast<size_t>(samples + 1));
@@ -302,29 +301,26 @@ ResultN<Gen::kSize> simulate(const Plant& plant, Controller<Gen, Arms>& controll
   std::mt19937 rng(o.noise_seed);
   std::normal_distribution<double> unit(0.0, 1.0);
   V q_meas, qd_meas;
-  const long settle = std::lround(o.settle_s * o.controller_hz);
-  for (long k = -settle; k <= samples; ++k) {
-    const double t = static_cast<double>(std::max(k, 0L)) / o.controller_hz;
-    const auto ref = e.at<typename Controller<Gen, Arms>::BaseReference>(t);
+  // What the controller measures: the state, with SensorNoise added under --noise.
+  const auto measure = [&](const V& q, const V& qd) {
     q_meas = q;
     qd_meas = qd;
-    if (o.noise)
-      for (int i = 0; i < N; ++i) {
-        const bool position = i < L::kRot, base = i < L::kBase, arm = L::arm_angle(i);
-        const SensorNoise& n = o.sensor;
-        if (position || base || arm) q_meas(i) += unit(rng) * (position ? n.position : base ? n.angle : n.arm_angle);
-        qd_meas(i) += unit(rng) * (position ? n.velocity : base || arm ? n.rate : n.propeller_speed);
-      }
+    if (!o.noise) return;
+    for (int i = 0; i < N; ++i) {
+      const bool position = i < L::kRot, base = i < L::kBase, arm = L::arm_angle(i);
+      const SensorNoise& n = o.sensor;
+      if (position || base || arm) q_meas(i) += unit(rng) * (position ? n.position : base ? n.angle : n.arm_angle);
+      qd_meas(i) += unit(rng) * (position ? n.velocity : base || arm ? n.rate : n.propeller_speed);
+    }
+  };
+  // The envelope: attitude and arm errors below kEnvelope, position error below kPositionEnvelope.
+  const auto sample = [&](long k, double t, const V& q, const V& qd, V& tau) {
+    const auto ref = e.at<typename Controller<Gen, Arms>::BaseReference>(t);
+    measure(q, qd);
     controller.compute(ref, q_meas.data(), qd_meas.data(), out);
-    V tau = V::Zero();  // the motors' torques (arm rows), clipped at their limits
-    for (int i = L::kBase; i < N; ++i) {
-      const double lim = c.torque_limit[static_cast<size_t>(i)];
-      tau(i) = o.saturate ? std::clamp(out.tau[i], -lim, lim) : out.tau[i];
-    }
-    if (k < 0) {  // settling: apply, do not log
-      for (int j = 0; j < substeps; ++j) plant.step(q, qd, tau, h);
-      continue;
-    }
+    tau.setZero();  // the motors' torques (arm rows); the base has no actuator
+    for (int i = L::kBase; i < N; ++i) tau(i) = clip(out.tau[i], c.torque_limit[static_cast<size_t>(i)], o.saturate);
+    if (k < 0) return true;  // settling: applied, not logged
     SampleN<N> s{};
     s.t = t;
     bool inside = true;
@@ -347,12 +343,11 @@ ResultN<Gen::kSize> simulate(const Plant& plant, Controller<Gen, Arms>& controll
     for (int i = 0; i < 6; ++i) s.wrench[i] = out.wrench[i];
     res.log.push_back(s);
     res.simulated_s = t;
-    const bool finite = q.allFinite() && qd.allFinite() && tau.allFinite();
-    res.metrics.finite = finite;
-    res.metrics.in_envelope = finite && inside;
-    if (!res.metrics.in_envelope || k == samples) break;
-    for (int j = 0; j < substeps; ++j) plant.step(q, qd, tau, h);
-  }
+    res.metrics.finite = q.allFinite() && qd.allFinite() && tau.allFinite();
+    res.metrics.in_envelope = res.metrics.finite && inside;
+    return res.metrics.in_envelope;
+  };
+  run_closed_loop(plant, q, qd, rates, -std::lround(o.settle_s * o.controller_hz), samples, sample);
   const bool finite = res.metrics.finite, inside = res.metrics.in_envelope;
   res.metrics = compute_metrics<N>(res.log, c, o.controller_hz);
   res.metrics.finite = finite;

@@ -5,6 +5,7 @@
 // link.
 #pragma once
 
+#include "closed_loop.hpp"
 #include "compiled_equations.hpp"
 
 #include <Eigen/Dense>
@@ -102,14 +103,7 @@ struct RigidPlant {
     model.gravity(q.data(), qd.data(), g.data());
     return M.llt().solve(tau - cqd - f - d - g);
   }
-  void step(V& q, V& qd, const V& tau, double h) const {
-    const V k1q = qd, k1v = acceleration(q, qd, tau);
-    const V k2q = qd + 0.5 * h * k1v, k2v = acceleration(q + 0.5 * h * k1q, k2q, tau);
-    const V k3q = qd + 0.5 * h * k2v, k3v = acceleration(q + 0.5 * h * k2q, k3q, tau);
-    const V k4q = qd + h * k3v, k4v = acceleration(q + h * k3q, k4q, tau);
-    q += h / 6.0 * (k1q + 2.0 * k2q + 2.0 * k3q + k4q);
-    qd += h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
-  }
+  void step(V& q, V& qd, const V& tau, double h) const { rk4_step(*this, q, qd, tau, h); }
 };
 using ExactPlant = RigidPlant<ExactCadModel>;          // generated/twist_tilt_spherical_exact_cad.hpp
 using FullExactPlant = RigidPlant<FullExactCadModel>;  // generated/twist_tilt_full_exact_cad.hpp

@@ -27,8 +27,6 @@
 namespace ttgen::experiments::attitude {
 namespace {
 
-using sim::kDeg;
-using sim::kRpm;
 
 void require(const std::string& flag, const std::string& v, const std::vector<std::string>& allowed) {
   std::string all;

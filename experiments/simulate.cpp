@@ -16,7 +16,7 @@
 // lqr.hpp's Eigen decompositions trip GCC's -Wmaybe-uninitialized inside Eigen itself.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#include "simulation.hpp"
+#include "quarter.hpp"
 #pragma GCC diagnostic pop
 #include "attitude_cli.hpp"
 
@@ -37,9 +37,7 @@ namespace ttgen::experiments {
 namespace {
 
 namespace rt = ttgen::runtime;
-namespace sim = ttgen::runtime::sim;
-using sim::kDeg;
-using sim::kRpm;
+namespace sim = ttgen::experiments::quarter;
 
 struct Flags {
   std::string model = "models/twist_tilt.yaml", variant, experiment, controller, out;

@@ -10,7 +10,7 @@
 // Nothing here names a particular header: a controller takes a generated model's Equations type
 // (or any type with the same functions), and the parameter values it needs (the simplified models,
 // the torque limits) come from that header's ParameterSet and kTorqueLimit, emitted from the model
-// file. Which model the thesis's controllers run on is the experiments' choice (simulation.hpp).
+// file. Which model the thesis's controllers run on is the experiments' choice (experiments/quarter.hpp).
 //
 // Both take PD gains designed on the host (control_design/gains.hpp: the thesis's LQR, which
 // allocates and throws). The control laws here use fixed-size storage only, no exceptions, and are
@@ -21,7 +21,7 @@
 //    negligible" in 3.3): gamma grows without bound at ~300 rad/s, so even the LQR's 0.03 s^-2
 //    would wind up; only its speed is controlled;
 //  - the thesis feeds only alpha_d, beta_d and gamma_dot_d (the other references zero); compute()
-//    takes the full reference and the caller decides what to give it (see simulation.hpp).
+//    takes the full reference and the caller decides what to give it (see experiments/quarter.hpp).
 #pragma once
 
 #include <Eigen/Dense>

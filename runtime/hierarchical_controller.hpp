@@ -16,7 +16,7 @@
 //     in the thesis): the generalized force (Euler-angle coordinates) the thrusts and drags must
 //     supply. f and d are left out of N on these rows: they *are* the base's actuator, so tau_B is
 //     the whole demand, not an increment on the current thrusts. In C qd of the base rows the arm
-//     rates are the set-points' rates (Config::base_gyro_from_setpoints), not the measured ones:
+//     rates are the set-points' rates (HierarchicalAblation::base_gyro_from_setpoints), not the measured ones:
 //     the gyroscopic torques I_P gd x (alpha_dot, beta_dot) are the reaction of the arm motion the
 //     set-points command, and with the measured rates they close a fast loop (arm rate -> tau_B ->
 //     set-point -> arm rate) that the arm loops cannot follow (docs/CONTROL.md);
@@ -75,6 +75,30 @@ enum class AttitudeReference {
 // inverse kinematics (the thesis), or both at once by damped least squares (robust_allocation.hpp).
 enum class ArmIk { Atan, Robust };
 
+// Departures from the law below, for the tests' negative controls and the measurements of
+// docs/CONTROL.md; not part of a firmware's configuration (HierarchicalController::set_ablation;
+// the defaults are the law).
+struct HierarchicalAblation {
+  // Step 2: the arm rates in the base rows' C qd are the set-points' rates (true) or the measured
+  // ones (false: the thesis's N(q, qd); unstable, kept for the negative control of the tests).
+  bool base_gyro_from_setpoints = true;
+  // Leave C qd out of N altogether (the tests' negative control: no gyroscopic compensation).
+  bool drop_coriolis = false;
+  // The base acceleration used for the set-points' rates (step 6): 0 the commanded v_B, 1 the
+  // model's base rows at the measured state without the arms' reaction, 2 with it.
+  int base_accel_mode = 1;
+  // Feed the set-points' accelerations to the arm rows (always for `full`; for `thesis` too when
+  // true: the inner loops' feedforward, without which the arms lag the set-points at 30 deg).
+  bool thesis_setpoint_accelerations = true;
+  // Step 7's base acceleration on the arm rows: v_B (false), or the one the arms' commanded
+  // accelerations produce, qdd_B = a_B - M_BB^-1 M_BA v_A (true; measured worse, docs/CONTROL.md).
+  bool arm_rows_underactuated_base = false;
+  // Step 6 for the free copter: Xi's path with its feedback part's derivatives too (true; diverges
+  // in the pitch moves on the spot, kept for the negative control of the tests) or with the
+  // feedforward's only (false).
+  bool position_feedback_rates = false;
+};
+
 template <class Gen, int NArms, typename T = double>
 class HierarchicalController {
  public:
@@ -98,24 +122,6 @@ class HierarchicalController {
     AttitudeReference reference = AttitudeReference::Thesis;
     T dt = T(0.001);          // the period compute() is called at (s)
     T taylor_step = T(0.01);  // h of step 6 (s)
-    // Step 2: the arm rates in the base rows' C qd are the set-points' rates (true) or the measured
-    // ones (false: the thesis's N(q, qd); unstable, kept for the negative control of the tests).
-    bool base_gyro_from_setpoints = true;
-    // Leave C qd out of N altogether (the tests' negative control: no gyroscopic compensation).
-    bool drop_coriolis = false;
-    // The base acceleration used for the set-points' rates (step 6): 0 the commanded v_B, 1 the
-    // model's base rows at the measured state without the arms' reaction, 2 with it.
-    int base_accel_mode = 1;
-    // Feed the set-points' accelerations to the arm rows (always for `full`; for `thesis` too when
-    // true: the inner loops' feedforward, without which the arms lag the set-points at 30 deg).
-    bool thesis_setpoint_accelerations = true;
-    // Step 7's base acceleration on the arm rows: v_B (false), or the one the arms' commanded
-    // accelerations produce, qdd_B = a_B - M_BB^-1 M_BA v_A (true; measured worse, docs/CONTROL.md).
-    bool arm_rows_underactuated_base = false;
-    // Step 6 for the free copter: Xi's path with its feedback part's derivatives too (true; diverges
-    // in the pitch moves on the spot, kept for the negative control of the tests) or with the
-    // feedforward's only (false).
-    bool position_feedback_rates = false;
     // `full`: the time constant (s) of a first-order lag on the base's acceleration feedforward;
     // 0 feeds qdd_d, its jerk and snap as they are (see feedforward()).
     T feedforward_lag = T(0);
@@ -150,74 +156,106 @@ class HierarchicalController {
     return alloc_.configure(cfg_.arms, cfg_.c_p, cfg_.c_t);
   }
   const Config& config() const { return cfg_; }
+  void set_ablation(const HierarchicalAblation& a) { ablation_ = a; }
   const Allocation<T, NArms>& allocation() const { return alloc_; }
 
   void compute(const BaseReference& r, const T* q, const T* qd, Output& out) {
     if (!started_) start(r, q, qd);
-    const bool printed = cfg_.reference == AttitudeReference::Printed;
-    const bool full = cfg_.reference == AttitudeReference::Full;
     Eval e;
     evaluate(q, qd, e);
+    BaseDemand b;
+    base_demand(r, q, qd, e, b);                                   // steps 0-2
+    arm_setpoints({q, qd, b.aB, b.tauB, b.tauB_dot, b.tauB_ddot, b.vB, b.vB_dot, b.vB_ddot}, out);  // 3-6
+    joint_torques(r, q, qd, e, b, out);                            // step 7
+    advance(r, q);
+  }
 
+ private:
+  struct Eval {
+    T M[kSize * kSize], cqd[kSize], f[kSize], d[kSize], g[kSize];
+  };
+  // Per arm: [alpha_d, beta_d, gd_d], their rates and accelerations.
+  struct ArmSet {
+    T value[NArms][3] = {}, rate[NArms][3] = {}, accel[NArms][3] = {};
+  };
+  // The nominal closed loop of step 6 at this call: the state, the base's acceleration a_B, tau_B
+  // and v_B with their first two derivatives.
+  struct Path {
+    const T *q, *qd, *aB, *tauB, *tauB_dot, *tauB_ddot, *vB, *vB_dot, *vB_ddot;
+  };
+
+  // What the base needs, steps 0-2: its acceleration now (aB), the law's v_B with its first and
+  // second time derivatives along the nominal closed loop (step 6's path), and the generalized
+  // force tau_B of its angle rows with the same two derivatives.
+  struct BaseDemand {
+    T aB[kBase], vB[kBase], vB_dot[kBase], vB_ddot[kBase];
+    T tauB[3], tauB_dot[3], tauB_ddot[3];
+  };
+
+  void base_demand(const BaseReference& r, const T* q, const T* qd, const Eval& e, BaseDemand& b) const {
+    const bool printed = cfg_.reference == AttitudeReference::Printed;
+    const bool full = cfg_.reference == AttitudeReference::Full;
     // The base's acceleration now, from the model at the measured state: the thrusts and drags of
     // the measured arms and propellers, with the arms accelerating as last commanded.
-    T aB[kBase];
-    base_acceleration(e, aB);
+    base_acceleration(e, b.aB);
     // `full`: the base's acceleration feedforward and its two derivatives (Config::feedforward_lag).
-    T ff[kBase], ff1[kBase], ff2[kBase];
-    feedforward(r, ff, ff1, ff2);
-    // Steps 0-1 (v_B; for x, y, z Xi = W + m v) and the derivatives of v_B along the closed loop
-    // (step 6). `printed` feeds back -p and -pd on x, y, z (5.23) and a zero rate on the angles (4.298).
-    T vB[kBase], vB1[kBase], vB2[kBase], ep[kBase], ev[kBase];
+    T ff[kBase], ff_dot[kBase], ff_ddot[kBase];
+    feedforward(r, ff, ff_dot, ff_ddot);
+    // Steps 0-1 (v_B; for x, y, z Xi = W + m v). `printed` feeds back -p and -pd on x, y, z (5.23)
+    // and a zero rate on the angles (4.298).
+    T error[kBase], error_rate[kBase];
     for (int k = 0; k < kBase; ++k) {
       const bool position = k < kRot;
-      ep[k] = (printed && position ? T(0) : r.q[k]) - q[k];
-      ev[k] = (printed ? T(0) : r.qd[k]) - qd[k];
-      vB[k] = ff[k] + cfg_.kp[k] * ep[k] + cfg_.kd[k] * ev[k] + cfg_.ki[k] * integral_[k];
+      error[k] = (printed && position ? T(0) : r.q[k]) - q[k];
+      error_rate[k] = (printed ? T(0) : r.qd[k]) - qd[k];
+      b.vB[k] = ff[k] + cfg_.kp[k] * error[k] + cfg_.kd[k] * error_rate[k] + cfg_.ki[k] * integral_[k];
     }
-    if (cfg_.base_accel_mode == 0)
-      for (int k = 0; k < kBase; ++k) aB[k] = vB[k];
-    // Xi's path (step 6) carries the feedforward's derivatives only: with the feedback's too, the
-    // tilt set-points' rates close a loop through the arms' lag that diverges in the pitch and
-    // roll moves on the spot (docs/CONTROL.md).
+    if (ablation_.base_accel_mode == 0)
+      for (int k = 0; k < kBase; ++k) b.aB[k] = b.vB[k];
+    // v_B's derivatives along the closed loop (step 6). Xi's path carries the feedforward's
+    // derivatives only: with the feedback's too, the tilt set-points' rates close a loop through
+    // the arms' lag that diverges in the pitch and roll moves on the spot (docs/CONTROL.md).
     for (int k = 0; k < kBase; ++k) {
       const bool position = k < kRot;
-      if (position && !cfg_.position_feedback_rates) {
-        vB1[k] = ff1[k];
-        vB2[k] = ff2[k];
+      if (position && !ablation_.position_feedback_rates) {
+        b.vB_dot[k] = ff_dot[k];
+        b.vB_ddot[k] = ff_ddot[k];
         continue;
       }
-      const T e2 = (printed && position ? T(0) : r.qdd[k]) - aB[k];
-      vB1[k] = ff1[k] + cfg_.kp[k] * ev[k] + cfg_.kd[k] * e2 + cfg_.ki[k] * (r.q[k] - q[k]);
-      const T e3 = (printed && position ? T(0) : r.qddd[k]) - vB1[k];
-      vB2[k] = ff2[k] + cfg_.kp[k] * e2 + cfg_.kd[k] * e3 + cfg_.ki[k] * (r.qd[k] - qd[k]);
+      const T error_accel = (printed && position ? T(0) : r.qdd[k]) - b.aB[k];
+      b.vB_dot[k] = ff_dot[k] + cfg_.kp[k] * error_rate[k] + cfg_.kd[k] * error_accel + cfg_.ki[k] * (r.q[k] - q[k]);
+      const T error_jerk = (printed && position ? T(0) : r.qddd[k]) - b.vB_dot[k];
+      b.vB_ddot[k] = ff_ddot[k] + cfg_.kp[k] * error_accel + cfg_.kd[k] * error_jerk + cfg_.ki[k] * (r.qd[k] - qd[k]);
     }
     // Step 2: tau_B = M_BB v_B + [C qd + g]_B (+ M_BA qdd_A,d for `full`), with the arm rates of the
     // base rows' C qd from the previous call's set-points.
     T cqd_B[3];
     base_coriolis(q, qd, e, cqd_B);
-    T tauB[3], dtauB[3], ddtauB[3];
     for (int k = 0; k < 3; ++k) {
       const int row = kRot + k;
-      T s = cqd_B[k] + e.g[row], s1 = T(0), s2 = T(0);
+      T tau = cqd_B[k] + e.g[row], tau_dot = T(0), tau_ddot = T(0);
       for (int c = 0; c < kBase; ++c) {
         const T m = e.M[row * kSize + c];
-        s += m * vB[c];
-        s1 += m * vB1[c];
-        s2 += m * vB2[c];
+        tau += m * b.vB[c];
+        tau_dot += m * b.vB_dot[c];
+        tau_ddot += m * b.vB_ddot[c];
       }
       if (full)
         for (int i = 0; i < NArms; ++i)
           for (int j = 0; j < 3; ++j) {
             const T qdd_arm = j == 2 ? set_.rate[i][2] : set_.accel[i][j];
-            s += e.M[row * kSize + arm(i) + j] * qdd_arm;
+            tau += e.M[row * kSize + arm(i) + j] * qdd_arm;
           }
-      tauB[k] = s;
-      dtauB[k] = s1;
-      ddtauB[k] = s2;
+      b.tauB[k] = tau;
+      b.tauB_dot[k] = tau_dot;
+      b.tauB_ddot[k] = tau_ddot;
     }
-    // Steps 3-6 at s = 0, -h, +h along the nominal path.
-    const Path path{q, qd, aB, tauB, dtauB, ddtauB, vB, vB1, vB2};
+  }
+
+  // Steps 3-6: the arm set-points at s = 0 along the nominal path, and their rates and
+  // accelerations by central differences at s = -h, +h (into set_; the wrench and thrusts of s = 0
+  // into out).
+  void arm_setpoints(const Path& path, Output& out) {
     const T h = cfg_.taylor_step;
     ArmSet now{};
     T sp0[NArms][3], spm[NArms][3], spp[NArms][3];
@@ -244,14 +282,17 @@ class HierarchicalController {
         now.accel[i][j] = (spp[i][j] - T(2) * spc[i][j] + spm[i][j]) / (h * h);
       }
     set_ = now;
+  }
 
-    // Step 7: the law over every row.
+  // Step 7: the law over every row with the set-points; its arm rows are the motor torques, its
+  // base rows Xi and tau_B.
+  void joint_torques(const BaseReference& r, const T* q, const T* qd, const Eval& e, const BaseDemand& b, Output& out) {
     T v[kSize];
     desired(r, set_, q, out.q_d, out.qd_d, out.qdd_d);
     for (int k = 0; k < kSize; ++k)
       v[k] = out.qdd_d[k] + cfg_.kp[k] * (out.q_d[k] - q[k]) + cfg_.kd[k] * (out.qd_d[k] - qd[k]);
     for (int k = kBase; k < kSize; ++k) arm_accel_[k] = v[k];
-    if (cfg_.arm_rows_underactuated_base) {
+    if (ablation_.arm_rows_underactuated_base) {
       // qdd_B = a_B - M_BB^-1 M_BA v_A: the base's response to the arms' commanded accelerations.
       T L[kBase][kBase], w[kBase];
       for (int r2 = 0; r2 < kBase; ++r2) {
@@ -260,37 +301,27 @@ class HierarchicalController {
         for (int c = 0; c < kBase; ++c) L[r2][c] = e.M[r2 * kSize + c];
       }
       if (linalg::cholesky<T, kBase>(L)) linalg::cholesky_solve<T, kBase>(L, w);
-      for (int k = 0; k < kBase; ++k) v[k] = aB[k] - w[k];
+      for (int k = 0; k < kBase; ++k) v[k] = b.aB[k] - w[k];
     } else {
-      for (int k = 0; k < kBase; ++k) v[k] = vB[k];
+      for (int k = 0; k < kBase; ++k) v[k] = b.vB[k];
     }
     for (int row = 0; row < kSize; ++row) {
-      T s = (cfg_.drop_coriolis ? T(0) : e.cqd[row]) + e.g[row] + e.f[row] + e.d[row];
+      T s = (ablation_.drop_coriolis ? T(0) : e.cqd[row]) + e.g[row] + e.f[row] + e.d[row];
       for (int c = 0; c < kSize; ++c) s += e.M[row * kSize + c] * v[c];
       out.tau[row] = s;
     }
-    for (int k = 0; k < kRot; ++k) out.tau[k] = inertial_force(vB[k], k);
-    for (int k = 0; k < 3; ++k) out.tau[kRot + k] = tauB[k];
-    // The integral of 5.21 and the feedforward's filter state, one period on (the filter exact for
-    // the reference held over it).
+    for (int k = 0; k < kRot; ++k) out.tau[k] = inertial_force(b.vB[k], k);
+    for (int k = 0; k < 3; ++k) out.tau[kRot + k] = b.tauB[k];
+  }
+
+  // The integral of 5.21 and the feedforward's filter state, one period on (the filter exact for
+  // the reference held over it).
+  void advance(const BaseReference& r, const T* q) {
+    const bool full = cfg_.reference == AttitudeReference::Full;
     for (int k = 0; k < kRot; ++k) integral_[k] += cfg_.dt * (r.q[k] - q[k]);
     for (int k = 0; k < kBase; ++k)
       if (full && lag(k) > T(0)) qdd_ff_[k] += (T(1) - std::exp(-cfg_.dt / lag(k))) * (r.qdd[k] - qdd_ff_[k]);
   }
-
- private:
-  struct Eval {
-    T M[kSize * kSize], cqd[kSize], f[kSize], d[kSize], g[kSize];
-  };
-  // Per arm: [alpha_d, beta_d, gd_d], their rates and accelerations.
-  struct ArmSet {
-    T value[NArms][3] = {}, rate[NArms][3] = {}, accel[NArms][3] = {};
-  };
-  // The nominal closed loop of step 6 at this call: the state, the base's acceleration a_B, tau_B
-  // and v_B with their first two derivatives.
-  struct Path {
-    const T *q, *qd, *aB, *tauB, *dtauB, *ddtauB, *vB, *vB1, *vB2;
-  };
 
   static constexpr int arm(int i) { return kBase + 3 * i; }
 
@@ -350,7 +381,7 @@ class HierarchicalController {
     T L[kBase][kBase];
     for (int r = 0; r < kBase; ++r) {
       T s = -(e.cqd[r] + e.f[r] + e.d[r] + e.g[r]);
-      if (cfg_.base_accel_mode == 2)
+      if (ablation_.base_accel_mode == 2)
         for (int c = kBase; c < kSize; ++c) s -= e.M[r * kSize + c] * arm_accel_[c];
       aB[r] = s;
       for (int c = 0; c < kBase; ++c) L[r][c] = e.M[r * kSize + c];
@@ -363,11 +394,11 @@ class HierarchicalController {
   // [C qd] of the angle rows for step 2: at the measured rates, or with the arms' twist and tilt
   // rates replaced by the set-points' rates (the propellers' speeds stay measured).
   void base_coriolis(const T* q, const T* qd, const Eval& e, T* out) const {
-    if (cfg_.drop_coriolis) {
+    if (ablation_.drop_coriolis) {
       for (int k = 0; k < 3; ++k) out[k] = T(0);
       return;
     }
-    if (!cfg_.base_gyro_from_setpoints) {
+    if (!ablation_.base_gyro_from_setpoints) {
       for (int k = 0; k < 3; ++k) out[k] = e.cqd[kRot + k];
       return;
     }
@@ -386,7 +417,7 @@ class HierarchicalController {
     const bool full = cfg_.reference == AttitudeReference::Full;
     const bool rates = cfg_.reference != AttitudeReference::Printed;
     const bool arm_accel =
-        full || (cfg_.reference == AttitudeReference::Thesis && cfg_.thesis_setpoint_accelerations);
+        full || (cfg_.reference == AttitudeReference::Thesis && ablation_.thesis_setpoint_accelerations);
     for (int k = 0; k < kBase; ++k) {
       q_d[k] = r.q[k];
       qd_d[k] = rates ? r.qd[k] : T(0);
@@ -413,7 +444,7 @@ class HierarchicalController {
     const auto along = [&](int k) { return p.q[k] + s * p.qd[k] + half_s2 * p.aB[k]; };
     const T ps = along(kRot), th = along(kRot + 1), ph = along(kRot + 2);
     T tau[3];
-    for (int k = 0; k < 3; ++k) tau[k] = p.tauB[k] + s * p.dtauB[k] + half_s2 * p.ddtauB[k];
+    for (int k = 0; k < 3; ++k) tau[k] = p.tauB[k] + s * p.tauB_dot[k] + half_s2 * p.tauB_ddot[k];
     const T st = std::sin(th), ct = std::cos(th), sf = std::sin(ph), cf = std::cos(ph);
     // J_w^T x = tau with J_w = [[-s_th, 0, 1], [c_th s_ph, c_ph, 0], [c_th c_ph, -s_ph, 0]].
     const T eps = T(1e-6);
@@ -424,7 +455,7 @@ class HierarchicalController {
     u[5] = -sf * tau[1] + cf * w;
     // F_B = R_NB^T Xi, R_NB = R_z(psi) R_y(theta) R_x(phi); the spherical copter's Xi = W.
     T xi[3] = {T(0), T(0), cfg_.weight};
-    for (int k = 0; k < kRot; ++k) xi[k] = inertial_force(p.vB[k] + s * p.vB1[k] + half_s2 * p.vB2[k], k);
+    for (int k = 0; k < kRot; ++k) xi[k] = inertial_force(p.vB[k] + s * p.vB_dot[k] + half_s2 * p.vB_ddot[k], k);
     const T sy = std::sin(ps), cy = std::cos(ps);
     const T a0 = cy * xi[0] + sy * xi[1], a1 = -sy * xi[0] + cy * xi[1];
     u[0] = ct * a0 - st * xi[2];
@@ -453,6 +484,7 @@ class HierarchicalController {
 
   Config cfg_{};
   Allocation<T, NArms> alloc_{};
+  HierarchicalAblation ablation_{};
   Gen model_{};
   ArmSet set_{};
   T arm_accel_[kSize] = {};  // the last commanded accelerations (arm rows)

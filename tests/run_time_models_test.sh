@@ -47,10 +47,11 @@ code=$?
 [ "$(entries "$WORK/broken")" = 0 ] && [ "$(builds "$WORK/broken")" = 0 ] && ok "nothing half-built stays" ||
   fail "the cache holds $(ls -A "$WORK/broken/ttgen")"
 
-# Interrupted while it derives and compiles: exit 130, nothing half-built.
+# Interrupted while it derives and compiles (once its build folder exists: a background job of a
+# script starts with SIGINT ignored, until ttgen installs its handler): exit 130, nothing half-built.
 "$TTGEN" cache build --model "$SRC/models/hexa_twist_tilt.yaml" --variant full > /dev/null 2>&1 &
 pid=$!
-sleep 1
+for _ in $(seq 600); do [ "$(builds "$WORK/broken")" = 0 ] || break; sleep 0.1; done
 kill -INT $pid
 wait $pid
 code=$?

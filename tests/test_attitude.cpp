@@ -24,7 +24,7 @@ namespace {
 
 namespace rt = ttgen::runtime;
 namespace at = ttgen::experiments::attitude;
-using ttgen::runtime::sim::kDeg;
+using ttgen::experiments::kDeg;
 
 const std::string kSource = TTGEN_SOURCE_DIR;
 
@@ -442,13 +442,15 @@ TEST(AttitudePlant, CommittedHeaderIsTheFilesExactCadModel) {
 
 template <class Gen = at::ControlModel>
 at::Result run(const at::Copter& c, rt::AttitudeReference ref, bool mujoco, double seconds,
-               const std::function<void(typename at::Controller<Gen>::Config&)>& tweak = {}) {
+               const std::function<void(typename at::Controller<Gen>::Config&)>& tweak = {},
+               const rt::HierarchicalAblation& ablation = {}) {
   at::Experiment e = at::make_experiment("yaw-pitch", true);
   e.duration = seconds;
   at::Controller<Gen> ctrl;
   auto cfg = at::controller_config<Gen>(c, ref);
   if (tweak) tweak(cfg);
   EXPECT_TRUE(ctrl.configure(cfg));
+  ctrl.set_ablation(ablation);
   at::Options o;
   o.reference = ref;
   if (mujoco) {
@@ -501,7 +503,11 @@ TEST(AttitudeClosedLoop, ThesisReferenceTracksTheShortenedYawPitch) {
 TEST(AttitudeClosedLoop, NegativeControlCommandedBaseAccelerationFails) {
   if (ttgen::test::short_closed_loops()) GTEST_SKIP() << "the shortened-further scenario ends before the divergence (measured at 10.3 s)";
   const at::Result r = run<FullModel>(copter(), rt::AttitudeReference::Full, false, scenario_s(),
-                                      [](auto& cfg) { cfg.base_accel_mode = 0; });
+                                      {}, [] {
+                                        rt::HierarchicalAblation a;
+                                        a.base_accel_mode = 0;
+                                        return a;
+                                      }());
   print("full, rates along v_B (negative control)", r);
   EXPECT_FALSE(tracks(r, kFullAttitudeLimitDeg, kFullArmLimitDeg));
 }
@@ -509,7 +515,11 @@ TEST(AttitudeClosedLoop, NegativeControlCommandedBaseAccelerationFails) {
 TEST(AttitudeClosedLoop, NegativeControlWithoutGyroscopicTermsFails) {
   if (ttgen::test::short_closed_loops()) GTEST_SKIP() << "the arm error grows in the pitch move, after the shortened-further scenario";
   const at::Result r = run<FullModel>(copter(), rt::AttitudeReference::Full, false, scenario_s(),
-                                      [](auto& cfg) { cfg.drop_coriolis = true; });
+                                      {}, [] {
+                                        rt::HierarchicalAblation a;
+                                        a.drop_coriolis = true;
+                                        return a;
+                                      }());
   print("full, C qd left out of N (negative control)", r);
   EXPECT_FALSE(tracks(r, kFullAttitudeLimitDeg, kFullArmLimitDeg));
 }
@@ -531,3 +541,37 @@ TEST(AttitudeClosedLoop, MujocoPlantMatchesTheExactCadPlant) {
 }
 
 }  // namespace
+
+// ---- Errata (docs/ERRATA.md) ----------------------------------------------------------------
+
+namespace errata {
+
+// 4.294 as printed has no q̈_d: on the base (the `thesis` reference) the computed-torque law lags a
+// moving reference by about its acceleration over K_p; with q̈_d (`full`, the same controller
+// model) the lag is a fraction of it. Measured on the shortened yaw-pitch: 3.63 deg against 0.86.
+TEST(AttitudeClosedLoop, Erratum4_294WithoutAccelerationLags) {
+  if (ttgen::test::short_closed_loops()) GTEST_SKIP() << "the shortened-further scenario ends in the first yaw's start";
+  const at::Result printed = run(copter(), rt::AttitudeReference::Thesis, false, scenario_s());
+  const at::Result with_acceleration = run(copter(), rt::AttitudeReference::Full, false, scenario_s());
+  std::printf("max attitude error: 4.294 as printed %.3f deg, with qdd_d %.3f deg\n",
+              printed.metrics.max_attitude_error / kDeg, with_acceleration.metrics.max_attitude_error / kDeg);
+  EXPECT_GT(printed.metrics.max_attitude_error, 3.0 * with_acceleration.metrics.max_attitude_error);
+}
+
+// Fig. 4.7's trajectory (4.9: "yaws another 30°") yaws 180° again, as Fig. 4.5's does, and its
+// motion at 40 s (5.3.1: "the negative pitch action") is the roll back to zero; the pitch stays 0.
+TEST(AttitudeExperiments, ErratumYawRollYawsAnother180Degrees) {
+  const at::Experiment e = at::make_experiment("yaw-roll");
+  ASSERT_EQ(e.path.size(), 3u);  // psi, theta, phi
+  const auto& yaw = e.path[0].moves;
+  ASSERT_EQ(yaw.size(), 2u);
+  EXPECT_NEAR(yaw[0].to / kDeg, 180.0, 1e-12);
+  EXPECT_NEAR((yaw[1].to - yaw[0].to) / kDeg, 180.0, 1e-12);
+  EXPECT_TRUE(e.path[1].moves.empty());  // no pitch
+  const auto& roll = e.path[2].moves;
+  ASSERT_EQ(roll.size(), 2u);
+  EXPECT_NEAR(roll[1].t0, 40.0, 1e-12);
+  EXPECT_NEAR(roll[1].to, 0.0, 1e-12);
+}
+
+}  // namespace errata

@@ -1,8 +1,8 @@
 // Tests of the quarter copter's controllers and closed loop (runtime/controllers.hpp,
-// experiments/simulation.hpp; thesis 3.1.2 and 3.3), on the plant compiled in from generated/.
+// experiments/quarter.hpp; thesis 3.1.2 and 3.3), on the plant compiled in from generated/.
 // The simulation functions are called directly.
 #include "controllers.hpp"
-#include "simulation.hpp"
+#include "quarter.hpp"
 #include "twist_tilt_quarter_exact_cad.hpp"
 
 #include "heap_counter.hpp"
@@ -17,9 +17,9 @@
 namespace {
 
 using namespace ttgen::runtime;
-namespace sim = ttgen::runtime::sim;
-using sim::kDeg;
-using sim::kRpm;
+namespace sim = ttgen::experiments::quarter;
+using ttgen::experiments::kDeg;
+using ttgen::experiments::kRpm;
 using sim::Vec3;
 using ThesisModel = ttgen_generated::twist_tilt_quarter_thesis_ch3_ideal::Equations;
 using ExactCad = ttgen_generated::twist_tilt_quarter_exact_cad::Equations;

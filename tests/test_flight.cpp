@@ -25,7 +25,7 @@ namespace {
 
 namespace rt = ttgen::runtime;
 namespace at = ttgen::experiments::attitude;
-using ttgen::runtime::sim::kDeg;
+using ttgen::experiments::kDeg;
 constexpr int kN = at::kNFull;
 
 const std::string kSource = TTGEN_SOURCE_DIR;
@@ -51,7 +51,8 @@ double scenario_s(const std::string& name) {
 
 template <class Gen>
 at::ResultN<kN> run(const std::string& experiment, rt::AttitudeReference ref, bool mujoco, double seconds,
-                    const std::function<void(typename at::Controller<Gen>::Config&)>& tweak = {}) {
+                    const std::function<void(typename at::Controller<Gen>::Config&)>& tweak = {},
+                    const rt::HierarchicalAblation& ablation = {}) {
   at::Experiment e = at::make_experiment(experiment, true, true);
   e.duration = seconds;
   const at::Copter c = copter();
@@ -59,6 +60,7 @@ at::ResultN<kN> run(const std::string& experiment, rt::AttitudeReference ref, bo
   auto cfg = at::controller_config<Gen>(c, ref);
   if (tweak) tweak(cfg);
   EXPECT_TRUE(ctrl.configure(cfg));
+  ctrl.set_ablation(ablation);
   at::Options o;
   o.reference = ref;
   if (mujoco) return at::simulate(at::MujocoPlant(model(), 1.0 / o.plant_hz), ctrl, e, c, o);
@@ -231,7 +233,11 @@ TEST(FlightClosedLoop, NegativeControlPositionFeedbackRatesFails) {
   if (ttgen::test::short_closed_loops()) GTEST_SKIP() << "the divergence comes in the pitch move, after the shortened-further scenario";
   const double T = scenario_s("yaw-pitch");
   const at::ResultN<kN> r = run<FullModel>("yaw-pitch", rt::AttitudeReference::Full, false, T,
-                                           [](auto& cfg) { cfg.position_feedback_rates = true; });
+                                           {}, [] {
+                                        rt::HierarchicalAblation a;
+                                        a.position_feedback_rates = true;
+                                        return a;
+                                      }());
   print("yaw-pitch, full, with Xi's feedback rates (negative control)", r);
   EXPECT_FALSE(tracks(r, T, {kPositionLimit, 1e9, kOnPointAttitudeLimitDeg, kOnPointArmLimitDeg}));
 }

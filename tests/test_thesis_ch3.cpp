@@ -99,5 +99,51 @@ TEST(ThesisChapter3, ChecksHoldForExactAndThesisCh3) {
     }
 }
 
+
+// ---- Errata (docs/ERRATA.md) ----------------------------------------------------------------
+
+// d/dq of an expression in our symbols: q itself, and its sine and cosine symbols.
+ex partial(const ex& e, const Coordinate& c) { return e.diff(c.q) + c.c * e.diff(c.s) - c.s * e.diff(c.c); }
+
+// 3.19 prints dT/dbeta in the alpha row. With the thesis's M (3.54), T = qd' M qd / 2 does not depend
+// on alpha but does on beta: the printed row would add -dT/dbeta, an alpha-dot-squared term, to the
+// alpha equation, and the thesis's own C qd (3.55) has none there; the alpha partial (zero) gives it.
+TEST(ThesisChapter3, Erratum3_19AlphaRowTakesTheAlphaPartial) {
+  const Model m = load_model(model_path("twist_tilt"), "quarter", "ideal");
+  const Thesis t = thesis_equations(m);
+  const auto& q = m.coordinates;
+  ex T = 0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) T += t.M[i][j] * q[i].qd * q[j].qd / 2;
+  EXPECT_TRUE(trig_canonical(partial(T, q[0]), m).is_zero());
+  const ex printed_term = -partial(T, q[1]);
+  EXPECT_FALSE(trig_canonical(printed_term, m).is_zero());
+  ex Cqd_alpha = 0;
+  for (int j = 0; j < 3; ++j) Cqd_alpha += t.C[0][j] * q[j].qd;
+  EXPECT_TRUE(Cqd_alpha.expand().coeff(q[0].qd, 2).is_zero());
+  EXPECT_FALSE(printed_term.expand().coeff(q[0].qd, 2).is_zero());
+}
+
+// 3.43 prints U_P = r^{P/B} . b3 = m_P g0 l_P c_alpha c_beta: the middle is a length (our kinematics:
+// l_P c_alpha c_beta), and the thesis's own g (3.57) is the gradient of the weight times it.
+TEST(ThesisChapter3, Erratum3_43PotentialCarriesTheWeight) {
+  const Derived r = derive_model("quarter", "thesis-ch3", "ideal");
+  const Model& m = *r.model;
+  const auto P = [&](const char* name) -> ex { return m.parameters.at(name); };
+  const auto& q = m.coordinates;
+  int propeller = -1;
+  for (size_t b = 0; b < m.bodies.size(); ++b)
+    if (m.bodies[b].propeller) propeller = static_cast<int>(b);
+  ASSERT_GE(propeller, 0);
+  const ex height = r.d.kinematics.bodies[static_cast<size_t>(propeller)].p_NB[2];  // r^{P/B} . b3 (B = N)
+  const ex length = P("l_P") * q[0].c * q[1].c;
+  EXPECT_TRUE(trig_canonical(height - length, m).is_zero()) << height;
+  const Thesis t = thesis_equations(m);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_TRUE(trig_canonical(partial(P("m_P") * P("g0") * height, q[static_cast<size_t>(i)]) - t.g[i], m).is_zero()) << i;
+    EXPECT_FALSE(trig_canonical(partial(height, q[static_cast<size_t>(i)]) - t.g[i], m).is_zero()) << i;
+  }
+}
+
 }  // namespace
 }  // namespace ttgen::test

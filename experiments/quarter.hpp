@@ -1,6 +1,6 @@
-// Closed-loop simulation of the quarter copter (thesis 3.1.2 and 3.3): a plant integrated by RK4 at
-// a fixed step, a controller sampled at a fixed rate with zero-order hold, motor torques clipped at
-// Appendix A's limits, and the experiments of Figs. 3.4-3.7 and 3.10.
+// The quarter copter's closed loops (thesis 3.1.2 and 3.3): its plants, the experiments of Figs.
+// 3.4-3.7 and 3.10 and their metrics, run by the one closed loop of closed_loop.hpp (RK4 plant,
+// controller sampled with zero-order hold, motor torques clipped at Appendix A's limits).
 //
 // Host-side code (std::vector logs, std::function references), so it lives with the experiments:
 // the heap-free rule is for the controllers (runtime/controllers.hpp), which this drives.
@@ -10,6 +10,7 @@
 // own plant for Figs. 3.4-3.6 (eq. 3.1-3.3).
 #pragma once
 
+#include "closed_loop.hpp"
 #include "controllers.hpp"
 #include "gains.hpp"
 #include "profiles.hpp"
@@ -26,28 +27,27 @@
 #include <string>
 #include <vector>
 
-namespace ttgen::runtime::sim {
+namespace ttgen::experiments::quarter {
 
-using experiments::kDeg;
-using experiments::kPi;
-using experiments::kRpm;
+namespace rt = ttgen::runtime;
+
 constexpr double kHoverRpm = 2600.0;          // 3.1.2, footnote: steady level flight
 
 using Vec3 = Eigen::Vector3d;
-using Reference = JointReference<double>;
+using Reference = rt::JointReference<double>;
 
 // The thesis's controllers of ch. 3 run on the thesis-ch3 model with the ideal parameters: the
 // MIMO law on its equations, the SISO laws on its simplified models, both within its limits.
 using ThesisCh3Ideal = ttgen_generated::twist_tilt_quarter_thesis_ch3_ideal::Equations;
 template <typename T = double>
-using MimoController = ComputedTorqueController<ThesisCh3Ideal, T>;
+using MimoController = rt::ComputedTorqueController<ThesisCh3Ideal, T>;
 template <typename T = double>
 MimoController<T> thesis_mimo_controller() {
-  return MimoController<T>(design_mimo_gains().template cast<T>());
+  return MimoController<T>(rt::design_mimo_gains().template cast<T>());
 }
 template <typename T = double>
-SisoController<T> thesis_siso_controller() {
-  return SisoController<T>(design_siso_gains().template cast<T>(), simplified_model_of<ThesisCh3Ideal, T>());
+rt::SisoController<T> thesis_siso_controller() {
+  return rt::SisoController<T>(rt::design_siso_gains().template cast<T>(), rt::simplified_model_of<ThesisCh3Ideal, T>());
 }
 
 // ---- Plants: qdd = plant(q, qd, tau) ------------------------------------------------------
@@ -56,46 +56,16 @@ SisoController<T> thesis_siso_controller() {
 template <class Gen>
 struct GeneratedPlant {
   static Vec3 acceleration(const Vec3& q, const Vec3& qd, const Vec3& tau) {
-    return EquationsOfMotion<Gen>::forward_dynamics(q, qd, tau);
+    return rt::EquationsOfMotion<Gen>::forward_dynamics(q, qd, tau);
   }
 };
 
 // Eq. 3.1-3.3: three uncoupled axes, I_i qdd_i = tau_i - n_i (what Figs. 3.4-3.6 simulated).
 struct SimplifiedPlant {
-  SimplifiedModel<double> m = simplified_model_of<ThesisCh3Ideal>();
+  rt::SimplifiedModel<double> m = rt::simplified_model_of<ThesisCh3Ideal>();
   Vec3 acceleration(const Vec3&, const Vec3& qd, const Vec3& tau) const {
     return {tau(0) / m.inertia[0], tau(1) / m.inertia[1],
             (tau(2) - m.c_t * qd(2) * std::abs(qd(2))) / m.inertia[2]};
-  }
-};
-
-// ---- References ---------------------------------------------------------------------------
-
-// A move to `to` over [t0, t0 + T] with the cycloid profile of eq. 3.13 (experiments::cycloid).
-struct Move {
-  double t0, T, to;
-};
-
-// A coordinate that starts at `initial` and makes the moves in turn, holding in between.
-struct CycloidPath {
-  double initial = 0.0;
-  std::vector<Move> moves;
-  void eval(double t, double& r, double& rd, double& rdd) const {
-    r = initial;
-    rd = rdd = 0.0;
-    for (const Move& m : moves) {
-      if (t < m.t0) break;
-      const double from = r;
-      if (t >= m.t0 + m.T) {
-        r = m.to;
-        continue;
-      }
-      const experiments::CycloidFraction c = experiments::cycloid(t, m.t0, m.T);
-      r = from + (m.to - from) * c.r;
-      rd = (m.to - from) * c.rd;
-      rdd = (m.to - from) * c.rdd;
-      break;
-    }
   }
 };
 
@@ -221,7 +191,7 @@ struct Options {
   double controller_hz = 1000.0;  // zero-order hold between samples; must divide plant_hz
   bool saturate = true;           // clip torques at Appendix A's limits
   bool full_reference = false;    // give the controller the full reference instead of the thesis's
-  TorqueLimits<double> limits = torque_limits_of<ThesisCh3Ideal>();  // motor torque limits (N m)
+  rt::TorqueLimits<double> limits = rt::torque_limits_of<ThesisCh3Ideal>();  // motor torque limits (N m)
 };
 
 struct Sample {
@@ -266,16 +236,6 @@ inline bool in_envelope(const Experiment& e, const Vec3& q, const Vec3& qd) {
          q(1) <= e.beta_range[1] + m && qd(2) >= e.speed_range[0] - s && qd(2) <= e.speed_range[1] + s;
 }
 
-template <class Plant>
-void rk4_step(const Plant& plant, Vec3& q, Vec3& qd, const Vec3& tau, double h) {
-  const Vec3 k1q = qd, k1v = plant.acceleration(q, qd, tau);
-  const Vec3 k2q = qd + 0.5 * h * k1v, k2v = plant.acceleration(q + 0.5 * h * k1q, k2q, tau);
-  const Vec3 k3q = qd + 0.5 * h * k2v, k3v = plant.acceleration(q + 0.5 * h * k2q, k3q, tau);
-  const Vec3 k4q = qd + h * k3v, k4v = plant.acceleration(q + h * k3q, k4q, tau);
-  q += h / 6.0 * (k1q + 2.0 * k2q + 2.0 * k3q + k4q);
-  qd += h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
-}
-
 inline double stepped_value(const Sample& s, int c) { return c == 2 ? s.qd[2] : s.q[c]; }
 inline double stepped_target(const Sample& s, int c) { return c == 2 ? s.ref.qd[2] : s.ref.q[c]; }
 
@@ -306,7 +266,7 @@ inline StepMetrics step_metrics(const std::vector<Sample>& log, int c) {
 }  // namespace detail
 
 inline Metrics compute_metrics(const Experiment& e, const std::vector<Sample>& log, double controller_hz,
-                               const TorqueLimits<double>& limits) {
+                               const rt::TorqueLimits<double>& limits) {
   Metrics m{};
   double sq[3] = {0, 0, 0};
   for (size_t k = 0; k < log.size(); ++k) {
@@ -329,45 +289,39 @@ inline Metrics compute_metrics(const Experiment& e, const std::vector<Sample>& l
   return m;
 }
 
-// Runs `controller` (anything with compute(Reference, q, qd, ControlOutput<double>&)) on `plant`.
+// Runs `controller` (anything with compute(Reference, q, qd, ControlOutput<double>&)) on `plant`
+// (anything with acceleration(q, qd, tau)), stepped by RK4.
 template <class Plant, class Controller>
 Result simulate(const Plant& plant, const Controller& controller, const Experiment& e, const Options& opt = {}) {
-  const double ratio = opt.plant_hz / opt.controller_hz;
-  const int substeps = static_cast<int>(std::lround(ratio));
-  if (substeps < 1 || std::abs(ratio - substeps) > 1e-9)
-    throw std::invalid_argument("simulate: the plant rate must be an integer multiple of the controller rate");
-  const double h = 1.0 / opt.plant_hz;
+  const LoopRates rates{opt.plant_hz, opt.controller_hz};
   const long samples = std::lround(e.duration * opt.controller_hz);
-  const TorqueLimits<double>& limits = opt.limits;
-
+  const rt::TorqueLimits<double>& limits = opt.limits;
   Result res;
   res.log.reserve(static_cast<size_t>(samples + 1));
   Vec3 q = e.q0, qd = e.qd0;
   bool finite = true, inside = true;
-  for (long k = 0; k <= samples; ++k) {
-    const double t = static_cast<double>(k) / opt.controller_hz;
+  const auto sample = [&](long, double t, const Vec3& q, const Vec3& qd, Vec3& tau) {
     Sample s{};
     s.t = t;
     s.ref = e.reference(t);
     const Reference given = opt.full_reference ? s.ref : thesis_reference(s.ref);
-    ControlOutput<double> out{};
+    rt::ControlOutput<double> out{};
     controller.compute(given, q.data(), qd.data(), out);
-    Vec3 tau;
     for (int i = 0; i < 3; ++i) {
       s.q[i] = q(i);
       s.qd[i] = qd(i);
       s.tau_cmd[i] = out.tau[i];
       s.feedback[i] = out.feedback[i];
-      tau(i) = opt.saturate ? std::clamp(out.tau[i], -limits.max[i], limits.max[i]) : out.tau[i];
+      tau(i) = clip(out.tau[i], limits.max[i], opt.saturate);
       s.tau[i] = tau(i);
     }
     res.log.push_back(s);
     res.simulated_s = t;
     finite = q.allFinite() && qd.allFinite() && tau.allFinite();
     inside = finite && detail::in_envelope(e, q, qd);
-    if (!inside || k == samples) break;  // stop at the first state outside the envelope
-    for (int j = 0; j < substeps; ++j) detail::rk4_step(plant, q, qd, tau, h);
-  }
+    return inside;  // the run stops at the first state outside the envelope
+  };
+  run_closed_loop(Rk4<Plant>{plant}, q, qd, rates, 0, samples, sample);
   res.metrics = compute_metrics(e, res.log, opt.controller_hz, limits);
   res.metrics.finite = finite;
   res.metrics.in_envelope = inside;
@@ -380,4 +334,4 @@ Result simulate(const Controller& controller, const Experiment& e, const Options
   return simulate(Plant{}, controller, e, opt);
 }
 
-}  // namespace ttgen::runtime::sim
+}  // namespace ttgen::experiments::quarter
