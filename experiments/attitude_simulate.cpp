@@ -9,10 +9,12 @@
 #include "evaluator.hpp"
 #include "model.hpp"
 #include "output_dir.hpp"
+#include "progress.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -20,6 +22,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <random>
 #include <sstream>
 #include <thread>
@@ -84,8 +87,9 @@ std::string header(const std::string& png, int w, int h, bool cairo) {
   std::ostringstream g;
   if (cairo) g << "set terminal pngcairo size " << w << "," << h << " font 'sans,10'\n";
   else g << "set terminal png size " << w << "," << h << "\n";
-  g << "set output '" << png << "'\nset datafile separator ','\nset grid\nset key outside right top\n"
-    << "set lmargin at screen 0.08\nset rmargin at screen 0.80\nunset xlabel\n";
+  // Tick labels as plain numbers (never 5x10^-5 beside 0.0001); the legend outside the panels.
+  g << "set output '" << png << "'\nset datafile separator ','\nset grid\nset key outside right top font ',9'\n"
+    << "set format y '%g'\nset lmargin at screen 0.08\nset rmargin at screen 0.80\nunset xlabel\n";
   const char* colors[8] = {"#0060ad", "#dd181f", "#009e73", "#e69f00", "#8c564b", "#9467bd", "#17becf", "#7f7f7f"};
   for (int i = 0; i < 8; ++i)
     g << "set style line " << i + 1 << " lc rgb '" << colors[i] << "' lw 2\nset style line " << i + 11 << " lc rgb '"
@@ -93,69 +97,93 @@ std::string header(const std::string& png, int w, int h, bool cairo) {
   return g.str();
 }
 
+// The figures of one run, each titled with `what` (the model file, variant and the run's options):
+// the base's attitude and its error, the arms (set-points dashed), the motor torques and, for the
+// free copter, the position and its error. peak_over_limit: per motor (twist, tilt, propeller) the
+// largest commanded torque of any arm over its limit.
 std::vector<std::string> plot(const std::string& dir, const std::string& stem, const Experiment& e,
-                              const std::string& what, const Copter& c, bool free_base) {
+                              const std::string& what, const Copter& c, bool free_base,
+                              const std::array<double, 3>& peak_over_limit) {
   const bool cairo = gnuplot_png_terminal() == "pngcairo";
   const std::string csv = stem + ".csv";
   std::vector<std::string> pngs = {stem + ".png", stem + "_arms.png", stem + "_torque.png"};
   if (free_base) pngs.push_back(stem + "_position.png");
   const char* base[3] = {"ψ (yaw)", "θ (pitch)", "φ (roll)"};
   const int arms = static_cast<int>(c.arms.size());
+  // A figure's title: what it shows on the first line, the run on the second (file names are not
+  // gnuplot's enhanced text: an underscore is no subscript there).
+  const auto title = [&](const std::string& figure) {
+    return " title \"" + figure + ", " + e.name + "\\n" + what + "\" noenhanced";
+  };
   std::ostringstream g;
-  // Figs. 4.5/4.7: (a) the three angles over their references, (b) pitch and roll in detail.
-  g << header(pngs[0], 1000, 800, cairo) << "set multiplot layout 2,1 title 'Base attitude, " << e.name << ", " << what
-    << "'\nset ylabel '(a) attitude (deg)'\nplot ";
+  // Figs. 4.5/4.7: (a) the three angles over their references, (b) their errors.
+  g << header(pngs[0], 1000, 800, cairo) << "set multiplot layout 2,1" << title("Base attitude")
+    << "\nset ylabel '(a) attitude (deg)'\nplot ";
   for (int k = 0; k < 3; ++k)
     g << (k ? ", " : "") << "'" << csv << "' using 1:" << 5 + k << " with lines ls " << k + 1 << " title '" << base[k]
       << "', '' using 1:" << 2 + k << " with lines ls " << k + 11 << " title '" << base[k] << " desired'";
-  g << "\nset xlabel 'time (s)'\nset ylabel '(b) pitch and roll (deg)'\nplot ";
-  for (int k = 1; k < 3; ++k)
-    g << (k > 1 ? ", " : "") << "'" << csv << "' using 1:" << 5 + k << " with lines ls " << k + 1 << " title '" << base[k]
-      << "', '' using 1:" << 2 + k << " with lines ls " << k + 11 << " title '" << base[k] << " desired'";
+  g << "\nset xlabel 'time (s)'\nset ylabel '(b) error, measured − desired (deg)'\nplot ";
+  for (int k = 0; k < 3; ++k)
+    g << (k ? ", " : "") << "'" << csv << "' using 1:($" << 5 + k << " - $" << 2 + k << ") with lines ls " << k + 1
+      << " title '" << base[k] << "'";
   g << "\nunset multiplot\n";
-  // Figs. 4.6/4.8: every arm's twist, tilt and propeller speed (set-points dashed).
-  g << header(pngs[1], 1000, 1000, cairo) << "set multiplot layout 3,1 title 'Arms, " << e.name << ", " << what
-    << " (set-points from the mapper and IK dashed)'\n";
-  const char* arm_label[3] = {"twist α_i (deg)", "tilt β_i (deg)", "propeller γ̇_i (RPM)"};
-  const char* sym[3] = {"α", "β", "γ̇"};
+  // Figs. 4.6/4.8: every arm's twist, tilt and propeller speed (set-points dashed, unlabelled), the
+  // propeller as its speed's departure from hover, where the arms differ.
+  const double hover_rpm = std::sqrt(c.mass * c.g0 / (arms * c.c_p)) / kRpm;
+  g << header(pngs[1], 1000, 1000, cairo) << "set multiplot layout 3,1"
+    << title("Arms (set-points from the mapper and IK dashed)") << "\n";
+  char hover_label[96];
+  std::snprintf(hover_label, sizeof hover_label, "propeller |γ̇_i| − %.0f RPM (hover)", hover_rpm);
+  const std::string arm_label[3] = {"twist α_i (deg)", "tilt β_i (deg)", hover_label};
+  const char* sym[3] = {"α", "β", "|γ̇|"};
   for (int j = 0; j < 3; ++j) {
     if (j == 2) g << "set xlabel 'time (s)'\n";
     g << "set ylabel '" << arm_label[j] << "'\nplot ";
     for (int i = 0; i < arms; ++i) {
       const int col = 8 + 9 * i + 2 * j;
-      g << (i ? ", " : "") << "'" << csv << "' using 1:" << col + 1 << " with lines ls " << i + 1 << " title '" << sym[j]
-        << i + 1 << "', '' using 1:" << col << " with lines ls " << i + 11 << " title '" << sym[j] << i + 1 << ",d'";
+      const auto y = [&](int column) {
+        return j == 2 ? "(abs($" + std::to_string(column) + ") - " + std::to_string(hover_rpm) + ")" : std::to_string(column);
+      };
+      g << (i ? ", " : "") << "'" << csv << "' using 1:" << y(col + 1) << " with lines ls " << i + 1 << " title '" << sym[j]
+        << i + 1 << "', '' using 1:" << y(col) << " with lines ls " << i + 11 << " notitle";
     }
     g << "\n";
   }
   g << "unset xlabel\nunset multiplot\n";
-  // Motor torques with their limits.
-  g << header(pngs[2], 1000, 1000, cairo) << "set multiplot layout 3,1 title 'Commanded motor torques, " << e.name
-    << ", " << what << "'\n";
-  const char* tl[3] = {"τ_α (N m)", "τ_β (N m)", "τ_γ (N m)"};
+  // Motor torques. A limit is drawn where the torques come within half of it; otherwise the panel
+  // keeps the torques' own scale and its label gives the limit.
+  g << header(pngs[2], 1000, 1000, cairo) << "set multiplot layout 3,1" << title("Commanded motor torques")
+    << "\nset offsets 0, 0, graph 0.08, graph 0.08\n";
+  const char* tl[3] = {"τ_α", "τ_β", "τ_γ"};
   for (int j = 0; j < 3; ++j) {
     if (j == 2) g << "set xlabel 'time (s)'\n";
     const double lim = c.torque_limit[static_cast<size_t>(base_size(c) + j)];
-    g << "set ylabel '" << tl[j] << "'\nplot ";
+    const bool draw_limit = std::isfinite(lim) && peak_over_limit[static_cast<size_t>(j)] >= 0.5;
+    char label[96];
+    if (std::isfinite(lim) && !draw_limit) std::snprintf(label, sizeof label, "%s (N m; limit ±%g off scale)", tl[j], lim);
+    else std::snprintf(label, sizeof label, "%s (N m)", tl[j]);
+    g << "set ylabel '" << label << "'\nplot ";
     for (int i = 0; i < arms; ++i)
       g << (i ? ", " : "") << "'" << csv << "' using 1:" << 14 + 9 * i + j << " with lines ls " << i + 1 << " title 'arm "
         << i + 1 << "'";
-    if (std::isfinite(lim)) g << ", " << lim << " with lines lc rgb 'black' dt 2 title 'limit', " << -lim << " with lines lc rgb 'black' dt 2 notitle";
+    if (draw_limit)
+      g << ", " << lim << " with lines lc rgb 'black' dt 2 title 'limit', " << -lim << " with lines lc rgb 'black' dt 2 notitle";
     g << "\n";
   }
-  g << "unset xlabel\nunset multiplot\n";
+  g << "unset xlabel\nset offsets 0, 0, 0, 0\nunset multiplot\n";
   if (free_base) {
-    // Figs. 5.4/5.7/5.9: x, y, z over their references.
-    g << header(pngs[3], 1000, 1000, cairo) << "set multiplot layout 3,1 title 'Base position, " << e.name << ", "
-      << what << "'\n";
-    const char* axis[3] = {"x (m)", "y (m)", "z (m)"};
-    for (int k = 0; k < 3; ++k) {
-      if (k == 2) g << "set xlabel 'time (s)'\n";
-      g << "set ylabel '" << axis[k] << "'\nplot '" << csv << "' using 1:" << position_column(arms) + 3 + k
-        << " with lines ls " << k + 1 << " title 'measured', '' using 1:" << position_column(arms) + k << " with lines ls "
-        << k + 11 << " title 'desired'\n";
-    }
-    g << "unset xlabel\nunset multiplot\n";
+    // Figs. 5.4/5.7/5.9: x, y, z over their references, and the error in cm (invisible on a 5 m axis).
+    g << header(pngs[3], 1000, 1100, cairo) << "set multiplot layout 4,1" << title("Base position") << "\n";
+    const char* axis[3] = {"x", "y", "z"};
+    const int p = position_column(arms);
+    for (int k = 0; k < 3; ++k)
+      g << "set ylabel '" << axis[k] << " (m)'\nplot '" << csv << "' using 1:" << p + 3 + k << " with lines ls " << k + 1
+        << " title 'measured', '' using 1:" << p + k << " with lines ls " << k + 11 << " title 'desired'\n";
+    g << "set xlabel 'time (s)'\nset ylabel 'error, measured − desired (cm)'\nplot ";
+    for (int k = 0; k < 3; ++k)
+      g << (k ? ", " : "") << "'" << csv << "' using 1:(100 * ($" << p + 3 + k << " - $" << p + k << ")) with lines ls "
+        << k + 1 << " title '" << axis[k] << "'";
+    g << "\nunset xlabel\nunset multiplot\n";
   }
   const std::string gp = stem + ".gp";
   std::ofstream(dir + "/" + gp) << g.str();
@@ -192,6 +220,8 @@ std::vector<MonteCarloRun> monte_carlo(const Experiment& e, const Copter& c, con
                                        double perturb, unsigned seed) {
   std::vector<MonteCarloRun> out(static_cast<size_t>(runs));
   std::atomic<int> next{0};
+  std::mutex reporting;
+  int done = 0;
   const auto worker = [&] {
     for (int i = next++; i < runs; i = next++) {
       const unsigned s = seed + static_cast<unsigned>(i);
@@ -205,6 +235,8 @@ std::vector<MonteCarloRun> monte_carlo(const Experiment& e, const Copter& c, con
       const ResultN<N> r = simulate(plant, controller, e, c, oi);
       out[static_cast<size_t>(i)] = {s, r.metrics.bounded(), r.simulated_s, r.metrics.max_position_error,
                                      r.metrics.max_z_error, r.metrics.max_attitude_error, factors};
+      const std::lock_guard<std::mutex> lock(reporting);
+      progress::step(++done, runs, "run");
     }
   };
   std::vector<std::thread> pool(std::max(1u, std::min(std::thread::hardware_concurrency(), static_cast<unsigned>(runs))));
@@ -289,8 +321,10 @@ int run_copter(const CliFlags& f, const Model& model, const Copter& c, rt::ArmIk
     const std::vector<bool> scaled = scaled_parameters(model, eqs[2]->parameter_names);
     for (size_t k = 0; k < scaled.size(); ++k)
       if (scaled[k]) scaled_names.push_back(eqs[2]->parameter_names[k]);
+    progress::stage("Monte Carlo, " + std::to_string(f.monte_carlo) + " runs of " + e.name);
     mc = monte_carlo<N, Arms>(e, c, o, control, cfg, nominal, scaled, f.monte_carlo, f.perturb, f.seed);
   }
+  progress::stage("closed loop, " + e.name + " (" + std::to_string(e.duration).substr(0, 4) + " s simulated)");
   ResultN<N> r;
   if (f.plant == "mujoco") {
     r = simulate(MujocoPlant(model, 1.0 / o.plant_hz), controller, e, c, o);
@@ -307,6 +341,7 @@ int run_copter(const CliFlags& f, const Model& model, const Copter& c, rt::ArmIk
                            (f.controller_rules == "thesis" ? "" : "_rules-" + f.controller_rules) +
                            (f.allocation == "thesis" ? "" : "_allocation-" + f.allocation) +
                            (f.noise ? "_noise" : "");
+  progress::stage("writing the CSV");
   write_csv<N, Arms>(out.staged(stem + ".csv"), r);
   std::vector<std::string> mc_files;
   if (!mc.empty())
@@ -314,8 +349,18 @@ int run_copter(const CliFlags& f, const Model& model, const Copter& c, rt::ArmIk
                                  std::to_string(mc.size()) + " runs, parameters scaled by U[" +
                                      std::to_string(1 - f.perturb).substr(0, 4) + ", " +
                                      std::to_string(1 + f.perturb).substr(0, 4) + "], " + e.name);
-  std::vector<std::string> pngs =
-      plot(out.staging(), stem, e, "reference " + f.reference + ", plant " + plant, c, free_base);
+  std::array<double, 3> peak_over_limit{};
+  for (int i = L::kBase; i < N; ++i) {
+    double& p = peak_over_limit[static_cast<size_t>((i - L::kBase) % 3)];
+    p = std::max(p, r.metrics.peak_torque[i] / c.torque_limit[static_cast<size_t>(i)]);
+  }
+  const std::string what = f.model + " (" + model.variant + ", " + std::to_string(Arms) + " arms), reference " +
+                           f.reference + ", controller " + f.controller_rules + "/" + f.controller_params +
+                           (f.allocation == "thesis" ? "" : ", allocation " + f.allocation) + ", plant " + plant +
+                           (f.noise ? ", sensor noise" : "");
+  progress::stage("plotting (gnuplot)");
+  std::vector<std::string> pngs = plot(out.staging(), stem, e, what, c, free_base, peak_over_limit);
+  progress::stop();
   // This run's files of an earlier run (other experiments', references' and plants' stay).
   out.commit([&](const std::string& name) { return name.rfind(stem + ".", 0) == 0 || name.rfind(stem + "_", 0) == 0; });
   const std::string csv = out.final_path(stem + ".csv");
@@ -457,6 +502,12 @@ int run_cli(const CliFlags& f) {
   if (!(f.perturb >= 0.0 && f.perturb < 1.0))
     throw InputError("--perturb: " + std::to_string(f.perturb) + ": expected a relative spread in [0, 1)");
   OutputDir out(f.out);  // checked before the run; filled only if it succeeds
+  // Where a long run is, on a terminal's stderr after 2 s (compiling, the closed loop, the Monte
+  // Carlo runs, the plots); no memory limit here: the closed loop's memory is its log.
+  progress::start({2, 0, true});
+  struct StopProgress {
+    ~StopProgress() { progress::stop(); }
+  } stop_progress;
 
   const Model model = load_model(f.model, f.variant, f.params);
   const Model control_model = load_model(f.model, f.variant, f.controller_params);

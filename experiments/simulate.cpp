@@ -199,12 +199,18 @@ std::string plot_header(const std::string& png, int width, int height, bool cair
   if (cairo) g << "set terminal pngcairo size " << width << "," << height << " font 'sans,10'\n";
   else g << "set terminal png size " << width << "," << height << "\n";
   g << "set output '" << png << "'\nset datafile separator ','\nset grid\n"
-    << "set key outside right top\nset lmargin at screen 0.08\nset rmargin at screen 0.78\n"  // panels aligned
+    << "set key outside right top\nset format y '%g'\nset lmargin at screen 0.08\nset rmargin at screen 0.78\n"
     << "set offsets 0, 0, graph 0.05, graph 0.05\n"
     << "set style line 1 lc rgb '#0060ad' lw 2.5\nset style line 2 lc rgb 'black' lw 1.5 dt 2\n"
     << "set style line 3 lc rgb '#dd181f' lw 1.5\nset style line 4 lc rgb '#009e73' lw 1.5 dt 4\n"
     << "set style line 5 lc rgb '#999999' lw 1.5\nunset xlabel\n";
   return g.str();
+}
+
+// A figure's title: what it shows on the first line, the run on the second (a file name is not
+// gnuplot's enhanced text: an underscore is no subscript there).
+std::string page_title(const std::string& figure, const std::string& run) {
+  return " title \"" + figure + "\\n" + run + "\" noenhanced";
 }
 
 // Figs. 3.4-3.6: the stepped quantity over its reference, then the motor's torque with its limit.
@@ -214,7 +220,7 @@ std::string step_script(const std::string& csv, const std::string& png, int c, c
   const int tc = 11 + c, ta = 14 + c, tv = 17 + c;
   const char* sym[3] = {"α", "β", "γ̇"};
   std::ostringstream g;
-  g << plot_header(png, 1000, 700, cairo) << "set multiplot layout 2,1 title '" << title << "'\n"
+  g << plot_header(png, 1000, 700, cairo) << "set multiplot layout 2,1" << title << "\n"
     << "set ylabel '" << (c == 2 ? "propeller speed (RPM)" : c == 0 ? "twist angle (deg)" : "tilt angle (deg)")
     << "'\nplot '" << csv << "' using 1:" << y << " with lines ls 1 title '" << sym[c] << "', '' using 1:" << yd
     << " with lines ls 2 title '" << sym[c] << "_d'";
@@ -232,7 +238,7 @@ std::string step_script(const std::string& csv, const std::string& png, int c, c
 // Fig. 3.7 / 3.10: the three tracked quantities over their references.
 std::string square_script(const std::string& csv, const std::string& png, const std::string& title, bool cairo) {
   std::ostringstream g;
-  g << plot_header(png, 1000, 900, cairo) << "set multiplot layout 3,1 title '" << title << "'\n"
+  g << plot_header(png, 1000, 900, cairo) << "set multiplot layout 3,1" << title << "\n"
     << "set ylabel 'α (deg)'\nplot '" << csv << "' using 1:5 with lines ls 1 title 'α', '' using 1:2 with lines ls 2 title 'α_d'\n"
     << "set ylabel 'β (deg)'\nplot '" << csv << "' using 1:6 with lines ls 1 title 'β', '' using 1:3 with lines ls 2 title 'β_d'\n"
     << "set xlabel 'time (s)'\nset ylabel 'γ̇ (RPM)'\nplot '" << csv
@@ -244,7 +250,7 @@ std::string square_script(const std::string& csv, const std::string& png, const 
 std::string torque_script(const std::string& csv, const std::string& png, const std::string& title,
                           const rt::TorqueLimits<double>& lim, bool cairo) {
   std::ostringstream g;
-  g << plot_header(png, 1000, 900, cairo) << "set multiplot layout 3,1 title '" << title << "'\n";
+  g << plot_header(png, 1000, 900, cairo) << "set multiplot layout 3,1" << title << "\n";
   const char* label[3] = {"τ_α (N m)", "τ_β (N m)", "τ_γ (N m)"};
   for (int i = 0; i < 3; ++i) {
     if (i == 2) g << "set xlabel 'time (s)'\n";
@@ -259,7 +265,7 @@ std::string torque_script(const std::string& csv, const std::string& png, const 
 
 // Writes the script next to the CSV and runs gnuplot in DIR; returns the PNG names made.
 std::vector<std::string> plot(const std::string& dir, const std::string& stem, const sim::Experiment& e,
-                              const std::string& controller, const rt::TorqueLimits<double>& lim) {
+                              const std::string& controller, const rt::TorqueLimits<double>& lim, const std::string& run) {
   const bool cairo = gnuplot_png_terminal() == "pngcairo";
   const std::string csv = stem + ".csv", ctrl = controller == "siso" ? "SISO" : "MIMO";
   std::string script;
@@ -268,12 +274,13 @@ std::vector<std::string> plot(const std::string& dir, const std::string& stem, c
     const char* what[3] = {"twist angle", "tilt angle", "propeller speed"};
     pngs = {stem + ".png"};
     script = step_script(csv, pngs[0], e.step_coordinate,
-                         std::string("Step response of the ") + what[e.step_coordinate] + ", " + ctrl + " controller",
+                         page_title(std::string("Step response of the ") + what[e.step_coordinate] + ", " + ctrl + " controller", run),
                          lim.max[e.step_coordinate], cairo);
   } else {
     pngs = {stem + ".png", stem + "_torque.png"};
-    script = square_script(csv, pngs[0], "Square trajectory, " + ctrl + " controller", cairo) +
-             torque_script(csv, pngs[1], "Motor torques, square trajectory, " + ctrl + " controller", lim, cairo);
+    script = square_script(csv, pngs[0], page_title("Square trajectory, " + ctrl + " controller", run), cairo) +
+             torque_script(csv, pngs[1], page_title("Motor torques, square trajectory, " + ctrl + " controller", run),
+                           lim, cairo);
   }
   const std::string gp = stem + ".gp";
   std::ofstream(dir + "/" + gp) << script;
@@ -392,7 +399,9 @@ int run(const Flags& f) {
 
   const std::string stem = f.experiment + "_" + f.controller;
   write_csv(out.staged(stem + ".csv"), r);
-  std::vector<std::string> pngs = plot(out.staging(), stem, e, f.controller, limits);
+  const std::string run = f.model + " (" + plant.model->variant + "), plant " + f.plant + "/" + f.params +
+                          ", controller's model " + control.model->parameter_set.name + ", reference " + f.reference;
+  std::vector<std::string> pngs = plot(out.staging(), stem, e, f.controller, limits, run);
   // This experiment's files of an earlier run (another experiment's stay).
   out.commit([&](const std::string& name) { return name.rfind(stem + ".", 0) == 0 || name.rfind(stem + "_", 0) == 0; });
   const std::string csv = out.final_path(stem + ".csv");
