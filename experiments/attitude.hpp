@@ -357,4 +357,3 @@ ResultN<Gen::kSize> simulate(const Plant& plant, Controller<Gen, Arms>& controll
 
 }  // namespace ttgen::experiments::attitude
 
-#include "attitude_cli.hpp"

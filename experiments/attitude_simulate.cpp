@@ -5,6 +5,7 @@
 #include "report_io.hpp"
 #include "attitude.hpp"
 #include "commands.hpp"
+#include "simulate_flags.hpp"
 #include "derivation.hpp"
 #include "evaluator.hpp"
 #include "model.hpp"
@@ -31,14 +32,6 @@ namespace ttgen::experiments::attitude {
 namespace {
 
 
-void require(const std::string& flag, const std::string& v, const std::vector<std::string>& allowed) {
-  std::string all;
-  for (const auto& a : allowed) {
-    if (v == a) return;
-    all += (all.empty() ? "" : ", ") + a;
-  }
-  throw InputError(flag + ": '" + v + "': expected one of " + all);
-}
 
 // CSV columns (1-based), for A arms: 1 t; 2-4 psi_d, theta_d, phi_d; 5-7 psi, theta, phi (deg); per
 // arm i (0-based) from 8 + 9 i: alpha_d, alpha, beta_d, beta (deg), gamma_dot_d, gamma_dot (RPM),
@@ -288,7 +281,7 @@ struct Setup {
 // compiled for its file: eqs[0] the controller's model, eqs[1] the exact plant's (unless MuJoCo),
 // eqs[2] the plant's with run-time parameters (Monte Carlo).
 template <int N, int Arms>
-int run_copter(const CliFlags& f, const Model& model, const Copter& c, rt::ArmIk ik, OutputDir& out,
+int run_copter(const SimulateFlags& f, const Model& model, const Copter& c, rt::ArmIk ik, OutputDir& out,
                const std::vector<std::shared_ptr<const CompiledEquations>>& eqs, const Setup& setup) {
   const double compile_s = setup.compile_s;
   using L = Layout<N, Arms>;
@@ -469,7 +462,7 @@ int run_copter(const CliFlags& f, const Model& model, const Copter& c, rt::ArmIk
 constexpr int kMinArms = 2, kMaxArms = 8;
 
 template <int Arms>
-int run_with_arms(const CliFlags& f, const Model& model, const Copter& c, rt::ArmIk ik, OutputDir& out,
+int run_with_arms(const SimulateFlags& f, const Model& model, const Copter& c, rt::ArmIk ik, OutputDir& out,
                   const std::vector<std::shared_ptr<const CompiledEquations>>& eqs, const Setup& setup) {
   if constexpr (Arms > kMaxArms) {
     throw InputError(f.model + ": " + std::to_string(c.arms.size()) + " arms: the hierarchical controller is built for " +
@@ -481,19 +474,19 @@ int run_with_arms(const CliFlags& f, const Model& model, const Copter& c, rt::Ar
   }
 }
 
-int run_cli(const CliFlags& f) {
+int run_cli(const SimulateFlags& f) {
   const auto t_start = std::chrono::steady_clock::now();
   const bool free_base = f.variant == "full";
-  require("--experiment", f.experiment, experiment_names(free_base));
-  require("--controller", f.controller, {"hierarchical"});
-  require("--plant", f.plant, {"exact-cad", "exact", "mujoco"});
-  require("--reference", f.reference, {"thesis", "full", "printed"});
-  require("--controller-rules", f.controller_rules, {"thesis", "thesis-ch3", "exact"});
-  require("--allocation", f.allocation, {"thesis", "robust"});
+  require_member("--experiment", f.experiment, experiment_names(free_base));
+  require_member("--controller", f.controller, {"hierarchical"});
+  require_member("--plant", f.plant, {"exact-cad", "exact", "mujoco"});
+  require_member("--reference", f.reference, {"thesis", "full", "printed"});
+  require_member("--controller-rules", f.controller_rules, {"thesis", "thesis-ch3", "exact"});
+  require_member("--allocation", f.allocation, {"thesis", "robust"});
   const rt::ArmIk ik = f.allocation == "robust" ? rt::ArmIk::Robust : rt::ArmIk::Atan;
-  const double ratio = f.plant_hz / f.controller_hz;
-  if (!(f.plant_hz > 0) || !(f.controller_hz > 0) || std::abs(ratio - std::round(ratio)) > 1e-9 || ratio < 1.0)
-    throw InputError("--plant-hz: expected a positive integer multiple of a positive --controller-hz");
+  if (f.plant == "exact-cad" && f.params != "cad")
+    throw InputError("--plant: 'exact-cad' is the exact plant with --params cad; for another set use --plant exact");
+  loop_rates(f);
   if (f.monte_carlo < 0 || f.monte_carlo > 10000)
     throw InputError("--monte-carlo: " + std::to_string(f.monte_carlo) + ": expected a number of runs, 0 to 10000");
   if (f.monte_carlo > 0 && f.plant == "mujoco")

@@ -18,7 +18,7 @@
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include "quarter.hpp"
 #pragma GCC diagnostic pop
-#include "attitude_cli.hpp"
+#include "simulate_flags.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -39,31 +39,9 @@ namespace {
 namespace rt = ttgen::runtime;
 namespace sim = ttgen::experiments::quarter;
 
-struct Flags {
-  std::string model = "models/twist_tilt.yaml", variant, experiment, controller, out;
-  std::string params = "cad", controller_params = "ideal", controller_rules = "thesis";
-  std::string allocation = "thesis";
-  std::string plant = "exact", reference = "thesis";
-  double plant_hz = 10000.0, controller_hz = 1000.0;
-  int monte_carlo = 0;
-  double perturb = 0.2;
-  unsigned seed = 1;
-  bool noise = false;
-};
+using Flags = SimulateFlags;
 
 const char* kAxis[3] = {"alpha", "beta", "gamma"};
-
-std::string one_of(const std::vector<std::string>& v) {
-  std::string s;
-  for (size_t i = 0; i < v.size(); ++i) s += (i ? (i + 1 == v.size() ? " or " : ", ") : "") + v[i];
-  return s;
-}
-
-void require_member(const std::string& flag, const std::string& value, const std::vector<std::string>& allowed) {
-  for (const auto& a : allowed)
-    if (value == a) return;
-  throw InputError(flag + ": '" + value + "': expected " + one_of(allowed));
-}
 
 // ---- The model file's equations at run time ---------------------------------------------------
 
@@ -353,14 +331,8 @@ int run(const Flags& f) {
   if (f.variant == "spherical" || f.controller == "hierarchical") {
     if (f.controller != "hierarchical")
       throw InputError("--controller: '" + f.controller + "': the spherical copter's controller is 'hierarchical' (and --variant full's)");
-    attitude::CliFlags a;
-    a.model = f.model, a.variant = f.variant.empty() ? "spherical" : f.variant, a.experiment = f.experiment;
-    a.controller = f.controller, a.out = f.out, a.plant = f.plant == "exact" ? "exact-cad" : f.plant;
-    a.reference = f.reference, a.params = f.params, a.controller_params = f.controller_params;
-    a.controller_rules = f.controller_rules;
-    a.allocation = f.allocation;
-    a.plant_hz = f.plant_hz, a.controller_hz = f.controller_hz;
-    a.monte_carlo = f.monte_carlo, a.perturb = f.perturb, a.seed = f.seed, a.noise = f.noise;
+    Flags a = f;
+    if (a.variant.empty()) a.variant = "spherical";
     return attitude::run_cli(a);
   }
   require_member("--experiment", f.experiment, sim::experiment_names());
@@ -369,11 +341,7 @@ int run(const Flags& f) {
   require_member("--reference", f.reference, {"thesis", "full"});
   if (f.plant == "exact-cad" && f.params != "cad")
     throw InputError("--plant: 'exact-cad' is the exact plant with --params cad; for another set use --plant exact");
-  for (const auto& [flag, hz] : {std::pair{"--plant-hz", f.plant_hz}, std::pair{"--controller-hz", f.controller_hz}})
-    if (!(hz > 0.0) || !std::isfinite(hz)) throw InputError(std::string(flag) + ": expected a positive rate in Hz");
-  const double ratio = f.plant_hz / f.controller_hz;
-  if (std::abs(ratio - std::round(ratio)) > 1e-9 || ratio < 1.0)
-    throw InputError("--plant-hz: expected an integer multiple of --controller-hz");
+  loop_rates(f);
   OutputDir out(f.out);  // checked before the run; filled only if it succeeds
 
   // Plant and controller from the file: the plant's exact equations, the controller's thesis-ch3
@@ -488,6 +456,29 @@ Command add_simulate_command(CLI::App& app) {
               return 1;
             }
           }};
+}
+
+namespace {
+std::string one_of(const std::vector<std::string>& v) {
+  std::string s;
+  for (size_t i = 0; i < v.size(); ++i) s += (i ? (i + 1 == v.size() ? " or " : ", ") : "") + v[i];
+  return s;
+}
+}  // namespace
+
+void require_member(const std::string& flag, const std::string& value, const std::vector<std::string>& allowed) {
+  for (const auto& a : allowed)
+    if (value == a) return;
+  throw InputError(flag + ": '" + value + "': expected " + one_of(allowed));
+}
+
+LoopRates loop_rates(const SimulateFlags& f) {
+  for (const auto& [flag, hz] : {std::pair{"--plant-hz", f.plant_hz}, std::pair{"--controller-hz", f.controller_hz}})
+    if (!(hz > 0.0) || !std::isfinite(hz)) throw InputError(std::string(flag) + ": expected a positive rate in Hz");
+  const double ratio = f.plant_hz / f.controller_hz;
+  if (std::abs(ratio - std::round(ratio)) > 1e-9 || ratio < 1.0)
+    throw InputError("--plant-hz: expected an integer multiple of --controller-hz");
+  return {f.plant_hz, f.controller_hz};
 }
 
 }  // namespace ttgen::experiments

@@ -529,7 +529,7 @@ expect_error "--qd:" "'abc'" "not a number"
 # The spherical attitude experiments' own flags, refused before anything runs.
 new_case simulate_unknown_allocation
 run simulate --model "$MODEL" --variant spherical --experiment yaw-pitch --controller hierarchical --allocation dls --out "$OUT"
-expect_error "--allocation" "'dls'" "expected one of thesis, robust"
+expect_error "--allocation" "'dls'" "expected thesis or robust"
 
 # A model the hierarchical controller cannot serve: no twist-tilt arms.
 new_case simulate_model_without_arms
@@ -540,7 +540,7 @@ expect_error "pendulum.yaml" "no propeller on a tilt joint on a twist joint"
 # The free copter's flags (--variant full), refused before anything runs.
 new_case simulate_level_square_needs_free_copter
 run simulate --model "$MODEL" --variant spherical --experiment level-square --controller hierarchical --out "$OUT"
-expect_error "--experiment" "'level-square'" "expected one of yaw-pitch, yaw-roll, roll-90"
+expect_error "--experiment" "'level-square'" "expected yaw-pitch, yaw-roll or roll-90"
 
 new_case simulate_monte_carlo_negative
 run simulate --model "$MODEL" --variant full --experiment level-square --controller hierarchical --monte-carlo -3 --out "$OUT"
