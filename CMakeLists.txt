@@ -52,9 +52,7 @@ target_link_libraries(ttgen_control_design INTERFACE ttgen_runtime)
 # experiments/: subcommands around the pipeline (MJCF export, closed-loop simulation, validation).
 add_library(ttgen_experiments STATIC experiments/mjcf_command.cpp experiments/simulate.cpp experiments/compare.cpp
   experiments/trajectory.cpp experiments/torque_comparison.cpp experiments/report_io.cpp experiments/output_dir.cpp
-  experiments/mujoco_model.cpp experiments/attitude.cpp experiments/attitude_plant.cpp experiments/attitude_ch3_model.cpp
-  experiments/flight_plant.cpp experiments/flight_ch3_model.cpp experiments/flight_scaled_model.cpp
-  experiments/attitude_simulate.cpp experiments/compiled_equations.cpp
+  experiments/mujoco_model.cpp experiments/attitude.cpp experiments/attitude_simulate.cpp experiments/compiled_equations.cpp
   experiments/cache_command.cpp)
 target_include_directories(ttgen_experiments PUBLIC experiments)
 # The run-time compiled equations (compiled_equations.cpp) use this build's compiler unless $CXX.
@@ -63,6 +61,13 @@ set_source_files_properties(experiments/compiled_equations.cpp PROPERTIES
 target_link_libraries(ttgen_experiments PUBLIC ttgen_derive ttgen_runtime ttgen_control_design mujoco nlohmann_json::nlohmann_json
   Threads::Threads ${CMAKE_DL_LIBS})
 target_compile_options(ttgen_experiments PRIVATE -Wall -Wextra)
+
+# The committed copter's generated headers behind plain functions (attitude_plant.hpp), one large
+# translation unit each: the tests' references and the benchmarks'; the product does not link them.
+add_library(ttgen_committed_models STATIC experiments/attitude_plant.cpp experiments/attitude_ch3_model.cpp
+  experiments/flight_plant.cpp experiments/flight_ch3_model.cpp experiments/flight_scaled_model.cpp)
+target_link_libraries(ttgen_committed_models PUBLIC ttgen_experiments)
+target_compile_options(ttgen_committed_models PRIVATE -Wall -Wextra)
 
 # cli/: the ttgen program, above every layer (derive, experiments).
 add_executable(ttgen cli/main.cpp)
@@ -85,7 +90,7 @@ add_executable(bench_dynamics bench/bench_dynamics.cpp)
 target_link_libraries(bench_dynamics PRIVATE ttgen_derive ttgen_runtime ttgen_experiments mujoco benchmark::benchmark)
 target_compile_definitions(bench_dynamics PRIVATE TTGEN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_executable(bench_closed_loop bench/bench_closed_loop.cpp)
-target_link_libraries(bench_closed_loop PRIVATE ttgen_experiments)
+target_link_libraries(bench_closed_loop PRIVATE ttgen_committed_models)
 target_compile_definitions(bench_closed_loop PRIVATE TTGEN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 enable_testing()
