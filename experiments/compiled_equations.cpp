@@ -200,7 +200,9 @@ std::vector<std::shared_ptr<const CompiledEquations>> load_compiled_equations(co
   const std::string dir = cache_dir();
   std::error_code ec;
   fs::create_directories(dir, ec);
-  if (ec) throw InputError("cannot create the cache folder " + dir + " (" + ec.message() + ")");
+  if (ec || !fs::is_directory(dir, ec))
+    throw InputError("cannot create the cache folder " + dir + " (" + (ec ? ec.message() : "not a folder") +
+                     "; set XDG_CACHE_HOME to another folder)");
   std::vector<std::string> keys;
   std::map<std::string, size_t> missing;  // key -> first request with it
   for (size_t k = 0; k < requests.size(); ++k) {
@@ -212,7 +214,14 @@ std::vector<std::shared_ptr<const CompiledEquations>> load_compiled_equations(co
     names[keys[k]] = generated_name(*requests[k].model, parse_rule_set(requests[k].rules), requests[k].runtime_parameters);
 
   if (!missing.empty()) {
-    OutputDir staging(dir);  // the entries are built here and renamed into place together
+    // The entries are built here and renamed into place together.
+    std::unique_ptr<OutputDir> build;
+    try {
+      build = std::make_unique<OutputDir>(dir);
+    } catch (const InputError&) {
+      throw InputError("the cache folder " + dir + " is not writable (set XDG_CACHE_HOME to another folder)");
+    }
+    OutputDir& staging = *build;
     struct Build {
       std::string key, log, what;
       pid_t pid;

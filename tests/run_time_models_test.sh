@@ -47,6 +47,13 @@ code=$?
 [ "$(entries "$WORK/broken")" = 0 ] && [ "$(builds "$WORK/broken")" = 0 ] && ok "nothing half-built stays" ||
   fail "the cache holds $(ls -A "$WORK/broken/ttgen")"
 
+# A cache folder that cannot be made: named, exit 2.
+touch "$WORK/a-file"
+XDG_CACHE_HOME=$WORK/a-file "$TTGEN" cache build --model "$MODEL" --variant spherical > /dev/null 2> "$WORK/err"
+code=$?
+[ $code -eq 2 ] && grep -q "ttgen: error: cannot create the cache folder $WORK/a-file/ttgen" "$WORK/err" &&
+  ok "an impossible cache folder: exit 2, named" || fail "an impossible cache folder: exit $code, $(cat "$WORK/err")"
+
 # Interrupted while it derives and compiles (once its build folder exists: a background job of a
 # script starts with SIGINT ignored, until ttgen installs its handler): exit 130, nothing half-built.
 "$TTGEN" cache build --model "$SRC/models/hexa_twist_tilt.yaml" --variant full > /dev/null 2>&1 &
