@@ -465,6 +465,151 @@ struct BodyEntry {
   std::string key, parent;
   std::optional<Coordinate> coordinate;  // a revolute or prismatic joint's coordinate
 };
+using BodyNode = std::pair<YAML::Node, std::string>;  // a body's node, its key path for messages
+struct VariantSpec {
+  std::set<std::string> fixed;  // coordinates locked at 0
+  std::vector<bool> removed;    // per body entry: removed (itself or an ancestor named in `remove`)
+};
+
+// Stage 1 of loading, the bodies' nodes: the plain list, then template instances appended in
+// order, each with its key path for messages.
+std::vector<BodyNode> body_nodes_of(const Context& ctx, const YAML::Node& root) {
+  std::vector<BodyNode> body_nodes;
+  const YAML::Node bodies = require(ctx, root, "", "bodies");
+  if (!bodies.IsSequence()) ctx.fail("bodies", "expected a list");
+  for (size_t i = 0; i < bodies.size(); ++i) body_nodes.emplace_back(bodies[i], "bodies[" + std::to_string(i) + "]");
+  if (root["instances"]) {
+    const YAML::Node templates = require(ctx, root, "", "templates");
+    if (!templates.IsMap()) ctx.fail("templates", "expected a mapping of named templates");
+    const YAML::Node instances = root["instances"];
+    if (!instances.IsSequence()) ctx.fail("instances", "expected a list");
+    for (size_t k = 0; k < instances.size(); ++k) {
+      const std::string key = "instances[" + std::to_string(k) + "]";
+      const YAML::Node inst = instances[k];
+      check_keys(ctx, inst, key, {"template", "i", "parent", "mount_yaw_deg", "spin"});
+      const std::string tname = str(ctx, require(ctx, inst, key, "template"), key + ".template");
+      if (!templates[tname]) ctx.fail(key + ".template", "unknown template '" + tname + "'");
+      const std::map<std::string, std::string> vars = {
+          {"i", str(ctx, require(ctx, inst, key, "i"), key + ".i")},
+          {"parent", str(ctx, require(ctx, inst, key, "parent"), key + ".parent")}};
+      const YAML::Node chain = templates[tname];
+      if (!chain.IsSequence()) ctx.fail("templates." + tname, "expected a list of bodies");
+      for (size_t b = 0; b < chain.size(); ++b) {
+        YAML::Node node = instantiate(chain[b], vars);
+        if (!node.IsMap()) ctx.fail("templates." + tname + "[" + std::to_string(b) + "]", "expected a mapping");
+        if (b == 0 && inst["mount_yaw_deg"]) node["mount_yaw_deg"] = inst["mount_yaw_deg"];
+        if (inst["spin"]) node["spin"] = inst["spin"];
+        body_nodes.emplace_back(node, key + " (templates." + tname + "[" + std::to_string(b) + "])");
+      }
+    }
+  }
+  return body_nodes;
+}
+
+// Stage 3, the variants: fixed coordinates and removed subtrees, every variant checked against the
+// bodies; names in declaration order into variant_names.
+std::map<std::string, VariantSpec> read_variants(const Context& ctx, const YAML::Node& root,
+                                                 const std::vector<BodyEntry>& entries,
+                                                 const std::map<std::string, int>& entry_index,
+                                                 const std::set<std::string>& coordinate_names, const std::string& base,
+                                                 std::vector<std::string>& variant_names) {
+    const YAML::Node variants = require(ctx, root, "", "variants");
+  if (!variants.IsMap()) ctx.fail("variants", "expected a mapping");
+  std::map<std::string, VariantSpec> variant_specs;
+  for (const auto& kv : variants) {
+    const std::string name = kv.first.Scalar();
+    const std::string vkey = "variants." + name;
+    // Variant and parameter-set names become part of generated file and namespace names.
+    require_identifier(ctx, vkey, name, " as variant name");
+    variant_names.push_back(name);
+    check_keys(ctx, kv.second, vkey, {"fixed", "remove"});
+    std::set<std::string> fixed, remove;
+    for (const auto& f : name_list(ctx, kv.second["fixed"], vkey + ".fixed")) {
+      if (!coordinate_names.count(f)) ctx.fail(vkey + ".fixed", "unknown coordinate '" + f + "'");
+      fixed.insert(f);
+    }
+    for (const auto& r : name_list(ctx, kv.second["remove"], vkey + ".remove")) {
+      if (!entry_index.count(r)) ctx.fail(vkey + ".remove", "unknown body '" + r + "'");
+      remove.insert(r);
+    }
+    std::vector<bool> removed(entries.size(), false);
+    int left = 0;
+    for (size_t b = 0; b < entries.size(); ++b) {
+      const BodyEntry& e = entries[b];
+      removed[b] = remove.count(e.body.name) || (e.parent != "world" && removed[entry_index.at(e.parent)]);
+      if (!removed[b] && e.coordinate && !fixed.count(e.coordinate->name)) ++left;
+      // The propeller rules and forces act through the spin coordinate: a locked propeller has none.
+      if (e.body.propeller && e.coordinate && fixed.count(e.coordinate->name))
+        ctx.fail(vkey + ".fixed", "'" + e.coordinate->name + "' is the joint of propeller '" + e.body.name +
+                                      "' and cannot be fixed (remove the body instead)");
+    }
+    if (!base.empty() && removed[entry_index.at(base)])
+      ctx.fail(vkey + ".remove", "removes the base body '" + base + "'");
+    if (left == 0) ctx.fail(vkey, "the variant leaves no coordinates");
+    variant_specs[name] = {fixed, removed};
+  }
+  return variant_specs;
+}
+
+// Stage 4, the chosen variant's tree into the model: kept bodies in file order, parents before
+// children, a fixed coordinate's joint locked at 0.
+void add_tree(const std::vector<BodyEntry>& entries, const VariantSpec& variant, const std::string& base, Model& model) {
+  const auto& [fixed, removed] = variant;
+  std::map<std::string, int> body_index;
+  for (size_t b = 0; b < entries.size(); ++b) {
+    if (removed[b]) continue;
+    Body body = entries[b].body;
+    body.parent = entries[b].parent == "world" ? -1 : body_index.at(entries[b].parent);
+    if (const auto& c = entries[b].coordinate) {
+      if (fixed.count(c->name)) {
+        body.joint = JointType::Fixed;  // locked at 0
+      } else {
+        body.coordinate = static_cast<int>(model.coordinates.size());
+        model.coordinates.push_back(*c);
+      }
+    }
+    body_index[body.name] = static_cast<int>(model.bodies.size());
+    model.bodies.push_back(body);
+  }
+  if (!base.empty()) model.base_body = body_index.at(base);
+}
+
+// Stage 5: a value no expression reads is a mistake (a misspelled name, a leftover), named with
+// the closest name an expression does read.
+void require_every_parameter_used(const Context& ctx, const YAML::Node& root, const std::set<std::string>& used) {
+  for (const auto& kv : root["parameter_sets"])
+    for (const auto& p : kv.second) {
+      const std::string name = p.first.Scalar();
+      if (name == "inherit" || used.count(name)) continue;
+      std::map<std::string, int> candidates;
+      for (const std::string& u : used) candidates[u] = 0;
+      ctx.fail("parameter_sets." + kv.first.Scalar() + "." + name,
+               "parameter '" + name + "' is given a value but no expression of the model uses it" +
+                   closest_name_hint(name, candidates));
+    }
+}
+
+// Stage 6: the chosen set's structural zeros folded in once, here: every later stage sees the ideal
+// geometry's products of inertia and offsets as plain zeros, and never substitutes again.
+void fold_structural_zeros(Model& model) {
+  const GiNaC::exmap zeros = model.structural_zeros();
+  for (Body& body : model.bodies) {
+    body.mass = body.mass.subs(zeros);
+    for (int i = 0; i < 3; ++i) {
+      body.origin[i] = body.origin[i].subs(zeros);
+      body.com[i] = body.com[i].subs(zeros);
+      for (int j = 0; j < 3; ++j) {
+        body.inertia[i][j] = body.inertia[i][j].subs(zeros);
+        body.R_parent_mount[i][j] = body.R_parent_mount[i][j].subs(zeros);
+      }
+    }
+    if (body.propeller) {
+      body.propeller->thrust = body.propeller->thrust.subs(zeros);
+      body.propeller->drag = body.propeller->drag.subs(zeros);
+    }
+  }
+  model.gravity = model.gravity.subs(zeros);
+}
 
 }  // namespace
 
@@ -610,36 +755,7 @@ Model load_model_text(const std::string& text, const std::string& path, const st
   };
   model.gravity = expr(require(ctx, root, "", "gravity"), "gravity");
 
-  // Bodies: the plain list, then template instances appended in order.
-  std::vector<std::pair<YAML::Node, std::string>> body_nodes;  // node, key path for messages
-  const YAML::Node bodies = require(ctx, root, "", "bodies");
-  if (!bodies.IsSequence()) ctx.fail("bodies", "expected a list");
-  for (size_t i = 0; i < bodies.size(); ++i) body_nodes.emplace_back(bodies[i], "bodies[" + std::to_string(i) + "]");
-  if (root["instances"]) {
-    const YAML::Node templates = require(ctx, root, "", "templates");
-    if (!templates.IsMap()) ctx.fail("templates", "expected a mapping of named templates");
-    const YAML::Node instances = root["instances"];
-    if (!instances.IsSequence()) ctx.fail("instances", "expected a list");
-    for (size_t k = 0; k < instances.size(); ++k) {
-      const std::string key = "instances[" + std::to_string(k) + "]";
-      const YAML::Node inst = instances[k];
-      check_keys(ctx, inst, key, {"template", "i", "parent", "mount_yaw_deg", "spin"});
-      const std::string tname = str(ctx, require(ctx, inst, key, "template"), key + ".template");
-      if (!templates[tname]) ctx.fail(key + ".template", "unknown template '" + tname + "'");
-      const std::map<std::string, std::string> vars = {
-          {"i", str(ctx, require(ctx, inst, key, "i"), key + ".i")},
-          {"parent", str(ctx, require(ctx, inst, key, "parent"), key + ".parent")}};
-      const YAML::Node chain = templates[tname];
-      if (!chain.IsSequence()) ctx.fail("templates." + tname, "expected a list of bodies");
-      for (size_t b = 0; b < chain.size(); ++b) {
-        YAML::Node node = instantiate(chain[b], vars);
-        if (!node.IsMap()) ctx.fail("templates." + tname + "[" + std::to_string(b) + "]", "expected a mapping");
-        if (b == 0 && inst["mount_yaw_deg"]) node["mount_yaw_deg"] = inst["mount_yaw_deg"];
-        if (inst["spin"]) node["spin"] = inst["spin"];
-        body_nodes.emplace_back(node, key + " (templates." + tname + "[" + std::to_string(b) + "])");
-      }
-    }
-  }
+  const std::vector<BodyNode> body_nodes = body_nodes_of(ctx, root);
 
   // Every body is read and checked, whatever the variant keeps.
   std::vector<BodyEntry> entries;
@@ -756,43 +872,8 @@ Model load_model_text(const std::string& text, const std::string& path, const st
   const std::string base = root["base_body"] ? str(ctx, root["base_body"], "base_body") : "";
   if (!base.empty() && !entry_index.count(base)) ctx.fail("base_body", "unknown body '" + base + "'");
 
-  // Variants: fixed coordinates and removed subtrees, every variant checked against the bodies.
-  // removed_by[v][b] says whether variant v removes body b (itself or an ancestor named in `remove`).
-  const YAML::Node variants = require(ctx, root, "", "variants");
-  if (!variants.IsMap()) ctx.fail("variants", "expected a mapping");
-  std::map<std::string, std::pair<std::set<std::string>, std::vector<bool>>> variant_specs;  // fixed, removed
-  for (const auto& kv : variants) {
-    const std::string name = kv.first.Scalar();
-    const std::string vkey = "variants." + name;
-    // Variant and parameter-set names become part of generated file and namespace names.
-    require_identifier(ctx, vkey, name, " as variant name");
-    model.variant_names.push_back(name);
-    check_keys(ctx, kv.second, vkey, {"fixed", "remove"});
-    std::set<std::string> fixed, remove;
-    for (const auto& f : name_list(ctx, kv.second["fixed"], vkey + ".fixed")) {
-      if (!coordinate_names.count(f)) ctx.fail(vkey + ".fixed", "unknown coordinate '" + f + "'");
-      fixed.insert(f);
-    }
-    for (const auto& r : name_list(ctx, kv.second["remove"], vkey + ".remove")) {
-      if (!entry_index.count(r)) ctx.fail(vkey + ".remove", "unknown body '" + r + "'");
-      remove.insert(r);
-    }
-    std::vector<bool> removed(entries.size(), false);
-    int left = 0;
-    for (size_t b = 0; b < entries.size(); ++b) {
-      const BodyEntry& e = entries[b];
-      removed[b] = remove.count(e.body.name) || (e.parent != "world" && removed[entry_index.at(e.parent)]);
-      if (!removed[b] && e.coordinate && !fixed.count(e.coordinate->name)) ++left;
-      // The propeller rules and forces act through the spin coordinate: a locked propeller has none.
-      if (e.body.propeller && e.coordinate && fixed.count(e.coordinate->name))
-        ctx.fail(vkey + ".fixed", "'" + e.coordinate->name + "' is the joint of propeller '" + e.body.name +
-                                      "' and cannot be fixed (remove the body instead)");
-    }
-    if (!base.empty() && removed[entry_index.at(base)])
-      ctx.fail(vkey + ".remove", "removes the base body '" + base + "'");
-    if (left == 0) ctx.fail(vkey, "the variant leaves no coordinates");
-    variant_specs[name] = {fixed, removed};
-  }
+  const std::map<std::string, VariantSpec> variant_specs =
+      read_variants(ctx, root, entries, entry_index, coordinate_names, base, model.variant_names);
   const std::string variant_name = requested_variant.empty() ? default_of("variant", model.variant_names) : requested_variant;
   if (!variant_specs.count(variant_name)) {
     std::string list;
@@ -801,60 +882,13 @@ Model load_model_text(const std::string& text, const std::string& path, const st
   }
   model.variant = variant_name;
 
-  // The chosen variant's tree: kept bodies in file order, parents before children.
-  const auto& [fixed, removed] = variant_specs.at(variant_name);
-  std::map<std::string, int> body_index;
-  for (size_t b = 0; b < entries.size(); ++b) {
-    if (removed[b]) continue;
-    Body body = entries[b].body;
-    body.parent = entries[b].parent == "world" ? -1 : body_index.at(entries[b].parent);
-    if (const auto& c = entries[b].coordinate) {
-      if (fixed.count(c->name)) {
-        body.joint = JointType::Fixed;  // locked at 0
-      } else {
-        body.coordinate = static_cast<int>(model.coordinates.size());
-        model.coordinates.push_back(*c);
-      }
-    }
-    body_index[body.name] = static_cast<int>(model.bodies.size());
-    model.bodies.push_back(body);
-  }
-  if (!base.empty()) model.base_body = body_index.at(base);
+  add_tree(entries, variant_specs.at(variant_name), base, model);
 
-  // A value no expression reads is a mistake (a misspelled name, a leftover): named, with the
-  // closest name an expression does read.
   std::set<std::string> used = parse.used();
   used.insert(torque_limits.begin(), torque_limits.end());
-  for (const auto& kv : root["parameter_sets"])
-    for (const auto& p : kv.second) {
-      const std::string name = p.first.Scalar();
-      if (name == "inherit" || used.count(name)) continue;
-      std::map<std::string, int> candidates;
-      for (const std::string& u : used) candidates[u] = 0;
-      ctx.fail("parameter_sets." + kv.first.Scalar() + "." + name,
-               "parameter '" + name + "' is given a value but no expression of the model uses it" +
-                   closest_name_hint(name, candidates));
-    }
+  require_every_parameter_used(ctx, root, used);
 
-  // The chosen set's structural zeros are folded in once, here: every later stage sees the ideal
-  // geometry's products of inertia and offsets as plain zeros, and never substitutes again.
-  const GiNaC::exmap zeros = model.structural_zeros();
-  for (Body& body : model.bodies) {
-    body.mass = body.mass.subs(zeros);
-    for (int i = 0; i < 3; ++i) {
-      body.origin[i] = body.origin[i].subs(zeros);
-      body.com[i] = body.com[i].subs(zeros);
-      for (int j = 0; j < 3; ++j) {
-        body.inertia[i][j] = body.inertia[i][j].subs(zeros);
-        body.R_parent_mount[i][j] = body.R_parent_mount[i][j].subs(zeros);
-      }
-    }
-    if (body.propeller) {
-      body.propeller->thrust = body.propeller->thrust.subs(zeros);
-      body.propeller->drag = body.propeller->drag.subs(zeros);
-    }
-  }
-  model.gravity = model.gravity.subs(zeros);
+  fold_structural_zeros(model);
   return model;
 }
 
