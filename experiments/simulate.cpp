@@ -402,10 +402,11 @@ Command add_simulate_command(CLI::App& app) {
   auto f = std::make_shared<Flags>();
   CLI::App* cmd = app.add_subcommand(
       "simulate",
-      "closed-loop control experiments of the thesis: one arm (ch. 3, SISO or MIMO, plant and controller's model "
-      "derived from --model when the command runs), the spherical copter's attitude (ch. 4) and the free copter's "
-      "flight (ch. 5) with the hierarchical controller. Writes CSV, gnuplot scripts and PNGs into --out; prints a "
-      "table and, last, one JSON line.");
+      "closed-loop control experiments of the thesis on any model file: one arm (ch. 3, SISO or MIMO), the "
+      "spherical copter's attitude (ch. 4) and the free copter's flight (ch. 5) with the hierarchical controller, "
+      "any number of twist-tilt arms. The plant and the controller's model come from --model when the command runs "
+      "(the copters' compiled on first use and cached: ttgen cache). Writes CSV, gnuplot scripts and PNGs into "
+      "--out; prints a table and, last, one JSON line.");
   cmd->add_option("--model", f->model, "model file")->capture_default_str();
   cmd->add_option("--variant", f->variant, "variant with one arm: twist, tilt, propeller (default: the file's default); spherical (ch. 4: the base on a spherical joint) | full (ch. 5: the base free) for --controller hierarchical, any number of twist-tilt arms");
   cmd->add_option("--params", f->params, "parameter set of the plant")->capture_default_str();
