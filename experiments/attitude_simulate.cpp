@@ -271,19 +271,20 @@ std::vector<std::string> write_monte_carlo(OutputDir& out, const std::string& st
   return files;
 }
 
-// The run's time before its closed loop (s): compiling equations (0 when all came from the cache),
-// and everything, the models loaded and the arms read included.
-struct Setup {
+// The equations a run flies, compiled for its file: the controller's model, the exact plant's
+// (none on MuJoCo) and the plant's with run-time parameters (Monte Carlo only); and the run's time
+// before its closed loop (s): compiling (0 when all came from the cache), and everything, the models
+// loaded and the arms read included.
+struct RunEquations {
+  std::shared_ptr<const CompiledEquations> control, exact, scaled;
   double compile_s = 0, setup_s = 0;
 };
 
-// One run on a copter of N coordinates and Arms arms, after run_cli's checks, on the equations
-// compiled for its file: eqs[0] the controller's model, eqs[1] the exact plant's (unless MuJoCo),
-// eqs[2] the plant's with run-time parameters (Monte Carlo).
+// One run on a copter of N coordinates and Arms arms, after run_cli's checks.
 template <int N, int Arms>
 int run_copter(const SimulateFlags& f, const Model& model, const Copter& c, rt::ArmIk ik, OutputDir& out,
-               const std::vector<std::shared_ptr<const CompiledEquations>>& eqs, const Setup& setup) {
-  const double compile_s = setup.compile_s;
+               const RunEquations& eqs) {
+  const double compile_s = eqs.compile_s;
   using L = Layout<N, Arms>;
   using Gen = LoadedModel<N>;
   const bool free_base = L::kRot > 0;
@@ -299,7 +300,7 @@ int run_copter(const SimulateFlags& f, const Model& model, const Copter& c, rt::
   o.noise_seed = f.seed;
   const auto t0 = std::chrono::steady_clock::now();
   Gen control;
-  control.eq = eqs[0];
+  control.eq = eqs.control;
   const auto cfg = controller_config<Gen, Arms>(c, o.reference, o.controller_hz, ik);
   Controller<Gen, Arms> controller(control);
   if (!controller.configure(cfg))
@@ -309,11 +310,11 @@ int run_copter(const SimulateFlags& f, const Model& model, const Copter& c, rt::
   std::vector<std::string> scaled_names;
   if (f.monte_carlo > 0) {
     Gen nominal;
-    nominal.eq = eqs[2];
-    nominal.params = eqs[2]->parameter_values;
-    const std::vector<bool> scaled = scaled_parameters(model, eqs[2]->parameter_names);
+    nominal.eq = eqs.scaled;
+    nominal.params = eqs.scaled->parameter_values;
+    const std::vector<bool> scaled = scaled_parameters(model, eqs.scaled->parameter_names);
     for (size_t k = 0; k < scaled.size(); ++k)
-      if (scaled[k]) scaled_names.push_back(eqs[2]->parameter_names[k]);
+      if (scaled[k]) scaled_names.push_back(eqs.scaled->parameter_names[k]);
     progress::stage("Monte Carlo, " + std::to_string(f.monte_carlo) + " runs of " + e.name);
     mc = monte_carlo<N, Arms>(e, c, o, control, cfg, nominal, scaled, f.monte_carlo, f.perturb, f.seed);
   }
@@ -323,7 +324,7 @@ int run_copter(const SimulateFlags& f, const Model& model, const Copter& c, rt::
     r = simulate(MujocoPlant(model, 1.0 / o.plant_hz), controller, e, c, o);
   } else {
     RigidPlant<Gen> exact;
-    exact.model.eq = eqs[1];
+    exact.model.eq = eqs.exact;
     r = simulate(exact, controller, e, c, o);
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -366,11 +367,11 @@ int run_copter(const SimulateFlags& f, const Model& model, const Copter& c, rt::
               e.name.c_str(), free_base ? "LQI position law 5.23, " : "", f.controller_rules.c_str(),
               model.variant.c_str());
   std::printf("controller model: %s rules, %s parameters (%s, compiled at run time)\n", f.controller_rules.c_str(),
-              f.controller_params.c_str(), eqs[0]->name.c_str());
+              f.controller_params.c_str(), eqs.control->name.c_str());
   std::printf("plant      %s, %g Hz (RK4), controller %g Hz, zero-order hold, torques clipped at the file's limits\n",
               plant == "mujoco" ? ("MuJoCo on the MJCF of the model, " + model.parameter_set.name).c_str()
                                 : ("exact/" + model.parameter_set.name + " " + std::to_string(N) + "-DOF, " +
-                                   std::to_string(Arms) + " arms (" + eqs[1]->name + ", compiled at run time)").c_str(),
+                                   std::to_string(Arms) + " arms (" + eqs.exact->name + ", compiled at run time)").c_str(),
               o.plant_hz, o.controller_hz);
   std::printf("equations  %s\n", compile_s > 0 ? ("compiled now in " + std::to_string(compile_s).substr(0, 4) + " s").c_str()
                                                  : "from the cache");
@@ -443,7 +444,7 @@ int run_copter(const SimulateFlags& f, const Model& model, const Copter& c, rt::
                         {"peak_torque_applied", per_joint(m.peak_torque_applied)},
                         {"torque_limit", per_joint(c.torque_limit.data())},
                         {"saturated_s", per_joint(m.saturated_s)}, {"bounded", m.bounded()},
-                        {"wall_s", wall}, {"compile_s", compile_s}, {"setup_s", setup.setup_s}, {"csv", csv}, {"png", pngs}});
+                        {"wall_s", wall}, {"compile_s", compile_s}, {"setup_s", eqs.setup_s}, {"csv", csv}, {"png", pngs}});
   if (f.noise) j["sensor_noise"] = true;
   if (!mc.empty())
     j["monte_carlo"] = {{"runs", mc.size()}, {"bounded_runs", bounded_runs}, {"perturb", f.perturb}, {"seed", f.seed},
@@ -463,14 +464,13 @@ constexpr int kMinArms = 2, kMaxArms = 8;
 
 template <int Arms>
 int run_with_arms(const SimulateFlags& f, const Model& model, const Copter& c, rt::ArmIk ik, OutputDir& out,
-                  const std::vector<std::shared_ptr<const CompiledEquations>>& eqs, const Setup& setup) {
+                  const RunEquations& eqs) {
   if constexpr (Arms > kMaxArms) {
-    throw InputError(f.model + ": " + std::to_string(c.arms.size()) + " arms: the hierarchical controller is built for " +
-                     std::to_string(kMinArms) + " to " + std::to_string(kMaxArms));
+    throw std::logic_error("run_with_arms: the arm count was checked against kMaxArms");
   } else {
-    if (static_cast<int>(c.arms.size()) != Arms) return run_with_arms<Arms + 1>(f, model, c, ik, out, eqs, setup);
-    if (base_size(c) == 6) return run_copter<6 + 3 * Arms, Arms>(f, model, c, ik, out, eqs, setup);
-    return run_copter<3 + 3 * Arms, Arms>(f, model, c, ik, out, eqs, setup);
+    if (static_cast<int>(c.arms.size()) != Arms) return run_with_arms<Arms + 1>(f, model, c, ik, out, eqs);
+    if (base_size(c) == 6) return run_copter<6 + 3 * Arms, Arms>(f, model, c, ik, out, eqs);
+    return run_copter<3 + 3 * Arms, Arms>(f, model, c, ik, out, eqs);
   }
 }
 
@@ -484,8 +484,7 @@ int run_cli(const SimulateFlags& f) {
   require_member("--controller-rules", f.controller_rules, {"thesis", "thesis-ch3", "exact"});
   require_member("--allocation", f.allocation, {"thesis", "robust"});
   const rt::ArmIk ik = f.allocation == "robust" ? rt::ArmIk::Robust : rt::ArmIk::Atan;
-  if (f.plant == "exact-cad" && f.params != "cad")
-    throw InputError("--plant: 'exact-cad' is the exact plant with --params cad; for another set use --plant exact");
+  require_plant_params(f);
   loop_rates(f);
   if (f.monte_carlo < 0 || f.monte_carlo > 10000)
     throw InputError("--monte-carlo: " + std::to_string(f.monte_carlo) + ": expected a number of runs, 0 to 10000");
@@ -505,24 +504,27 @@ int run_cli(const SimulateFlags& f) {
   const Model model = load_model(f.model, f.variant, f.params);
   const Model control_model = load_model(f.model, f.variant, f.controller_params);
   const Copter c = copter_from_model(model);
-  if (c.arms.size() < static_cast<size_t>(kMinArms))
-    throw InputError(f.model + ": " + std::to_string(c.arms.size()) + " arm: the hierarchical controller is built for " +
+  const int arms = static_cast<int>(c.arms.size());
+  if (arms < kMinArms || arms > kMaxArms)  // before anything is compiled for it
+    throw InputError(f.model + ": " + std::to_string(arms) + " arms: the hierarchical controller is built for " +
                      std::to_string(kMinArms) + " to " + std::to_string(kMaxArms));
   // The controller's model, the exact plant and the Monte Carlo runs' plant: compiled together.
   std::vector<EquationsRequest> requests = {{&control_model, f.controller_rules, false}};
-  requests.push_back({&model, "exact", false});
-  if (f.monte_carlo > 0) requests.push_back({&model, "exact", true});
-  if (f.plant == "mujoco") requests[1] = requests[0];  // no exact plant to compile
+  const bool exact_plant = f.plant != "mujoco", monte_carlo = f.monte_carlo > 0;
+  if (exact_plant) requests.push_back({&model, "exact", false});
+  if (monte_carlo) requests.push_back({&model, "exact", true});
   const auto t0 = std::chrono::steady_clock::now();
-  const auto eqs = load_compiled_equations(requests);
-  bool compiled = false;
-  for (const auto& e : eqs) compiled = compiled || e->compiled_now;
+  const auto loaded = load_compiled_equations(requests);
   const auto t1 = std::chrono::steady_clock::now();
-  const double compile_s = compiled ? std::chrono::duration<double>(t1 - t0).count() : 0.0;
-  // Everything before the closed loop: the models loaded, the arms read, the equations compiled or
-  // found in the cache.
-  const double setup_s = std::chrono::duration<double>(t1 - t_start).count();
-  return run_with_arms<kMinArms>(f, model, c, ik, out, eqs, {compile_s, setup_s});
+  RunEquations eqs;
+  eqs.control = loaded[0];
+  if (exact_plant) eqs.exact = loaded[1];
+  if (monte_carlo) eqs.scaled = loaded.back();
+  bool compiled = false;
+  for (const auto& e : loaded) compiled = compiled || e->compiled_now;
+  eqs.compile_s = compiled ? std::chrono::duration<double>(t1 - t0).count() : 0.0;
+  eqs.setup_s = std::chrono::duration<double>(t1 - t_start).count();
+  return run_with_arms<kMinArms>(f, model, c, ik, out, eqs);
 }
 
 }  // namespace ttgen::experiments::attitude

@@ -134,10 +134,6 @@ std::string entry_source(const std::string& header, const std::string& ns, const
   for (const char* f : {"mass_matrix", "coriolis_times_qd", "thrust", "drag", "gravity"})
     s << "void ttgen_" << f << "(const double* p, const double* q, const double* qd, double* out) {\n  (void)p;\n"
       << "  gen::Equations::" << f << "(q, qd, " << P << "out);\n}\n";
-  for (const char* f : {"forward_dynamics", "inverse_dynamics"})
-    s << "void ttgen_" << f
-      << "(const double* p, const double* q, const double* qd, const double* in, double* out) {\n  (void)p;\n"
-      << "  gen::Equations::" << f << "(q, qd, in, " << P << "out);\n}\n";
   s << "}\n";
   return s.str();
 }
@@ -159,14 +155,11 @@ std::shared_ptr<CompiledEquations> open(const std::string& library, const std::s
   e->compiled_now = compiled_now;
   e->size = *symbol<const int*>(e->handle, "ttgen_size", library);
   using O = CompiledEquations::Outputs;
-  using S = CompiledEquations::Solve;
   e->mass_matrix = symbol<O>(e->handle, "ttgen_mass_matrix", library);
   e->coriolis_times_qd = symbol<O>(e->handle, "ttgen_coriolis_times_qd", library);
   e->thrust = symbol<O>(e->handle, "ttgen_thrust", library);
   e->drag = symbol<O>(e->handle, "ttgen_drag", library);
   e->gravity = symbol<O>(e->handle, "ttgen_gravity", library);
-  e->forward_dynamics = symbol<S>(e->handle, "ttgen_forward_dynamics", library);
-  e->inverse_dynamics = symbol<S>(e->handle, "ttgen_inverse_dynamics", library);
   if (r.runtime_parameters) {
     e->parameter_names = r.model->free_parameters();
     for (const auto& p : e->parameter_names) e->parameter_values.push_back(r.model->parameter_set.values.at(p));

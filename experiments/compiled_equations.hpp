@@ -22,7 +22,6 @@ namespace ttgen::experiments {
 class CompiledEquations {
  public:
   using Outputs = void (*)(const double* params, const double* q, const double* qd, double* out);
-  using Solve = void (*)(const double* params, const double* q, const double* qd, const double* in, double* out);
 
   int size = 0;                          // coordinates
   Outputs mass_matrix = nullptr;         // n x n, row-major
@@ -30,8 +29,6 @@ class CompiledEquations {
   Outputs thrust = nullptr;              // f
   Outputs drag = nullptr;                // d
   Outputs gravity = nullptr;             // g
-  Solve forward_dynamics = nullptr;      // tau -> qdd
-  Solve inverse_dynamics = nullptr;      // qdd -> tau
   std::vector<std::string> parameter_names;  // run-time parameters only: the Params struct's fields
   std::vector<double> parameter_values;      // their values in the model's parameter set
   std::string name;     // the header's name, e.g. twist_tilt_full_exact_cad

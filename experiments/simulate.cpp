@@ -339,8 +339,7 @@ int run(const Flags& f) {
   require_member("--controller", f.controller, {"siso", "mimo"});
   require_member("--plant", f.plant, {"exact", "exact-cad", "simplified"});
   require_member("--reference", f.reference, {"thesis", "full"});
-  if (f.plant == "exact-cad" && f.params != "cad")
-    throw InputError("--plant: 'exact-cad' is the exact plant with --params cad; for another set use --plant exact");
+  require_plant_params(f);
   loop_rates(f);
   OutputDir out(f.out);  // checked before the run; filled only if it succeeds
 
@@ -471,6 +470,11 @@ void require_member(const std::string& flag, const std::string& value, const std
   for (const auto& a : allowed)
     if (value == a) return;
   throw InputError(flag + ": '" + value + "': expected " + one_of(allowed));
+}
+
+void require_plant_params(const SimulateFlags& f) {
+  if (f.plant == "exact-cad" && f.params != "cad")
+    throw InputError("--plant: 'exact-cad' is the exact plant with --params cad; for another set use --plant exact");
 }
 
 LoopRates loop_rates(const SimulateFlags& f) {

@@ -24,6 +24,8 @@ struct SimulateFlags {
 
 // An InputError naming the flag unless value is one of allowed.
 void require_member(const std::string& flag, const std::string& value, const std::vector<std::string>& allowed);
+// --plant exact-cad is the exact plant with --params cad (an InputError for another set).
+void require_plant_params(const SimulateFlags& f);
 // --plant-hz and --controller-hz as LoopRates: positive, the plant's an integer multiple of the
 // controller's (an InputError naming the flag otherwise).
 LoopRates loop_rates(const SimulateFlags& f);
