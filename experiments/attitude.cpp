@@ -159,31 +159,6 @@ void MujocoPlant::step(double* q, double* qd, const double* tau, int n, double h
 
 // ---- Experiments ----------------------------------------------------------------------------
 
-// A cycloid path (3.13) and its derivatives up to the fourth (jerk and snap for the `full`
-// reference): r = ri + d (s - sin(2 pi s) / (2 pi)), s = (t - t0) / T.
-static void cycloid_derivatives(const CycloidPath& p, double t, double* r) {
-  r[0] = p.initial;
-  for (int k = 1; k < 5; ++k) r[k] = 0.0;
-  for (const Move& m : p.moves) {
-    if (t < m.t0) break;
-    const double from = r[0];
-    if (t >= m.t0 + m.T) {
-      r[0] = m.to;
-      continue;
-    }
-    const CycloidFraction c = cycloid(t, m.t0, m.T);
-    const double d = m.to - from;
-    r[0] = from + d * c.r;
-    r[1] = d * c.rd;
-    r[2] = d * c.rdd;
-    r[3] = d * c.jerk;
-    r[4] = d * c.snap;
-    break;
-  }
-}
-
-void Experiment::derivatives(size_t k, double t, double* v) const { cycloid_derivatives(path[k], t, v); }
-
 const std::vector<std::string>& experiment_names(bool free_base) {
   static const std::vector<std::string> spherical = {"yaw-pitch", "yaw-roll", "roll-90"};
   static const std::vector<std::string> free = {"yaw-pitch", "yaw-roll", "level-square", "roll-90"};

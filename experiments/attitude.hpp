@@ -19,7 +19,7 @@
 #include "closed_loop.hpp"
 #include "model.hpp"
 #include "position_gains.hpp"
-#include "profiles.hpp"
+#include "experiment.hpp"
 #include "twist_tilt_full_thesis_cad.hpp"
 #include "twist_tilt_full_thesis_ideal.hpp"
 #include "twist_tilt_spherical_thesis_cad.hpp"
@@ -99,24 +99,7 @@ class MujocoPlant {
 
 // ---- Experiments (Figs. 4.5-4.8, 5.3-5.11) --------------------------------------------------
 
-struct Experiment {
-  std::string name;
-  double duration = 0;
-  // One path per base coordinate: psi, theta, phi (spherical), or x, y, z, psi, theta, phi (free).
-  std::vector<CycloidPath> path;
-  // The reference at t: each path's value and its first four derivatives.
-  template <class Reference>
-  Reference at(double t) const {
-    Reference r;
-    for (size_t k = 0; k < path.size(); ++k) {
-      double v[5];
-      derivatives(k, t, v);
-      r.q[k] = v[0], r.qd[k] = v[1], r.qdd[k] = v[2], r.qddd[k] = v[3], r.qdddd[k] = v[4];
-    }
-    return r;
-  }
-  void derivatives(size_t k, double t, double* v) const;
-};
+using Experiment = experiments::Experiment;  // one path per base coordinate: (x, y, z,) psi, theta, phi
 
 // yaw-pitch: yaw 0 -> 180 deg, pitch 0 -> 30, yaw 180 -> 360, pitch 30 -> 0 (zero roll);
 // yaw-roll: the same with roll. Each move a 10 s cycloid (3.13), 2.5 s holds, first move at 2.5 s

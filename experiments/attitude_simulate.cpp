@@ -2,7 +2,7 @@
 // copter's attitude control (thesis 4.9, Figs. 4.5-4.8) and the free copter's 6-DOF flight (5.3,
 // Figs. 5.3-5.11). Writes DIR/<experiment>_hierarchical_<reference>_<plant>[...].csv, the gnuplot
 // script and PNGs laid out like the figures, prints a table and, last, one JSON line.
-#include "report_io.hpp"
+#include "report.hpp"
 #include "attitude.hpp"
 #include "commands.hpp"
 #include "simulate_flags.hpp"
@@ -42,52 +42,36 @@ int position_column(int arms) { return 17 + 9 * arms; }
 template <int N, int Arms>
 void write_csv(const std::string& path, const ResultN<N>& r) {
   using L = Layout<N, Arms>;
-  std::ofstream o(path);
-  o << "t_s,psi_d_deg,theta_d_deg,phi_d_deg,psi_deg,theta_deg,phi_deg";
+  std::vector<std::string> columns = {"t_s", "psi_d_deg", "theta_d_deg", "phi_d_deg", "psi_deg", "theta_deg", "phi_deg"};
   for (int i = 1; i <= Arms; ++i)
-    o << ",alpha" << i << "_d_deg,alpha" << i << "_deg,beta" << i << "_d_deg,beta" << i << "_deg,gamma_dot" << i
-      << "_d_rpm,gamma_dot" << i << "_rpm,tau_alpha" << i << "_Nm,tau_beta" << i << "_Nm,tau_gamma" << i << "_Nm";
-  o << ",tauB_psi_Nm,tauB_theta_Nm,tauB_phi_Nm,F_x_N,F_y_N,F_z_N,T_x_Nm,T_y_Nm,T_z_Nm";
-  if (L::kRot > 0) o << ",x_d_m,y_d_m,z_d_m,x_m,y_m,z_m,Xi_x_N,Xi_y_N,Xi_z_N";
-  o << "\n";
-  char b[64];
-  auto put = [&](double v) {
-    std::snprintf(b, sizeof b, ",%.7g", v);
-    o << b;
-  };
+    for (const char* c : {"alpha%_d_deg", "alpha%_deg", "beta%_d_deg", "beta%_deg", "gamma_dot%_d_rpm", "gamma_dot%_rpm",
+                          "tau_alpha%_Nm", "tau_beta%_Nm", "tau_gamma%_Nm"}) {
+      std::string name = c;
+      columns.push_back(name.replace(name.find('%'), 1, std::to_string(i)));
+    }
+  for (const char* c : {"tauB_psi_Nm", "tauB_theta_Nm", "tauB_phi_Nm", "F_x_N", "F_y_N", "F_z_N", "T_x_Nm", "T_y_Nm", "T_z_Nm"})
+    columns.push_back(c);
+  if (L::kRot > 0)
+    for (const char* c : {"x_d_m", "y_d_m", "z_d_m", "x_m", "y_m", "z_m", "Xi_x_N", "Xi_y_N", "Xi_z_N"}) columns.push_back(c);
+  CsvWriter csv(path, columns, 7);
   for (const SampleN<N>& s : r.log) {
-    std::snprintf(b, sizeof b, "%.3f", s.t);
-    o << b;
-    for (int k = 0; k < 3; ++k) put(s.ref[L::kRot + k] / kDeg);
-    for (int k = 0; k < 3; ++k) put(s.q[L::kRot + k] / kDeg);
+    csv << s.t;
+    for (int k = 0; k < 3; ++k) csv << s.ref[L::kRot + k] / kDeg;
+    for (int k = 0; k < 3; ++k) csv << s.q[L::kRot + k] / kDeg;
     for (int i = 0; i < Arms; ++i) {
       const int a = L::kBase + 3 * i;
-      put(s.q_d[a] / kDeg), put(s.q[a] / kDeg), put(s.q_d[a + 1] / kDeg), put(s.q[a + 1] / kDeg);
-      put(s.qd_d[a + 2] / kRpm), put(s.qd[a + 2] / kRpm);
-      for (int j = 0; j < 3; ++j) put(s.tau_cmd[a + j]);
+      csv << s.q_d[a] / kDeg << s.q[a] / kDeg << s.q_d[a + 1] / kDeg << s.q[a + 1] / kDeg << s.qd_d[a + 2] / kRpm
+          << s.qd[a + 2] / kRpm;
+      for (int j = 0; j < 3; ++j) csv << s.tau_cmd[a + j];
     }
-    for (int k = 0; k < 3; ++k) put(s.tau_cmd[L::kRot + k]);
-    for (int k = 0; k < 6; ++k) put(s.wrench[k]);
-    for (int k = 0; k < L::kRot; ++k) put(s.ref[k]);
-    for (int k = 0; k < L::kRot; ++k) put(s.q[k]);
-    for (int k = 0; k < L::kRot; ++k) put(s.tau_cmd[k]);
-    o << "\n";
+    for (int k = 0; k < 3; ++k) csv << s.tau_cmd[L::kRot + k];
+    for (int k = 0; k < 6; ++k) csv << s.wrench[k];
+    for (int k = 0; k < L::kRot; ++k) csv << s.ref[k];
+    for (int k = 0; k < L::kRot; ++k) csv << s.q[k];
+    for (int k = 0; k < L::kRot; ++k) csv << s.tau_cmd[k];
+    csv.end_row();
   }
-  if (!o) throw std::runtime_error("cannot write " + path);
-}
-
-std::string header(const std::string& png, int w, int h, bool cairo) {
-  std::ostringstream g;
-  if (cairo) g << "set terminal pngcairo size " << w << "," << h << " font 'sans,10'\n";
-  else g << "set terminal png size " << w << "," << h << "\n";
-  // Tick labels as plain numbers (never 5x10^-5 beside 0.0001); the legend outside the panels.
-  g << "set output '" << png << "'\nset datafile separator ','\nset grid\nset key outside right top font ',9'\n"
-    << "set format y '%g'\nset lmargin at screen 0.08\nset rmargin at screen 0.80\nunset xlabel\n";
-  const char* colors[8] = {"#0060ad", "#dd181f", "#009e73", "#e69f00", "#8c564b", "#9467bd", "#17becf", "#7f7f7f"};
-  for (int i = 0; i < 8; ++i)
-    g << "set style line " << i + 1 << " lc rgb '" << colors[i] << "' lw 2\nset style line " << i + 11 << " lc rgb '"
-      << colors[i] << "' lw 1.5 dt 2\n";
-  return g.str();
+  csv.close();
 }
 
 // The figures of one run, each titled with `what` (the model file, variant and the run's options):
@@ -97,20 +81,15 @@ std::string header(const std::string& png, int w, int h, bool cairo) {
 std::vector<std::string> plot(const std::string& dir, const std::string& stem, const Experiment& e,
                               const std::string& what, const Copter& c, bool free_base,
                               const std::array<double, 3>& peak_over_limit) {
-  const bool cairo = gnuplot_png_terminal() == "pngcairo";
   const std::string csv = stem + ".csv";
   std::vector<std::string> pngs = {stem + ".png", stem + "_arms.png", stem + "_torque.png"};
   if (free_base) pngs.push_back(stem + "_position.png");
   const char* base[3] = {"ψ (yaw)", "θ (pitch)", "φ (roll)"};
   const int arms = static_cast<int>(c.arms.size());
-  // A figure's title: what it shows on the first line, the run on the second (file names are not
-  // gnuplot's enhanced text: an underscore is no subscript there).
-  const auto title = [&](const std::string& figure) {
-    return " title \"" + figure + ", " + e.name + "\\n" + what + "\" noenhanced";
-  };
+  const auto title = [&](const std::string& figure) { return figure_title(figure + ", " + e.name, what); };
   std::ostringstream g;
   // Figs. 4.5/4.7: (a) the three angles over their references, (b) their errors.
-  g << header(pngs[0], 1000, 800, cairo) << "set multiplot layout 2,1" << title("Base attitude")
+  g << gnuplot_page(pngs[0], 1000, 800) << "set multiplot layout 2,1" << title("Base attitude")
     << "\nset ylabel '(a) attitude (deg)'\nplot ";
   for (int k = 0; k < 3; ++k)
     g << (k ? ", " : "") << "'" << csv << "' using 1:" << 5 + k << " with lines ls " << k + 1 << " title '" << base[k]
@@ -123,7 +102,7 @@ std::vector<std::string> plot(const std::string& dir, const std::string& stem, c
   // Figs. 4.6/4.8: every arm's twist, tilt and propeller speed (set-points dashed, unlabelled), the
   // propeller as its speed's departure from hover, where the arms differ.
   const double hover_rpm = std::sqrt(c.mass * c.g0 / (arms * c.c_p)) / kRpm;
-  g << header(pngs[1], 1000, 1000, cairo) << "set multiplot layout 3,1"
+  g << gnuplot_page(pngs[1], 1000, 1000) << "set multiplot layout 3,1"
     << title("Arms (set-points from the mapper and IK dashed)") << "\n";
   char hover_label[96];
   std::snprintf(hover_label, sizeof hover_label, "propeller |γ̇_i| − %.0f RPM (hover)", hover_rpm);
@@ -145,7 +124,7 @@ std::vector<std::string> plot(const std::string& dir, const std::string& stem, c
   g << "unset xlabel\nunset multiplot\n";
   // Motor torques. A limit is drawn where the torques come within half of it; otherwise the panel
   // keeps the torques' own scale and its label gives the limit.
-  g << header(pngs[2], 1000, 1000, cairo) << "set multiplot layout 3,1" << title("Commanded motor torques")
+  g << gnuplot_page(pngs[2], 1000, 1000) << "set multiplot layout 3,1" << title("Commanded motor torques")
     << "\nset offsets 0, 0, graph 0.08, graph 0.08\n";
   const char* tl[3] = {"τ_α", "τ_β", "τ_γ"};
   for (int j = 0; j < 3; ++j) {
@@ -159,14 +138,13 @@ std::vector<std::string> plot(const std::string& dir, const std::string& stem, c
     for (int i = 0; i < arms; ++i)
       g << (i ? ", " : "") << "'" << csv << "' using 1:" << 14 + 9 * i + j << " with lines ls " << i + 1 << " title 'arm "
         << i + 1 << "'";
-    if (draw_limit)
-      g << ", " << lim << " with lines lc rgb 'black' dt 2 title 'limit', " << -lim << " with lines lc rgb 'black' dt 2 notitle";
+    if (draw_limit) g << ", " << lim << " with lines ls 9 title 'limit', " << -lim << " with lines ls 9 notitle";
     g << "\n";
   }
-  g << "unset xlabel\nset offsets 0, 0, 0, 0\nunset multiplot\n";
+  g << "unset xlabel\nset offsets 0, 0, graph 0.05, graph 0.05\nunset multiplot\n";
   if (free_base) {
     // Figs. 5.4/5.7/5.9: x, y, z over their references, and the error in cm (invisible on a 5 m axis).
-    g << header(pngs[3], 1000, 1100, cairo) << "set multiplot layout 4,1" << title("Base position") << "\n";
+    g << gnuplot_page(pngs[3], 1000, 1100) << "set multiplot layout 4,1" << title("Base position") << "\n";
     const char* axis[3] = {"x", "y", "z"};
     const int p = position_column(arms);
     for (int k = 0; k < 3; ++k)
@@ -243,24 +221,20 @@ std::vector<MonteCarloRun> monte_carlo(const Experiment& e, const Copter& c, con
 std::vector<std::string> write_monte_carlo(OutputDir& out, const std::string& stem, const std::vector<MonteCarloRun>& runs,
                                            const std::vector<std::string>& scaled_names, const std::string& title) {
   const std::string csv = stem + "_monte_carlo.csv", png = stem + "_monte_carlo.png";
-  {
-    std::ofstream o(out.staged(csv));
-    o << "seed,bounded,simulated_s,max_position_error_m,max_z_error_m,max_attitude_error_deg";
-    for (const std::string& name : scaled_names) o << ",factor_" << name;
-    o << "\n";
-    for (const MonteCarloRun& r : runs) {
-      o << r.seed << "," << (r.bounded ? 1 : 0) << "," << r.simulated_s << "," << r.max_position_error << ","
-        << r.max_z_error << "," << r.max_attitude_error / kDeg;
-      for (double v : r.factors) o << "," << v;
-      o << "\n";
-    }
-    if (!o) throw std::runtime_error("cannot write " + csv);
+  std::vector<std::string> columns = {"seed", "bounded", "simulated_s", "max_position_error_m", "max_z_error_m",
+                                      "max_attitude_error_deg"};
+  for (const std::string& name : scaled_names) columns.push_back("factor_" + name);
+  CsvWriter table(out.staged(csv), columns);
+  for (const MonteCarloRun& r : runs) {
+    table << r.seed << (r.bounded ? 1 : 0) << r.simulated_s << r.max_position_error << r.max_z_error
+          << r.max_attitude_error / kDeg;
+    for (double v : r.factors) table << v;
+    table.end_row();
   }
+  table.close();
   std::ostringstream g;
-  if (gnuplot_png_terminal() == "pngcairo") g << "set terminal pngcairo size 900,600 font 'sans,10'\n";
-  else g << "set terminal png size 900,600\n";
-  g << "set output '" << png << "'\nset datafile separator ','\nset grid\nset key outside right top\n"
-    << "set title '" << title << "'\nset xlabel 'max position error (cm)'\nset ylabel 'max attitude error (deg)'\n"
+  g << gnuplot_page(png, 900, 600) << "set title '" << title << "' noenhanced\nset xlabel 'max position error (cm)'\n"
+    << "set ylabel 'max attitude error (deg)'\n"
     << "plot '" << csv << "' every ::1 using ($2 == 1 ? 100 * $4 : 1/0):6 with points pt 7 ps 1.2 lc rgb '#0060ad' "
     << "title 'bounded', '' every ::1 using ($2 == 0 ? 100 * $4 : 1/0):6 with points pt 2 ps 1.5 lc rgb '#dd181f' "
     << "title 'unbounded'\n";
@@ -418,7 +392,7 @@ int run_copter(const SimulateFlags& f, const Model& model, const Copter& c, rt::
   }
 
   using nlohmann::ordered_json;
-  const auto finite = [](double v) { return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr); };
+  const auto finite = json_number;
   const auto per_joint = [&](const double* v) {
     ordered_json o = ordered_json::object();
     for (int i = L::kBase; i < N; ++i) o[c.coordinates[static_cast<size_t>(i)]] = finite(v[i]);

@@ -7,7 +7,7 @@
 #include "output_dir.hpp"
 #include "progress.hpp"
 #include "profiles.hpp"
-#include "report_io.hpp"
+#include "report.hpp"
 #include "torque_comparison.hpp"
 #include "trajectory.hpp"
 

@@ -3,7 +3,6 @@
 #pragma once
 
 #include <cmath>
-#include <vector>
 
 namespace ttgen::experiments {
 
@@ -29,29 +28,6 @@ inline CycloidFraction cycloid(double t, double t0, double T) {
 // A move to `to` over [t0, t0 + T] with the cycloid profile of eq. 3.13 (cycloid).
 struct Move {
   double t0, T, to;
-};
-
-// A coordinate that starts at `initial` and makes the moves in turn, holding in between.
-struct CycloidPath {
-  double initial = 0.0;
-  std::vector<Move> moves;
-  void eval(double t, double& r, double& rd, double& rdd) const {
-    r = initial;
-    rd = rdd = 0.0;
-    for (const Move& m : moves) {
-      if (t < m.t0) break;
-      const double from = r;
-      if (t >= m.t0 + m.T) {
-        r = m.to;
-        continue;
-      }
-      const CycloidFraction c = cycloid(t, m.t0, m.T);
-      r = from + (m.to - from) * c.r;
-      rd = (m.to - from) * c.rd;
-      rdd = (m.to - from) * c.rdd;
-      break;
-    }
-  }
 };
 
 }  // namespace ttgen::experiments

@@ -2,7 +2,7 @@
 // 3.4-3.7 and 3.10 and their metrics, run by the one closed loop of closed_loop.hpp (RK4 plant,
 // controller sampled with zero-order hold, motor torques clipped at Appendix A's limits).
 //
-// Host-side code (std::vector logs, std::function references), so it lives with the experiments:
+// Host-side code (std::vector logs, std::vector paths), so it lives with the experiments:
 // the heap-free rule is for the controllers (runtime/controllers.hpp), which this drives.
 //
 // A plant is any object with acceleration(q, qd, tau): a generated header (GeneratedPlant), the
@@ -13,7 +13,7 @@
 #include "closed_loop.hpp"
 #include "controllers.hpp"
 #include "gains.hpp"
-#include "profiles.hpp"
+#include "experiment.hpp"
 #include "equations_of_motion.hpp"
 #include "twist_tilt_quarter_thesis_ch3_ideal.hpp"
 
@@ -21,7 +21,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -76,11 +75,10 @@ struct Window {
   bool contains(double t) const { return t >= t0 && t < t1; }
 };
 
-struct Experiment {
-  std::string name;
-  double duration = 0.0;                       // s
+// The shared description (one path each for alpha, beta and the propeller's gamma) and what the
+// quarter copter's metrics need.
+struct Experiment : experiments::Experiment {
   Vec3 q0 = Vec3::Zero(), qd0 = Vec3::Zero();  // initial state
-  std::function<Reference(double)> reference;  // the full reference, with its derivatives
   // Stages in which the twist (the tilt) is being moved: each lasts from the start of a move to
   // the start of the next move of the other axis, so the lagging response is included.
   std::vector<Window> alpha_stages, beta_stages;
@@ -90,6 +88,7 @@ struct Experiment {
   double alpha_range[2] = {0, 0}, beta_range[2] = {0, 0}, speed_range[2] = {0, 0};
   static constexpr double kAngleMargin = 30.0 * kDeg;
   static constexpr double kSpeedMargin = 1000.0 * kRpm;
+  Reference reference(double t) const { return at<Reference>(t); }  // the full reference
 };
 
 // The square of Figs. 3.7/3.10 (our choice of amplitudes and timing; the thesis does not state
@@ -106,22 +105,16 @@ inline Experiment square_experiment(const SquareSpec& s = {}) {
   e.name = "square";
   const double stage = s.move_s + s.hold_s;
   const double t1 = s.hold_s;  // first move starts after one hold
-  CycloidPath a, b;
-  a.moves = {{t1, s.move_s, s.side}, {t1 + 2 * stage, s.move_s, 0.0}};
-  b.moves = {{t1 + stage, s.move_s, s.side}, {t1 + 3 * stage, s.move_s, 0.0}};
+  e.path.resize(3);
+  e.path[0].moves = {{t1, s.move_s, s.side}, {t1 + 2 * stage, s.move_s, 0.0}};
+  e.path[1].moves = {{t1 + stage, s.move_s, s.side}, {t1 + 3 * stage, s.move_s, 0.0}};
   e.duration = t1 + 4 * stage;
   e.alpha_stages = {{t1, t1 + stage}, {t1 + 2 * stage, t1 + 3 * stage}};
   e.beta_stages = {{t1 + stage, t1 + 2 * stage}, {t1 + 3 * stage, e.duration + 1.0}};
-  const double w0 = kHoverRpm * kRpm, A = s.speed_amplitude, om = 2.0 * kPi / s.speed_period_s;
-  e.reference = [a, b, w0, A, om](double t) {
-    Reference r;
-    a.eval(t, r.q[0], r.qd[0], r.qdd[0]);
-    b.eval(t, r.q[1], r.qd[1], r.qdd[1]);
-    r.qd[2] = w0 + A * std::sin(om * t);
-    r.q[2] = w0 * t + A / om * (1.0 - std::cos(om * t));
-    r.qdd[2] = A * om * std::cos(om * t);
-    return r;
-  };
+  const double w0 = kHoverRpm * kRpm, A = s.speed_amplitude;
+  e.path[2].spin = w0;
+  e.path[2].wobble = A;
+  e.path[2].wobble_period_s = s.speed_period_s;
   e.qd0 = {0.0, 0.0, w0};
   e.alpha_range[1] = e.beta_range[1] = s.side;
   e.speed_range[0] = w0 - A;
@@ -140,15 +133,10 @@ inline Experiment step_experiment(int coordinate, double duration) {
   e.step_coordinate = coordinate;
   const double w0 = kHoverRpm * kRpm;
   e.qd0 = {0.0, 0.0, w0};
-  Reference r;
-  r.qd[2] = w0;
-  if (coordinate == 2) r.qd[2] = 3100.0 * kRpm;
-  else r.q[coordinate] = 30.0 * kDeg;
-  e.reference = [r](double t) {
-    Reference x = r;
-    x.q[2] = r.qd[2] * t;
-    return x;
-  };
+  e.path.resize(3);
+  e.path[2].spin = coordinate == 2 ? 3100.0 * kRpm : w0;
+  if (coordinate != 2) e.path[static_cast<size_t>(coordinate)].initial = 30.0 * kDeg;
+  const Reference r = e.reference(0.0);
   const Window all{0.0, duration + 1.0};
   if (coordinate == 0) e.alpha_stages = {all};
   if (coordinate == 1) e.beta_stages = {all};

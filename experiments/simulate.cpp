@@ -11,7 +11,7 @@
 #include "evaluator.hpp"
 #include "model.hpp"
 #include "output_dir.hpp"
-#include "report_io.hpp"
+#include "report.hpp"
 
 // lqr.hpp's Eigen decompositions trip GCC's -Wmaybe-uninitialized inside Eigen itself.
 #pragma GCC diagnostic push
@@ -152,90 +152,68 @@ std::string num(double v, const char* fmt = "%.6g") {
 // ---- CSV ------------------------------------------------------------------------------------
 
 void write_csv(const std::string& path, const sim::Result& r) {
-  std::ofstream o(path);
-  o << "t_s,alpha_d_deg,beta_d_deg,gamma_dot_d_rpm,alpha_deg,beta_deg,gamma_rad,alpha_dot_deg_s,beta_dot_deg_s,"
-       "gamma_dot_rpm,tau_cmd_alpha_Nm,tau_cmd_beta_Nm,tau_cmd_gamma_Nm,tau_alpha_Nm,tau_beta_Nm,tau_gamma_Nm,"
-       "v_alpha_Nm,v_beta_Nm,v_gamma_Nm\n";
-  char line[512];
+  CsvWriter csv(path, {"t_s", "alpha_d_deg", "beta_d_deg", "gamma_dot_d_rpm", "alpha_deg", "beta_deg", "gamma_rad",
+                       "alpha_dot_deg_s", "beta_dot_deg_s", "gamma_dot_rpm", "tau_cmd_alpha_Nm", "tau_cmd_beta_Nm",
+                       "tau_cmd_gamma_Nm", "tau_alpha_Nm", "tau_beta_Nm", "tau_gamma_Nm", "v_alpha_Nm", "v_beta_Nm",
+                       "v_gamma_Nm"});
   for (const sim::Sample& s : r.log) {
-    std::snprintf(line, sizeof line,
-                  "%.4f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", s.t,
-                  s.ref.q[0] / kDeg, s.ref.q[1] / kDeg, s.ref.qd[2] / kRpm, s.q[0] / kDeg, s.q[1] / kDeg, s.q[2],
-                  s.qd[0] / kDeg, s.qd[1] / kDeg, s.qd[2] / kRpm, s.tau_cmd[0], s.tau_cmd[1], s.tau_cmd[2], s.tau[0],
-                  s.tau[1], s.tau[2], s.feedback[0], s.feedback[1], s.feedback[2]);
-    o << line;
+    csv << s.t << s.ref.q[0] / kDeg << s.ref.q[1] / kDeg << s.ref.qd[2] / kRpm << s.q[0] / kDeg << s.q[1] / kDeg << s.q[2]
+        << s.qd[0] / kDeg << s.qd[1] / kDeg << s.qd[2] / kRpm;
+    for (const double* v : {s.tau_cmd, s.tau, s.feedback})
+      for (int i = 0; i < 3; ++i) csv << v[i];
+    csv.end_row();
   }
-  if (!o) throw std::runtime_error("cannot write " + path);
+  csv.close();
 }
 
 // ---- Plots (gnuplot) --------------------------------------------------------------------------
 // CSV columns (1-based): 1 t, 2-4 references, 5 alpha, 6 beta, 7 gamma, 8-9 rates, 10 gamma_dot,
 // 11-13 commanded torques, 14-16 applied torques, 17-19 state-feedback torques.
 
-std::string plot_header(const std::string& png, int width, int height, bool cairo) {
-  std::ostringstream g;
-  if (cairo) g << "set terminal pngcairo size " << width << "," << height << " font 'sans,10'\n";
-  else g << "set terminal png size " << width << "," << height << "\n";
-  g << "set output '" << png << "'\nset datafile separator ','\nset grid\n"
-    << "set key outside right top\nset format y '%g'\nset lmargin at screen 0.08\nset rmargin at screen 0.78\n"
-    << "set offsets 0, 0, graph 0.05, graph 0.05\n"
-    << "set style line 1 lc rgb '#0060ad' lw 2.5\nset style line 2 lc rgb 'black' lw 1.5 dt 2\n"
-    << "set style line 3 lc rgb '#dd181f' lw 1.5\nset style line 4 lc rgb '#009e73' lw 1.5 dt 4\n"
-    << "set style line 5 lc rgb '#999999' lw 1.5\nunset xlabel\n";
-  return g.str();
-}
-
-// A figure's title: what it shows on the first line, the run on the second (a file name is not
-// gnuplot's enhanced text: an underscore is no subscript there).
-std::string page_title(const std::string& figure, const std::string& run) {
-  return " title \"" + figure + "\\n" + run + "\" noenhanced";
-}
-
 // Figs. 3.4-3.6: the stepped quantity over its reference, then the motor's torque with its limit.
-std::string step_script(const std::string& csv, const std::string& png, int c, const std::string& title, double limit,
-                        bool cairo) {
+std::string step_script(const std::string& csv, const std::string& png, int c, const std::string& title, double limit) {
   const int y = c == 2 ? 10 : 5 + c, yd = 2 + c;
   const int tc = 11 + c, ta = 14 + c, tv = 17 + c;
   const char* sym[3] = {"α", "β", "γ̇"};
   std::ostringstream g;
-  g << plot_header(png, 1000, 700, cairo) << "set multiplot layout 2,1" << title << "\n"
+  g << gnuplot_page(png, 1000, 700) << "set multiplot layout 2,1" << title << "\n"
     << "set ylabel '" << (c == 2 ? "propeller speed (RPM)" : c == 0 ? "twist angle (deg)" : "tilt angle (deg)")
     << "'\nplot '" << csv << "' using 1:" << y << " with lines ls 1 title '" << sym[c] << "', '' using 1:" << yd
-    << " with lines ls 2 title '" << sym[c] << "_d'";
-  if (c == 0) g << ", '' using 1:6 with lines ls 5 title 'β (β_d = 0)'";
-  if (c == 1) g << ", '' using 1:5 with lines ls 5 title 'α (α_d = 0)'";
+    << " with lines ls 9 title '" << sym[c] << "_d'";
+  if (c == 0) g << ", '' using 1:6 with lines ls 10 title 'β (β_d = 0)'";
+  if (c == 1) g << ", '' using 1:5 with lines ls 10 title 'α (α_d = 0)'";
   const char* sub[3] = {"α", "β", "γ"};
   g << "\nset xlabel 'time (s)'\nset ylabel 'torque (N m)'\n"
-    << "plot '" << csv << "' using 1:" << tv << " with lines ls 4 title 'v_" << sub[c] << " (state feedback)', '' using 1:"
-    << tc << " with lines ls 3 title 'τ_" << sub[c] << " commanded', '' using 1:" << ta
-    << " with lines ls 1 title 'τ_" << sub[c] << " applied', " << limit << " with lines ls 2 title 'max torque', " << -limit
-    << " with lines ls 2 notitle\nunset multiplot\n";
+    << "plot '" << csv << "' using 1:" << tv << " with lines ls 13 title 'v_" << sub[c] << " (state feedback)', '' using 1:"
+    << tc << " with lines ls 2 title 'τ_" << sub[c] << " commanded', '' using 1:" << ta
+    << " with lines ls 1 title 'τ_" << sub[c] << " applied', " << limit << " with lines ls 9 title 'max torque', " << -limit
+    << " with lines ls 9 notitle\nunset multiplot\n";
   return g.str();
 }
 
 // Fig. 3.7 / 3.10: the three tracked quantities over their references.
-std::string square_script(const std::string& csv, const std::string& png, const std::string& title, bool cairo) {
+std::string square_script(const std::string& csv, const std::string& png, const std::string& title) {
   std::ostringstream g;
-  g << plot_header(png, 1000, 900, cairo) << "set multiplot layout 3,1" << title << "\n"
-    << "set ylabel 'α (deg)'\nplot '" << csv << "' using 1:5 with lines ls 1 title 'α', '' using 1:2 with lines ls 2 title 'α_d'\n"
-    << "set ylabel 'β (deg)'\nplot '" << csv << "' using 1:6 with lines ls 1 title 'β', '' using 1:3 with lines ls 2 title 'β_d'\n"
+  g << gnuplot_page(png, 1000, 900) << "set multiplot layout 3,1" << title << "\n"
+    << "set ylabel 'α (deg)'\nplot '" << csv << "' using 1:5 with lines ls 1 title 'α', '' using 1:2 with lines ls 9 title 'α_d'\n"
+    << "set ylabel 'β (deg)'\nplot '" << csv << "' using 1:6 with lines ls 1 title 'β', '' using 1:3 with lines ls 9 title 'β_d'\n"
     << "set xlabel 'time (s)'\nset ylabel 'γ̇ (RPM)'\nplot '" << csv
-    << "' using 1:10 with lines ls 1 title 'γ̇', '' using 1:4 with lines ls 2 title 'γ̇_d'\nunset multiplot\n";
+    << "' using 1:10 with lines ls 1 title 'γ̇', '' using 1:4 with lines ls 9 title 'γ̇_d'\nunset multiplot\n";
   return g.str();
 }
 
 // Fig. 3.11: the commanded torques with the motors' limits.
 std::string torque_script(const std::string& csv, const std::string& png, const std::string& title,
-                          const rt::TorqueLimits<double>& lim, bool cairo) {
+                          const rt::TorqueLimits<double>& lim) {
   std::ostringstream g;
-  g << plot_header(png, 1000, 900, cairo) << "set multiplot layout 3,1" << title << "\n";
+  g << gnuplot_page(png, 1000, 900) << "set multiplot layout 3,1" << title << "\n";
   const char* label[3] = {"τ_α (N m)", "τ_β (N m)", "τ_γ (N m)"};
   for (int i = 0; i < 3; ++i) {
     if (i == 2) g << "set xlabel 'time (s)'\n";
     g << "set yrange [" << -1.4 * lim.max[i] << ":" << 1.4 * lim.max[i] << "]\n";
     g << "set ylabel '" << label[i] << "'\nplot '" << csv << "' using 1:" << 11 + i
-      << " with lines ls 3 title 'commanded', '' using 1:" << 14 + i << " with lines ls 1 title 'applied', "
-      << lim.max[i] << " with lines ls 2 title 'max torque', " << -lim.max[i] << " with lines ls 2 notitle\n";
+      << " with lines ls 2 title 'commanded', '' using 1:" << 14 + i << " with lines ls 1 title 'applied', "
+      << lim.max[i] << " with lines ls 9 title 'max torque', " << -lim.max[i] << " with lines ls 9 notitle\n";
   }
   g << "unset multiplot\n";
   return g.str();
@@ -244,7 +222,6 @@ std::string torque_script(const std::string& csv, const std::string& png, const 
 // Writes the script next to the CSV and runs gnuplot in DIR; returns the PNG names made.
 std::vector<std::string> plot(const std::string& dir, const std::string& stem, const sim::Experiment& e,
                               const std::string& controller, const rt::TorqueLimits<double>& lim, const std::string& run) {
-  const bool cairo = gnuplot_png_terminal() == "pngcairo";
   const std::string csv = stem + ".csv", ctrl = controller == "siso" ? "SISO" : "MIMO";
   std::string script;
   std::vector<std::string> pngs;
@@ -252,13 +229,13 @@ std::vector<std::string> plot(const std::string& dir, const std::string& stem, c
     const char* what[3] = {"twist angle", "tilt angle", "propeller speed"};
     pngs = {stem + ".png"};
     script = step_script(csv, pngs[0], e.step_coordinate,
-                         page_title(std::string("Step response of the ") + what[e.step_coordinate] + ", " + ctrl + " controller", run),
-                         lim.max[e.step_coordinate], cairo);
+                         figure_title(std::string("Step response of the ") + what[e.step_coordinate] + ", " + ctrl + " controller", run),
+                         lim.max[e.step_coordinate]);
   } else {
     pngs = {stem + ".png", stem + "_torque.png"};
-    script = square_script(csv, pngs[0], page_title("Square trajectory, " + ctrl + " controller", run), cairo) +
-             torque_script(csv, pngs[1], page_title("Motor torques, square trajectory, " + ctrl + " controller", run),
-                           lim, cairo);
+    script = square_script(csv, pngs[0], figure_title("Square trajectory, " + ctrl + " controller", run)) +
+             torque_script(csv, pngs[1], figure_title("Motor torques, square trajectory, " + ctrl + " controller", run),
+                           lim);
   }
   const std::string gp = stem + ".gp";
   std::ofstream(dir + "/" + gp) << script;
@@ -294,7 +271,7 @@ std::string json(const Flags& f, const sim::Experiment& e, const sim::Result& r,
                  const std::vector<std::string>& pngs, const rt::TorqueLimits<double>& lim) {
   using nlohmann::ordered_json;
   const sim::Metrics& m = r.metrics;
-  const auto finite = [](double v) { return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr); };
+  const auto finite = json_number;
   const auto opt_deg = [&](const std::optional<double>& v) { return v ? finite(*v / kDeg) : ordered_json(nullptr); };
   const auto per_motor = [&](const double* v) {
     return ordered_json{{"alpha", finite(v[0])}, {"beta", finite(v[1])}, {"gamma", finite(v[2])}};

@@ -5,7 +5,7 @@
 #include "mujoco_model.hpp"
 #include "profiles.hpp"
 #include "program.hpp"
-#include "report_io.hpp"
+#include "report.hpp"
 
 #include <mujoco/mujoco.h>
 

@@ -1,7 +1,7 @@
 #include "trajectory.hpp"
 
 #include "profiles.hpp"
-#include "report_io.hpp"
+#include "report.hpp"
 
 #include <cctype>
 #include <charconv>
