@@ -4,6 +4,7 @@
 #include "flight_controller.hpp"
 #include "hierarchical_controller.hpp"
 #include "controllers.hpp"
+#include "state_estimator.hpp"
 #include "twist_tilt_full_thesis_ideal.hpp"
 #include "twist_tilt_spherical_thesis_ideal.hpp"
 #include "twist_tilt_quarter_thesis_ch3_ideal.hpp"
@@ -111,12 +112,45 @@ static bool flight_controller_runs() {
   return ok;
 }
 
+// The state estimator in float, both bases: 100 IMU periods of a copter at rest, tilted, with its
+// propellers spinning and a fix every 10 periods, 10 ms old; the estimate must be finite and at
+// the pose.
+template <int Base>
+static bool estimator_runs() {
+  using E = ttgen::runtime::StateEstimator<Base, 4, float>;
+  E est;
+  est.configure(ttgen::runtime::EstimatorConfig<float>{});
+  const float theta = 0.2f, g0 = 9.80665f;
+  typename E::Readings r;
+  r.specific_force_B[0] = -g0 * std::sin(theta);
+  r.specific_force_B[2] = g0 * std::cos(theta);
+  r.fix_p_N[2] = 1.0f;
+  ttgen::runtime::rotation::from_euler(0.0f, theta, 0.0f, r.fix_q_NB);
+  for (int i = 0; i < 4; ++i) {
+    r.joint_angle[i][1] = 0.1f;
+    r.propeller_speed[i] = i % 2 == 0 ? 270.0f : -270.0f;
+  }
+  r.fix = true;
+  r.fix_age = 0.01f;
+  if (!est.initialize(r)) return false;
+  for (int k = 1; k <= 100; ++k) {
+    r.fix = k % 10 == 0;
+    est.step(r);
+  }
+  float q[E::kSize], qd[E::kSize];
+  est.estimate(q, qd);
+  bool ok = std::abs(q[E::kRot + 1] - theta) < 1e-3f;
+  for (int k = 0; k < E::kSize; ++k) ok = ok && std::isfinite(q[k]) && std::isfinite(qd[k]);
+  return ok;
+}
+
 int main() {
   const bool ok = controllers_run() && finite_outputs<gen::twist_tilt_quarter_thesis_ch3_ideal::Equations>() &&
                   finite_outputs<gen::twist_tilt_full_thesis_ideal::Equations>() &&
                   finite_outputs<gen::twist_tilt_quarter_thesis_ch3_ideal_runtime::Equations>(
                       gen::twist_tilt_quarter_thesis_ch3_ideal_runtime::default_params<float>()) &&
-                  attitude_controller_runs() && flight_controller_runs();
+                  attitude_controller_runs() && flight_controller_runs() &&
+                  estimator_runs<3>() && estimator_runs<6>();
   std::printf(ok ? "1 passed, 0 failed\n" : "0 passed, 1 failed\n");
   return ok ? 0 : 1;
 }
