@@ -32,7 +32,7 @@ find_package(Threads REQUIRED)
 # derive/: the symbolic pipeline, one file per stage.
 add_library(ttgen_derive STATIC
   derive/model.cpp derive/kinematics.cpp derive/energies.cpp derive/rules.cpp
-  derive/polynomial.cpp derive/equations.cpp derive/newton_euler.cpp derive/spatial.cpp derive/coriolis.cpp derive/progress.cpp derive/checks.cpp derive/derivation.cpp derive/program.cpp derive/emit.cpp
+  derive/polynomial.cpp derive/equations.cpp derive/newton_euler.cpp derive/spatial.cpp derive/coriolis.cpp derive/progress.cpp derive/checks.cpp derive/derivation.cpp derive/program.cpp derive/factor_plan.cpp derive/emit.cpp
   derive/mjcf.cpp derive/evaluator.cpp)
 target_include_directories(ttgen_derive PUBLIC derive)
 target_link_libraries(ttgen_derive PUBLIC PkgConfig::GINAC Eigen3::Eigen yaml-cpp OpenSSL::Crypto)

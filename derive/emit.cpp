@@ -1,5 +1,6 @@
 #include "emit.hpp"
 
+#include "factor_plan.hpp"
 #include "newton_euler.hpp"
 #include "progress.hpp"
 
@@ -427,10 +428,7 @@ std::vector<CallSite> call_sites(const std::vector<const OutlinedProgram*>& part
 // The operations a function runs: its own program's and its calls' helpers'.
 OpCount with_calls(OpCount ops, const std::vector<const OutlinedProgram*>& parts) {
   for (const OutlinedProgram* part : parts)
-    for (const auto& call : part->calls) {
-      const OpCount h = part->subtrees[call.subtree].program.op_count();
-      ops.adds += h.adds, ops.muls += h.muls, ops.divs += h.divs, ops.other += h.other;
-    }
+    for (const auto& call : part->calls) ops += part->subtrees[call.subtree].program.op_count();
   return ops;
 }
 
@@ -480,13 +478,9 @@ std::string calls_text(const std::vector<CallSite>& calls) {
 // side, one loop over the lanes that the compiler vectorizes, before the root's; what they leave
 // the root (the Schur complement's terms, the right-hand side's) is summed over the lanes.
 struct LaneBlock {
-  std::string name;                     // subtree<g>: the prefix of its arrays
-  std::vector<std::string> members;     // the members' root bodies
-  std::vector<std::vector<int>> lanes;  // per lane, its coordinates in the helper's order
-  std::vector<int> root;                // the root coordinates they couple to, ascending
-  int lane_count() const { return static_cast<int>(lanes.size()); }
-  int lane_size() const { return static_cast<int>(lanes[0].size()); }  // coordinates per lane
-  int root_size() const { return static_cast<int>(root.size()); }
+  std::string name;                  // subtree<g>: the prefix of its arrays
+  std::vector<std::string> members;  // the members' root bodies
+  Lanes lanes;                       // per lane, its coordinates in the helper's order
 };
 
 // The blocks, or none where M's pattern couples two lanes (it does not on a tree, but the check is
@@ -510,14 +504,6 @@ std::vector<LaneBlock> lane_blocks(const Model& model, const OutlinedProgram& ma
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j)
       if (nz[i][j] && lane_of[i].first >= 0 && lane_of[j].first >= 0 && lane_of[i] != lane_of[j]) return {};
-  for (size_t g = 0; g < blocks.size(); ++g) {
-    std::set<int> root;
-    for (const auto& lane : blocks[g].lanes)
-      for (int c : lane)
-        for (int r = 0; r < n; ++r)
-          if (nz[c][r] && lane_of[r].first < 0) root.insert(r);
-    blocks[g].root.assign(root.begin(), root.end());
-  }
   return blocks;
 }
 
@@ -529,77 +515,56 @@ std::string blocks_text(const std::vector<LaneBlock>& blocks) {
   return t;
 }
 
-struct Factorization {
-  int l_count = 0, fill = 0;
-};
+// The suffix of an entry's variables: a_i_j, l_i_j.
+std::string entry(int i, int j) { return std::to_string(i) + "_" + std::to_string(j); }
 
-// The factorization and the solves of forward_dynamics, as statements after its program's
-// temporaries. M = L^T D L with L unit lower triangular: the lanes' coordinates eliminated first
-// (each lane's last first), then the root's from the last. On a tree in parent-before-child order,
-// fill-in only lands between a coordinate's ancestors (the entries MuJoCo's mj_factorM keeps), e.g.
-// the base's x-y entry, zero in M; each fill-in entry gets a variable of its own. Then L^T z =
-// tau - h (the lanes' rows, then the root's from the last up) and L qdd = D^-1 z (the root's from
-// the first down, then the lanes'). Without blocks every coordinate is the root's.
-Factorization factorize(const Model& model, const Program& full, const CppPrinter& printer, const Syntax& syntax,
-                        std::vector<std::vector<bool>> nz, const std::vector<bool>& has_h,
-                        const std::vector<LaneBlock>& blocks, int first_call_input, Statements& st, OpCount& ops) {
-  const int n = model.size();
-  const auto at = [](int i, int j) { return std::to_string(i) + "_" + std::to_string(j); };
-  const auto str = [](size_t k) { return std::to_string(k); };
-  const auto sum = [&](const std::vector<std::string>& terms) { return join(terms, " + "); };
-  Factorization f;
-  std::vector<int> block_of(n, -1), lane_of(n, -1), place_of(n, -1);  // -1: the root's
-  for (size_t g = 0; g < blocks.size(); ++g)
-    for (size_t lane = 0; lane < blocks[g].lanes.size(); ++lane)
-      for (size_t j = 0; j < blocks[g].lanes[lane].size(); ++j) {
-        const int c = blocks[g].lanes[lane][j];
-        block_of[c] = static_cast<int>(g), lane_of[c] = static_cast<int>(lane), place_of[c] = static_cast<int>(j);
-      }
-  const auto in_root = [&](int c) { return block_of[c] < 0; };
-
-  // A block's entries, the union of its lanes' patterns: (j, j2 <= j) among its coordinates, or
-  // (j, -1 - ri) coupling to its ri-th root coordinate. Its inputs <name>_block[slot][lane] are
-  // these entries, then the right-hand side tau - h of each coordinate. In its loops they are
-  // named as its first lane's entries.
-  struct Layout {
-    std::vector<std::pair<int, int>> entries;
-    std::map<std::pair<int, int>, int> slot;
-    int rhs() const { return static_cast<int>(entries.size()); }  // the right-hand side's first slot
-  };
-  std::vector<Layout> layouts(blocks.size());
-  for (size_t g = 0; g < blocks.size(); ++g) {
-    const LaneBlock& b = blocks[g];
-    Layout& layout = layouts[g];
-    const auto any = [&](int j, int other) {  // other: a place in the lane, or -1 - ri
-      for (const auto& lane : b.lanes)
-        if (nz[lane[j]][other >= 0 ? lane[other] : b.root[-1 - other]]) return true;
-      return false;
-    };
-    for (int j = 0; j < b.lane_size(); ++j) {
-      for (int j2 = 0; j2 <= j; ++j2)
-        if (any(j, j2)) layout.entries.push_back({j, j2});
-      for (int ri = 0; ri < b.root_size(); ++ri)
-        if (any(j, -1 - ri)) layout.entries.push_back({j, -1 - ri});
+// Eliminations as statements: those of a block (its first lane's, in the loop over its lanes) and
+// the root's alike, each entry in its variable a_i_j, 1/d_k in inv_d_k and L's entries in l_k_c.
+// A fill-in entry's first value declares its variable.
+void print_steps(const std::vector<FactorPlan::Step>& steps, const Syntax& syntax, Statements& st) {
+  for (const FactorPlan::Step& step : steps) {
+    const int k = step.pivot;
+    const std::string inv_d = "inv_d_" + std::to_string(k);
+    st.add("const", inv_d, "=", syntax.constant(1) + "/a_" + entry(k, k));
+    for (int c : step.columns) st.add("const", "l_" + entry(k, c), "=", "a_" + entry(k, c) + "*" + inv_d);
+    for (const FactorPlan::Update& u : step.updates) {
+      const std::string term = "l_" + entry(k, u.i) + "*a_" + entry(k, u.j);
+      if (u.fill) st.add("var", "a_" + entry(u.i, u.j), "=", "-" + term);
+      else st.add("", "a_" + entry(u.i, u.j), "-=", term);
     }
-    for (size_t e = 0; e < layout.entries.size(); ++e) layout.slot[layout.entries[e]] = static_cast<int>(e);
-    st.raw(syntax.lanes_array(b.name + "_block[" + str(layout.rhs() + b.lane_size()) + "][" + str(b.lane_count()) + "]"));
   }
-  const auto name = [&](int g, int j, int other) {
-    const std::vector<int>& first = blocks[g].lanes[0];
-    return at(first[j], other >= 0 ? first[other] : blocks[g].root[-1 - other]);
-  };
-  const auto array = [&](int g, const std::string& what, int slot, const std::string& lane) {
+}
+
+// The factorization and the solves of forward_dynamics (the plan's, factor_plan.hpp), as statements
+// after its program's temporaries: M's entries and h (the root's as variables a_i_j and constants
+// h_i, the lanes' into their blocks), each block's lanes eliminated in a loop over them, the
+// root's, then L^T z = tau - h (the lanes' rows, then the root's from the last up) and
+// L qdd = D^-1 z (the root's from the first down, then the lanes').
+void print_factorization(const FactorPlan& plan, const std::vector<LaneBlock>& blocks, const Program& full,
+                         const CppPrinter& printer, const Syntax& syntax, const std::vector<bool>& has_h,
+                         int first_call_input, Statements& st) {
+  const int n = static_cast<int>(plan.places.size());
+  const auto str = [](size_t k) { return std::to_string(k); };
+  const auto sum = [](const std::vector<std::string>& terms) { return join(terms, " + "); };
+  const auto in_root = [&](int c) { return plan.places[c].block < 0; };
+  const auto array = [&](int g, const std::string& what, size_t slot, const std::string& lane) {
     return blocks[g].name + "_" + what + "[" + str(slot) + "][" + lane + "]";
   };
+  // A block's inputs <name>_block[slot][lane]: its entries, then the right-hand side tau - h of
+  // each coordinate. In its loops they are named as its first lane's entries.
+  const auto rhs_slot = [&](int g, int place) { return static_cast<int>(plan.blocks[g].entries.size()) + place; };
+  for (size_t g = 0; g < blocks.size(); ++g) {
+    const FactorPlan::Block& b = plan.blocks[g];
+    st.raw(syntax.lanes_array(blocks[g].name + "_block[" + str(rhs_slot(g, b.lane_size())) + "][" + str(b.lane_count()) + "]"));
+  }
 
-  // M's entries and h: the root's as variables a_i_j (i >= j) and constants h_i, the lanes' into
-  // their blocks (a lane's own structural zeros as zeros).
+  // M's entries and h (a lane's own structural zeros as zeros).
   if (!blocks.empty())
     st.raw("// M's entries and h: the base's as a_i_j and h_i, each lane's entries and tau - h into its block "
            "(the loop below names the slots)");
   std::set<std::pair<int, int>> stored;  // (coordinate, slot)
   const auto store = [&](int c, int slot, const std::string& e) {
-    st.add("", array(block_of[c], "block", slot, str(lane_of[c])), "=", e);
+    st.add("", array(plan.places[c].block, "block", slot, str(plan.places[c].lane)), "=", e);
     stored.insert({c, slot});
   };
   for (const auto& o : full.outputs()) {
@@ -607,207 +572,133 @@ Factorization factorize(const Model& model, const Program& full, const CppPrinte
     if (o.index >= n * n) {
       const int k = o.index - n * n;
       if (in_root(k)) st.add("const", "h_" + str(k), "=", printer.output(o));
-      else store(k, layouts[block_of[k]].rhs() + place_of[k], "tau[" + str(k) + "] - (" + printer.output(o) + ")"), ++ops.adds;
+      else store(k, rhs_slot(plan.places[k].block, plan.places[k].index), "tau[" + str(k) + "] - (" + printer.output(o) + ")");
       continue;
     }
     int i = o.index % n, j = o.index / n;  // i >= j
     if (in_root(i) && in_root(j)) {
-      st.add("var", "a_" + at(i, j), "=", printer.output(o));
+      st.add("var", "a_" + entry(i, j), "=", printer.output(o));
       continue;
     }
-    if (in_root(i) || (!in_root(j) && place_of[j] > place_of[i])) std::swap(i, j);  // i in a lane, after j
-    const auto& root = blocks[block_of[i]].root;
-    const int other = in_root(j) ? -1 - static_cast<int>(std::find(root.begin(), root.end(), j) - root.begin()) : place_of[j];
-    store(i, layouts[block_of[i]].slot.at({place_of[i], other}), printer.output(o));
+    if (in_root(i) || (!in_root(j) && plan.places[j].index > plan.places[i].index)) std::swap(i, j);  // i in a lane, after j
+    const auto& entries = plan.blocks[plan.places[i].block].entries;
+    const auto slot = std::find(entries.begin(), entries.end(), std::pair{plan.in_first_lane(i), plan.in_first_lane(j)});
+    store(i, static_cast<int>(slot - entries.begin()), printer.output(o));
   }
-  for (size_t g = 0; g < blocks.size(); ++g)
-    for (const auto& lane : blocks[g].lanes)
-      for (int slot = 0; slot < layouts[g].rhs() + blocks[g].lane_size(); ++slot) {
-        const int c = lane[slot >= layouts[g].rhs() ? slot - layouts[g].rhs() : layouts[g].entries[slot].first];
-        if (!stored.count({c, slot}))
-          store(c, slot, slot >= layouts[g].rhs() ? "tau[" + str(c) + "]" : syntax.constant(0));
+  for (size_t g = 0; g < blocks.size(); ++g) {
+    const FactorPlan::Block& b = plan.blocks[g];
+    for (const auto& lane : b.lanes)
+      for (int slot = 0; slot < rhs_slot(g, b.lane_size()); ++slot) {
+        const bool rhs = slot >= rhs_slot(g, 0);
+        const int c = lane[rhs ? slot - rhs_slot(g, 0) : plan.places[b.entries[slot].first].index];
+        if (!stored.count({c, slot})) store(c, slot, rhs ? "tau[" + str(c) + "]" : syntax.constant(0));
       }
+  }
 
-  // Each block's lanes, side by side: its rows eliminated (the last first) within the lane and
-  // against the root, their z; what they leave the root's entries and right-hand side goes to
-  // <name>_schur[][lane] and <name>_rhs[][lane], and inv_d, L's rows and z to <name>_factor[][lane]
-  // for the second loop.
-  std::vector<std::map<std::pair<int, int>, int>> schur_slot(blocks.size());  // (ri, si) -> slot
+  // Each block's lanes, side by side: its rows eliminated, their z; what they leave the root's
+  // entries and right-hand side goes to <name>_schur[][lane] and <name>_rhs[][lane], and inv_d,
+  // L's rows and z to <name>_factor[][lane] for the second loop.
   std::vector<std::vector<std::string>> kept(blocks.size());
-  std::vector<std::vector<std::vector<bool>>> l_lane(blocks.size());  // [g][j][place or J + ri]
   for (size_t g = 0; g < blocks.size(); ++g) {
     const int G = static_cast<int>(g);
-    const LaneBlock& b = blocks[g];
-    const Layout& layout = layouts[g];
-    const int J = b.lane_size(), R = b.root_size();
-    // The pattern: [j][j2] among the lane's coordinates, [j][J + ri] to the root.
-    std::vector<std::vector<bool>> pat(J, std::vector<bool>(J + R, false));
-    for (const auto& [j, other] : layout.entries)
-      if (other >= 0) pat[j][other] = pat[other][j] = true;
-      else pat[j][J - 1 - other] = true;
-    const auto nm = [&](int j, int col) { return name(G, j, col < J ? col : J - 1 - col); };
+    const FactorPlan::Block& b = plan.blocks[g];
+    const std::vector<int>& first = b.lanes[0];
     Statements body;  // the loop's statements, emitted after its outputs are declared
-    OpCount lane_ops;
-    int lane_l = 0, lane_fill = 0;
-    for (size_t e = 0; e < layout.entries.size(); ++e)
-      body.add("var", "a_" + name(G, layout.entries[e].first, layout.entries[e].second), "=", array(G, "block", static_cast<int>(e), "lane"));
-    l_lane[g].assign(J, std::vector<bool>(J + R, false));
-    std::map<std::pair<int, int>, std::vector<std::string>> schur;
-    for (int row = J - 1; row >= 0; --row) {
-      if (!pat[row][row]) throw std::logic_error("M has a structural zero on its diagonal");
-      const std::string K = str(b.lanes[0][row]);
-      body.add("const", "inv_d_" + K, "=", syntax.constant(1) + "/a_" + nm(row, row));
-      kept[g].push_back("inv_d_" + K);
-      ++lane_ops.divs;
-      std::vector<int> cols;  // the row's columns before it: its lane's, then the root's
-      for (int c = 0; c < J + R; ++c)
-        if ((c < row || c >= J) && pat[row][c]) cols.push_back(c);
-      for (int c : cols) {
-        body.add("const", "l_" + nm(row, c), "=", "a_" + nm(row, c) + "*inv_d_" + K);
-        kept[g].push_back("l_" + nm(row, c));
-        l_lane[g][row][c] = true, ++lane_ops.muls, ++lane_l;
-      }
-      for (int c1 : cols)
-        for (int c2 : cols) {
-          // entry (c1, c2) with c1 after c2: in the lane (c1 < row), or the root's (c1 >= c2 >= J)
-          const bool in_lane = c1 < J;
-          if (in_lane ? !(c2 <= c1 || c2 >= J) : !(c2 >= J && c2 <= c1)) continue;
-          const std::string term = "l_" + nm(row, c1) + "*a_" + nm(row, c2);
-          ++lane_ops.muls;
-          if (!in_lane) {
-            schur[{c1 - J, c2 - J}].push_back(term);
-            continue;
-          }
-          const std::string target = "a_" + nm(c1, c2);
-          if (pat[c1][c2]) body.add("", target, "-=", term), ++lane_ops.adds;
-          else {
-            body.add("var", target, "=", "-" + term), ++lane_fill;
-            pat[c1][c2] = true;
-            if (c2 < J) pat[c2][c1] = true;
-          }
-        }
+    for (size_t e = 0; e < b.entries.size(); ++e)
+      body.add("var", "a_" + entry(b.entries[e].first, b.entries[e].second), "=", array(G, "block", e, "lane"));
+    print_steps(b.steps, syntax, body);
+    for (const FactorPlan::Step& step : b.steps) {
+      kept[g].push_back("inv_d_" + str(step.pivot));
+      for (int c : step.columns) kept[g].push_back("l_" + entry(step.pivot, c));
     }
-    for (int row = J - 1; row >= 0; --row) {
-      std::string e = array(G, "block", layout.rhs() + row, "lane");
-      for (int i = row + 1; i < J; ++i)
-        if (l_lane[g][i][row]) e += " - l_" + nm(i, row) + "*z_" + str(b.lanes[0][i]), ++lane_ops.adds, ++lane_ops.muls;
-      body.add("const", "z_" + str(b.lanes[0][row]), "=", e);
-      kept[g].push_back("z_" + str(b.lanes[0][row]));
+    for (int row = b.lane_size() - 1; row >= 0; --row) {
+      std::string e = array(G, "block", rhs_slot(G, row), "lane");
+      for (int i = row + 1; i < b.lane_size(); ++i)
+        if (plan.l[first[i]][first[row]]) e += " - l_" + entry(first[i], first[row]) + "*z_" + str(first[i]);
+      body.add("const", "z_" + str(first[row]), "=", e);
+      kept[g].push_back("z_" + str(first[row]));
     }
-    int slot = 0;
-    for (auto& [pair, terms] : schur) {
-      schur_slot[g][pair] = slot;
-      body.add("", array(G, "schur", slot++, "lane"), "=", sum(terms));
-      lane_ops.adds += static_cast<long>(terms.size()) - 1;
-    }
-    for (int ri = 0; ri < R; ++ri) {
+    for (size_t s = 0; s < b.schur.size(); ++s) {
       std::vector<std::string> terms;
-      for (int row = 0; row < J; ++row)
-        if (l_lane[g][row][J + ri]) terms.push_back("l_" + nm(row, J + ri) + "*z_" + str(b.lanes[0][row])), ++lane_ops.muls;
-      lane_ops.adds += static_cast<long>(terms.size()) - 1;
+      for (int k : b.schur[s].pivots) terms.push_back("l_" + entry(k, b.schur[s].i) + "*a_" + entry(k, b.schur[s].j));
+      body.add("", array(G, "schur", s, "lane"), "=", sum(terms));
+    }
+    for (size_t ri = 0; ri < b.root.size(); ++ri) {
+      std::vector<std::string> terms;
+      for (int row = 0; row < b.lane_size(); ++row)
+        if (plan.l[first[row]][b.root[ri]]) terms.push_back("l_" + entry(first[row], b.root[ri]) + "*z_" + str(first[row]));
       body.add("", array(G, "rhs", ri, "lane"), "=", terms.empty() ? syntax.constant(0) : sum(terms));
     }
-    for (size_t e = 0; e < kept[g].size(); ++e) body.add("", array(G, "factor", static_cast<int>(e), "lane"), "=", kept[g][e]);
+    for (size_t e = 0; e < kept[g].size(); ++e) body.add("", array(G, "factor", e, "lane"), "=", kept[g][e]);
     const std::string L = str(b.lane_count());
     // The loop's outputs (a block with no root coordinate leaves the root nothing).
-    for (const auto& [what, size] : {std::pair<std::string, size_t>{"schur", slot}, {"rhs", R}, {"factor", kept[g].size()}})
-      if (size > 0) st.raw(syntax.lanes_array(b.name + "_" + what + "[" + str(size) + "][" + L + "]"));
-    st.open("for (int lane = 0; lane < " + L + "; ++lane) {  // the blocks of " + join(b.members, ", ") +
+    for (const auto& [what, size] : {std::pair<std::string, size_t>{"schur", b.schur.size()}, {"rhs", b.root.size()},
+                                     {"factor", kept[g].size()}})
+      if (size > 0) st.raw(syntax.lanes_array(blocks[g].name + "_" + what + "[" + str(size) + "][" + L + "]"));
+    st.open("for (int lane = 0; lane < " + L + "; ++lane) {  // the blocks of " + join(blocks[g].members, ", ") +
             " side by side, written for the first");
     st.append(body);
     st.close();
-    ops.adds += lane_ops.adds * b.lane_count(), ops.muls += lane_ops.muls * b.lane_count(), ops.divs += lane_ops.divs * b.lane_count();
-    f.l_count += lane_l * b.lane_count(), f.fill += lane_fill * b.lane_count();
   }
 
   // The root's entries less the lanes' terms, then its own elimination.
   if (!blocks.empty()) st.raw("// The base's block less the lanes' terms, then its own factorization and solves");
-  const auto lanes_sum = [&](int g, const std::string& what, int slot) {
+  const auto lanes_sum = [&](int g, const std::string& what, size_t slot) {
     std::vector<std::string> terms;
-    for (int lane = 0; lane < blocks[g].lane_count(); ++lane) terms.push_back(array(g, what, slot, str(lane)));
-    ops.adds += static_cast<long>(terms.size()) - 1;
+    for (int lane = 0; lane < plan.blocks[g].lane_count(); ++lane) terms.push_back(array(g, what, slot, str(lane)));
     return terms.size() > 1 ? "(" + sum(terms) + ")" : sum(terms);
   };
   for (size_t g = 0; g < blocks.size(); ++g)
-    for (const auto& [pair, slot] : schur_slot[g]) {
-      const int r = blocks[g].root[pair.first], s = blocks[g].root[pair.second];
-      const std::string terms = lanes_sum(static_cast<int>(g), "schur", slot);
-      ++ops.adds;
-      if (nz[r][s]) st.add("", "a_" + at(r, s), "-=", terms);
-      else st.add("var", "a_" + at(r, s), "=", "-" + terms), nz[r][s] = nz[s][r] = true, ++f.fill, --ops.adds;
+    for (size_t s = 0; s < plan.blocks[g].schur.size(); ++s) {
+      const FactorPlan::SchurEntry& e = plan.blocks[g].schur[s];
+      const std::string terms = lanes_sum(static_cast<int>(g), "schur", s);
+      if (e.fill) st.add("var", "a_" + entry(e.i, e.j), "=", "-" + terms);
+      else st.add("", "a_" + entry(e.i, e.j), "-=", terms);
     }
-  std::vector<int> root;
-  for (int c = 0; c < n; ++c)
-    if (in_root(c)) root.push_back(c);
-  std::vector<std::vector<bool>> l(n, std::vector<bool>(n, false));
-  for (auto kt = root.rbegin(); kt != root.rend(); ++kt) {
-    const int k = *kt;
-    if (!nz[k][k]) throw std::logic_error("M has a structural zero on its diagonal");
-    const std::string K = str(k);
-    st.add("const", "inv_d_" + K, "=", syntax.constant(1) + "/a_" + at(k, k));
-    ++ops.divs;
-    for (int i : root)
-      if (i < k && nz[k][i]) {
-        st.add("const", "l_" + at(k, i), "=", "a_" + at(k, i) + "*inv_d_" + K);
-        l[k][i] = true, ++ops.muls, ++f.l_count;
-      }
-    for (int i : root) {
-      if (i >= k || !nz[k][i]) continue;
-      for (int j : root) {
-        if (j > i || !nz[k][j]) continue;
-        ++ops.muls;
-        if (nz[i][j]) st.add("", "a_" + at(i, j), "-=", "l_" + at(k, i) + "*a_" + at(k, j)), ++ops.adds;
-        else st.add("var", "a_" + at(i, j), "=", "-l_" + at(k, i) + "*a_" + at(k, j)), nz[i][j] = nz[j][i] = true, ++f.fill;
-      }
-    }
-  }
+  print_steps(plan.root_steps, syntax, st);
   // The solves: the root's z (the lanes' terms of its right-hand side summed), its qdd, then the
   // lanes' qdd side by side.
-  for (auto kt = root.rbegin(); kt != root.rend(); ++kt) {
+  for (auto kt = plan.root.rbegin(); kt != plan.root.rend(); ++kt) {
     const int k = *kt;
     std::string e = "tau[" + str(k) + "]";
-    if (has_h[k]) e += " - h_" + str(k), ++ops.adds;
+    if (has_h[k]) e += " - h_" + str(k);
     for (size_t g = 0; g < blocks.size(); ++g) {
-      const auto& r = blocks[g].root;
+      const auto& r = plan.blocks[g].root;
       const auto it = std::find(r.begin(), r.end(), k);
-      if (it != r.end()) e += " - " + lanes_sum(static_cast<int>(g), "rhs", static_cast<int>(it - r.begin())), ++ops.adds;
+      if (it != r.end()) e += " - " + lanes_sum(static_cast<int>(g), "rhs", it - r.begin());
     }
-    for (int i : root)
-      if (i > k && l[i][k]) e += " - l_" + at(i, k) + "*z_" + str(i), ++ops.adds, ++ops.muls;
+    for (int i : plan.root)
+      if (i > k && plan.l[i][k]) e += " - l_" + entry(i, k) + "*z_" + str(i);
     st.add("const", "z_" + str(k), "=", e);
   }
-  for (int k : root) {
+  for (int k : plan.root) {
     std::string e = "z_" + str(k) + "*inv_d_" + str(k);
-    ++ops.muls;
-    for (int i : root)
-      if (i < k && l[k][i]) e += " - l_" + at(k, i) + "*qdd[" + str(i) + "]", ++ops.adds, ++ops.muls;
+    for (int i : plan.root)
+      if (i < k && plan.l[k][i]) e += " - l_" + entry(k, i) + "*qdd[" + str(i) + "]";
     st.add("", "qdd[" + str(k) + "]", "=", e);
   }
   for (size_t g = 0; g < blocks.size(); ++g) {
     const int G = static_cast<int>(g);
-    const LaneBlock& b = blocks[g];
+    const FactorPlan::Block& b = plan.blocks[g];
+    const std::vector<int>& first = b.lanes[0];
     const std::string L = str(b.lane_count());
-    st.raw(syntax.lanes_array(b.name + "_qdd[" + str(b.lane_size()) + "][" + L + "]"));
+    st.raw(syntax.lanes_array(blocks[g].name + "_qdd[" + str(b.lane_size()) + "][" + L + "]"));
     st.open("for (int lane = 0; lane < " + L + "; ++lane) {  // the lanes' qdd from the base's");
-    for (size_t e = 0; e < kept[g].size(); ++e) st.add("const", kept[g][e], "=", array(G, "factor", static_cast<int>(e), "lane"));
-    OpCount lane_ops;
+    for (size_t e = 0; e < kept[g].size(); ++e) st.add("const", kept[g][e], "=", array(G, "factor", e, "lane"));
     for (int row = 0; row < b.lane_size(); ++row) {
-      std::string e = "z_" + str(b.lanes[0][row]) + "*inv_d_" + str(b.lanes[0][row]);
-      ++lane_ops.muls;
-      for (int ri = 0; ri < b.root_size(); ++ri)
-        if (l_lane[g][row][b.lane_size() + ri])
-          e += " - l_" + name(G, row, -1 - ri) + "*qdd[" + str(b.root[ri]) + "]", ++lane_ops.adds, ++lane_ops.muls;
+      const int k = first[row];
+      std::string e = "z_" + str(k) + "*inv_d_" + str(k);
+      for (int r : b.root)
+        if (plan.l[k][r]) e += " - l_" + entry(k, r) + "*qdd[" + str(r) + "]";
       for (int i = 0; i < row; ++i)
-        if (l_lane[g][row][i]) e += " - l_" + name(G, row, i) + "*" + array(G, "qdd", i, "lane"), ++lane_ops.adds, ++lane_ops.muls;
+        if (plan.l[k][first[i]]) e += " - l_" + entry(k, first[i]) + "*" + array(G, "qdd", i, "lane");
       st.add("", array(G, "qdd", row, "lane"), "=", e);
     }
     st.close();
-    ops.adds += lane_ops.adds * b.lane_count(), ops.muls += lane_ops.muls * b.lane_count();
-    for (const auto& lane : b.lanes)
+    for (int lane = 0; lane < b.lane_count(); ++lane)
       for (int row = 0; row < b.lane_size(); ++row)
-        st.add("", "qdd[" + str(lane[row]) + "]", "=", array(G, "qdd", row, str(lane_of[lane[row]])));
+        st.add("", "qdd[" + str(b.lanes[lane][row]) + "]", "=", array(G, "qdd", row, str(lane)));
   }
-  return f;
 }
 
 Fused fused_functions(const Model& model, const std::vector<Program>& programs, const NewtonEulerPrograms* ne,
@@ -947,13 +838,18 @@ Fused fused_functions(const Model& model, const std::vector<Program>& programs, 
     Statements st;
     OpCount ops = with_calls(full.op_count(), outlined);
     const std::vector<LaneBlock> blocks = outlined_mass ? lane_blocks(model, ne->mass, nz) : std::vector<LaneBlock>{};
-    const Factorization f = factorize(model, full, printer, syntax, nz, has_h, blocks, first_call_input, st, ops);
+    std::vector<Lanes> lanes;
+    for (const LaneBlock& b : blocks) lanes.push_back(b.lanes);
+    const FactorPlan plan = plan_factorization(nz, has_h, lanes);
+    print_factorization(plan, blocks, full, printer, syntax, has_h, first_call_input, st);
+    ops += plan.factorization;
+    ops += plan.solves;
     add("forward_dynamics",
         "qdd solving M(q) qdd = tau - h, " + h_doc + ": M = L^T D L unrolled over M's structural nonzeros (" +
             (blocks.empty() ? "" : "the repeated subtrees' blocks first, side by side, then ") +
             "the last coordinate eliminated first, as MuJoCo's mj_factorM), then two triangular solves",
         {"q", "qd", "tau"}, {"qdd"}, body, st, ops,
-        std::to_string(f.l_count) + " off-diagonal factor entries, " + std::to_string(f.fill) + " fill-in" +
+        std::to_string(plan.l_count()) + " off-diagonal factor entries, " + std::to_string(plan.fill.size()) + " fill-in" +
             calls_text(calls) + blocks_text(blocks));
   }
   return result;

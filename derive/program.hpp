@@ -36,6 +36,10 @@ struct ProgramOutput {
 struct OpCount {
   long adds = 0, muls = 0, divs = 0, other = 0;
   long total() const { return adds + muls + divs + other; }
+  OpCount& operator+=(const OpCount& o) {
+    adds += o.adds, muls += o.muls, divs += o.divs, other += o.other;
+    return *this;
+  }
 };
 
 class Program {
