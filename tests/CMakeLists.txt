@@ -58,6 +58,7 @@ ttgen_test(test_generated)
 ttgen_test(test_fast_math)  # the headers' sin_cos under -ffast-math
 target_compile_options(test_fast_math PRIVATE -ffast-math)
 ttgen_test(test_estimator)  # the sensor models and the state estimator
+ttgen_test(test_payload)  # experiments/payload.hpp against the derivation (tests/models/payload.yaml)
 
 # Command-line contract: bad input fails clearly and writes nothing; generated/ is current.
 add_test(NAME bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.sh $<TARGET_FILE:ttgen> ${CMAKE_SOURCE_DIR})
