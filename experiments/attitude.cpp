@@ -206,12 +206,35 @@ Experiment make_experiment(const std::string& name, bool shortened, bool free_ba
   return e;
 }
 
+// The RMS of x's content above fc: x less its zero-phase low-pass (a second-order Butterworth run
+// forward and backward, each pass started at rest at its first sample), sampled at fs.
+double rms_above(const std::vector<double>& x, double fs, double fc) {
+  if (x.size() < 2) return 0.0;
+  const double K = std::tan(kPi * fc / fs), norm = 1.0 / (1.0 + std::sqrt(2.0) * K + K * K);
+  const double b0 = K * K * norm, b1 = 2.0 * b0, a1 = 2.0 * (K * K - 1.0) * norm,
+               a2 = (1.0 - std::sqrt(2.0) * K + K * K) * norm;
+  std::vector<double> y = x;
+  const auto pass = [&](auto begin, auto end) {
+    double x1 = *begin, x2 = *begin, y1 = *begin, y2 = *begin;
+    for (auto it = begin; it != end; ++it) {
+      const double in = *it, out = b0 * in + b1 * x1 + b0 * x2 - a1 * y1 - a2 * y2;
+      x2 = x1, x1 = in, y2 = y1, y1 = out;
+      *it = out;
+    }
+  };
+  pass(y.begin(), y.end());
+  pass(y.rbegin(), y.rend());
+  double sq = 0;
+  for (size_t k = 0; k < x.size(); ++k) sq += (x[k] - y[k]) * (x[k] - y[k]);
+  return std::sqrt(sq / static_cast<double>(x.size()));
+}
+
 template <int N>
 MetricsN<N> compute_metrics(const std::vector<SampleN<N>>& log, const Copter& c, double controller_hz) {
   const int base = base_size(c), rot = base - 3;
   const auto arm_angle = [base](int i) { return i >= base && (i - base) % 3 != 2; };
   MetricsN<N> m{};
-  double sq = 0, rough = 0;
+  double sq = 0, rough = 0, position_sq = 0;
   long rough_n = 0;
   const double dt = 1.0 / controller_hz;
   for (size_t k = 0; k < log.size(); ++k) {
@@ -219,6 +242,7 @@ MetricsN<N> compute_metrics(const std::vector<SampleN<N>>& log, const Copter& c,
     double position = 0;
     for (int i = 0; i < rot; ++i) position += (s.q[i] - s.ref[i]) * (s.q[i] - s.ref[i]);
     m.max_position_error = std::max(m.max_position_error, std::sqrt(position));
+    position_sq += position;
     if (rot > 0) m.max_z_error = std::max(m.max_z_error, std::abs(s.q[2] - s.ref[2]));
     for (int i = rot; i < base; ++i) {
       const double e = std::abs(s.q[i] - s.ref[i]);
@@ -238,6 +262,13 @@ MetricsN<N> compute_metrics(const std::vector<SampleN<N>>& log, const Copter& c,
     }
   }
   m.rms_attitude_error = std::sqrt(sq / (3.0 * static_cast<double>(std::max<size_t>(1, log.size()))));
+  m.rms_position_error = std::sqrt(position_sq / static_cast<double>(std::max<size_t>(1, log.size())));
+  std::vector<double> tau(log.size());
+  for (int i = base; i < N; ++i) {
+    for (size_t k = 0; k < log.size(); ++k) tau[k] = log[k].tau_cmd[i];
+    const double limit = c.torque_limit[static_cast<size_t>(i)];
+    m.torque_chatter[i] = std::isfinite(limit) ? rms_above(tau, controller_hz, kChatterHz) / limit : NAN;
+  }
   m.setpoint_roughness = std::sqrt(rough / static_cast<double>(std::max<long>(1, rough_n)));
   return m;
 }

@@ -19,6 +19,8 @@
 #include "closed_loop.hpp"
 #include "model.hpp"
 #include "position_gains.hpp"
+#include "sensors.hpp"
+#include "actuators.hpp"
 #include "experiment.hpp"
 #include "twist_tilt_full_thesis_cad.hpp"
 #include "twist_tilt_full_thesis_ideal.hpp"
@@ -132,6 +134,12 @@ struct Options {
   // A hover at the reference's start before t = 0, not logged (s): the Monte Carlo runs' copters,
   // whose weight and thrust differ from the controller's model, start trimmed by the integrators.
   double settle_s = 0;
+  // The realistic profile: the controller reads the state estimator's q and qd, fed by the
+  // sensors (sensors.hpp; seeded by noise_seed), instead of the true state; its torques reach the
+  // joints one period late through the motors' drives (actuators.hpp).
+  bool realistic = false;
+  SensorSpec sensors{};
+  ActuatorSpec actuators{};
 };
 
 template <int N>
@@ -145,15 +153,23 @@ struct SampleN {
   double wrench[6];
 };
 
+constexpr double kChatterHz = 50.0;
+// The RMS of x's content above fc (Hz), x sampled at fs (Hz): x less its zero-phase low-pass.
+double rms_above(const std::vector<double>& x, double fs, double fc);
+
 template <int N>
 struct MetricsN {
   double max_attitude_error = 0;  // rad: max over time of max(|psi err|, |theta err|, |phi err|)
   double rms_attitude_error = 0;  // rad: RMS over time and the three angles
   double max_arm_error = 0;       // rad: max over time and arms of |alpha - alpha_d|, |beta - beta_d|
   double max_position_error = 0;  // m: max over time of |p - p_d| (free copter)
+  double rms_position_error = 0;  // m: RMS over time of |p - p_d| (free copter)
   double max_z_error = 0;         // m: max over time of |z - z_d| (free copter)
   double peak_torque[N] = {}, peak_torque_applied[N] = {}, saturated_s[N] = {};
   double setpoint_roughness = 0;  // rad/s^2: RMS of the set-points' second difference / dt^2
+  // Per motor: the RMS of its commanded torque's content above kChatterHz, over its limit (NaN
+  // where it has none): what a drive would have to follow beyond any servo's bandwidth.
+  double torque_chatter[N] = {};
   bool finite = true, in_envelope = true;
   bool bounded() const { return finite && in_envelope; }
 };
@@ -230,6 +246,9 @@ typename Controller<Gen, Arms>::Config controller_config(const Copter& c, rt::At
 // starts the experiment trimmed to its own weight and thrust coefficient (docs/CONTROL.md: without
 // it the worst error is the mistrimmed start's fall, not the maneuver's).
 constexpr double kMonteCarloSettleS = 10.0;
+// The realistic profile's hover before t = 0 (unlogged): the estimator's biases settle from their
+// priors (the gyro's within ~1 s, docs/ESTIMATION.md).
+constexpr double kRealisticSettleS = 3.0;
 
 // Monte Carlo run `seed`'s plant (--monte-carlo, --seed): each of `values` whose `scaled` is true
 // multiplied by its own factor from U[1 - perturb, 1 + perturb], drawn in order from
@@ -268,6 +287,62 @@ constexpr double kPositionEnvelope = 1.0;
 template <int N>
 MetricsN<N> compute_metrics(const std::vector<SampleN<N>>& log, const Copter& c, double controller_hz);
 
+// What the controller reads each period: the true state (perfect sensing), the true state with
+// SensorNoise added (--noise), or the state estimator's estimate from the sensors (realistic).
+template <int N, int Arms>
+class Measurement {
+ public:
+  using L = Layout<N, Arms>;
+  using V = VecN<N>;
+  Measurement(const Options& o, const V& q0, const V& qd0) : o_(o), sensors_(o.sensors, o.noise_seed), rng_(o.noise_seed) {
+    if (!o.realistic) return;
+    if (std::abs(o.sensors.rate_hz - o.controller_hz) > 1e-9)
+      throw std::invalid_argument("the realistic profile samples its sensors at the controller's rate");
+    estimator_.configure(estimator_config(o.sensors));
+    // The copter starts at rest on its stand, at a surveyed pose: the estimator's first fix.
+    const double zero[3] = {};
+    auto r = sensors_.measure(0.0, q0.data(), qd0.data(), zero);
+    r.fix = true;
+    r.fix_age = 0;
+    for (int k = 0; k < L::kRot; ++k) r.fix_p_N[k] = q0(k);
+    runtime::rotation::from_euler(q0(L::kRot), q0(L::kRot + 1), q0(L::kRot + 2), r.fix_q_NB);
+    estimator_.initialize(r);
+    qd_last_ = qd0;
+  }
+
+  // Period `tick` (0, 1, ...: the sensors' clock, settling included) of the true state.
+  void read(long tick, const V& q, const V& qd) {
+    q_ = q;
+    qd_ = qd;
+    if (o_.realistic) {
+      // The accelerometer's truth: the base's acceleration over the last period.
+      double qdd_base[6] = {};
+      for (int k = 0; k < L::kRot; ++k) qdd_base[k] = (qd(k) - qd_last_(k)) * o_.controller_hz;
+      qd_last_ = qd;
+      estimator_.step(sensors_.measure(static_cast<double>(tick + 1) / o_.controller_hz, q.data(), qd.data(), qdd_base));
+      estimator_.estimate(q_.data(), qd_.data());
+      return;
+    }
+    if (!o_.noise) return;
+    for (int i = 0; i < N; ++i) {
+      const bool position = i < L::kRot, base = i < L::kBase, arm = L::arm_angle(i);
+      const SensorNoise& n = o_.sensor;
+      if (position || base || arm) q_(i) += unit_(rng_) * (position ? n.position : base ? n.angle : n.arm_angle);
+      qd_(i) += unit_(rng_) * (position ? n.velocity : base || arm ? n.rate : n.propeller_speed);
+    }
+  }
+  const V& q() const { return q_; }
+  const V& qd() const { return qd_; }
+
+ private:
+  const Options& o_;
+  Sensors<L::kBase, Arms> sensors_;
+  runtime::StateEstimator<L::kBase, Arms> estimator_;
+  std::mt19937 rng_;
+  std::normal_distribution<double> unit_{0.0, 1.0};
+  V q_, qd_, qd_last_;
+};
+
 template <class Plant, class Gen, int Arms>
 ResultN<Gen::kSize> simulate(const Plant& plant, Controller<Gen, Arms>& controller, const Experiment& e, const Copter& c,
                              const Options& o) {
@@ -276,33 +351,31 @@ ResultN<Gen::kSize> simulate(const Plant& plant, Controller<Gen, Arms>& controll
   using V = VecN<N>;
   const LoopRates rates{o.plant_hz, o.controller_hz};
   const long samples = std::lround(e.duration * o.controller_hz);
+  const long first = -std::lround(o.settle_s * o.controller_hz);
   ResultN<N> res;
   res.log.reserve(static_cast<size_t>(samples + 1));
   V q, qd;
   initial_state<N>(c, q, qd);
   typename Controller<Gen, Arms>::Output out{};
-  std::mt19937 rng(o.noise_seed);
-  std::normal_distribution<double> unit(0.0, 1.0);
-  V q_meas, qd_meas;
-  // What the controller measures: the state, with SensorNoise added under --noise.
-  const auto measure = [&](const V& q, const V& qd) {
-    q_meas = q;
-    qd_meas = qd;
-    if (!o.noise) return;
-    for (int i = 0; i < N; ++i) {
-      const bool position = i < L::kRot, base = i < L::kBase, arm = L::arm_angle(i);
-      const SensorNoise& n = o.sensor;
-      if (position || base || arm) q_meas(i) += unit(rng) * (position ? n.position : base ? n.angle : n.arm_angle);
-      qd_meas(i) += unit(rng) * (position ? n.velocity : base || arm ? n.rate : n.propeller_speed);
-    }
-  };
+  Measurement<N, Arms> measured(o, q, qd);
+  // The torques held over the coming period: this period's command, or (realistic) the last one's.
+  const int delay = o.realistic ? std::max(0, o.actuators.delay_periods) : 0;
+  std::vector<V> pending(static_cast<size_t>(delay), V::Zero());
+  std::vector<bool> servo(N), motor(N);
+  for (int i = 0; i < N; ++i) servo[i] = L::arm_angle(i), motor[i] = i >= L::kBase;
+  const ActuatedPlant<Plant> drives(plant, o.actuators, servo, motor, c.torque_limit);
   // The envelope: attitude and arm errors below kEnvelope, position error below kPositionEnvelope.
   const auto sample = [&](long k, double t, const V& q, const V& qd, V& tau) {
     const auto ref = e.at<typename Controller<Gen, Arms>::BaseReference>(t);
-    measure(q, qd);
-    controller.compute(ref, q_meas.data(), qd_meas.data(), out);
+    measured.read(k - first, q, qd);
+    controller.compute(ref, measured.q().data(), measured.qd().data(), out);
     tau.setZero();  // the motors' torques (arm rows); the base has no actuator
     for (int i = L::kBase; i < N; ++i) tau(i) = clip(out.tau[i], c.torque_limit[static_cast<size_t>(i)], o.saturate);
+    if (delay > 0) {
+      pending.push_back(tau);
+      tau = pending.front();
+      pending.erase(pending.begin());
+    }
     if (k < 0) return true;  // settling: applied, not logged
     SampleN<N> s{};
     s.t = t;
@@ -321,7 +394,7 @@ ResultN<Gen::kSize> simulate(const Plant& plant, Controller<Gen, Arms>& controll
       s.qd_d[i] = out.qd_d[i];
       s.tau_cmd[i] = out.tau[i];
       if (L::arm_angle(i)) inside = inside && std::abs(q(i) - out.q_d[i]) < kEnvelope;
-      s.tau[i] = tau(i);
+      s.tau[i] = o.realistic ? drives.applied()[static_cast<size_t>(i)] : tau(i);
     }
     for (int i = 0; i < 6; ++i) s.wrench[i] = out.wrench[i];
     res.log.push_back(s);
@@ -330,7 +403,8 @@ ResultN<Gen::kSize> simulate(const Plant& plant, Controller<Gen, Arms>& controll
     res.metrics.in_envelope = res.metrics.finite && inside;
     return res.metrics.in_envelope;
   };
-  run_closed_loop(plant, q, qd, rates, -std::lround(o.settle_s * o.controller_hz), samples, sample);
+  if (o.realistic) run_closed_loop(drives, q, qd, rates, first, samples, sample);
+  else run_closed_loop(plant, q, qd, rates, first, samples, sample);
   const bool finite = res.metrics.finite, inside = res.metrics.in_envelope;
   res.metrics = compute_metrics<N>(res.log, c, o.controller_hz);
   res.metrics.finite = finite;

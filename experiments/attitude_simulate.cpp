@@ -202,7 +202,7 @@ std::vector<MonteCarloRun> monte_carlo(const Experiment& e, const Copter& c, con
       controller.configure(cfg);
       Options oi = o;
       oi.noise_seed = s;
-      oi.settle_s = kMonteCarloSettleS;
+      oi.settle_s = std::max(o.settle_s, kMonteCarloSettleS);
       const ResultN<N> r = simulate(plant, controller, e, c, oi);
       out[static_cast<size_t>(i)] = {s, r.metrics.bounded(), r.simulated_s, r.metrics.max_position_error,
                                      r.metrics.max_z_error, r.metrics.max_attitude_error, factors};
@@ -272,6 +272,8 @@ int run_copter(const SimulateFlags& f, const Model& model, const Copter& c, rt::
   const std::string plant = f.plant == "mujoco" ? "mujoco" : "exact-" + model.parameter_set.name;
   o.noise = f.noise;
   o.noise_seed = f.seed;
+  o.realistic = f.profile == "realistic";
+  if (o.realistic) o.settle_s = kRealisticSettleS;
   const auto t0 = std::chrono::steady_clock::now();
   Gen control;
   control.eq = eqs.control;
@@ -308,7 +310,7 @@ int run_copter(const SimulateFlags& f, const Model& model, const Copter& c, rt::
                            (f.controller_params == "ideal" ? "" : "_controller-" + f.controller_params) +
                            (f.controller_rules == "thesis" ? "" : "_rules-" + f.controller_rules) +
                            (f.allocation == "thesis" ? "" : "_allocation-" + f.allocation) +
-                           (f.noise ? "_noise" : "");
+                           (f.noise ? "_noise" : "") + (o.realistic ? "_realistic" : "");
   progress::stage("writing the CSV");
   write_csv<N, Arms>(out.staged(stem + ".csv"), r);
   std::vector<std::string> mc_files;
@@ -325,7 +327,7 @@ int run_copter(const SimulateFlags& f, const Model& model, const Copter& c, rt::
   const std::string what = f.model + " (" + model.variant + ", " + std::to_string(Arms) + " arms), reference " +
                            f.reference + ", controller " + f.controller_rules + "/" + f.controller_params +
                            (f.allocation == "thesis" ? "" : ", allocation " + f.allocation) + ", plant " + plant +
-                           (f.noise ? ", sensor noise" : "");
+                           (f.noise ? ", sensor noise" : "") + (o.realistic ? ", realistic profile" : "");
   progress::stage("plotting (gnuplot)");
   std::vector<std::string> pngs = plot(out.staging(), stem, e, what, c, free_base, peak_over_limit);
   progress::stop();
@@ -342,11 +344,14 @@ int run_copter(const SimulateFlags& f, const Model& model, const Copter& c, rt::
               model.variant.c_str());
   std::printf("controller model: %s rules, %s parameters (%s, compiled at run time)\n", f.controller_rules.c_str(),
               f.controller_params.c_str(), eqs.control->name.c_str());
-  std::printf("plant      %s, %g Hz (RK4), controller %g Hz, zero-order hold, torques clipped at the file's limits\n",
+  std::printf("plant      %s, %g Hz (RK4), controller %g Hz, zero-order hold, torques clipped at the file's limits%s\n",
               plant == "mujoco" ? ("MuJoCo on the MJCF of the model, " + model.parameter_set.name).c_str()
                                 : ("exact/" + model.parameter_set.name + " " + std::to_string(N) + "-DOF, " +
                                    std::to_string(Arms) + " arms (" + eqs.exact->name + ", compiled at run time)").c_str(),
-              o.plant_hz, o.controller_hz);
+              o.plant_hz, o.controller_hz,
+              o.realistic ? "\nprofile    realistic: the estimator's state from the IMU, motion capture, encoders and ESCs; "
+                            "the torques one period late through the motors' drives; a hover before t = 0"
+                          : "");
   std::printf("equations  %s\n", compile_s > 0 ? ("compiled now in " + std::to_string(compile_s).substr(0, 4) + " s").c_str()
                                                  : "from the cache");
   std::printf("reference  %s; %g of %g s simulated in %.1f s\n",
@@ -362,15 +367,18 @@ int run_copter(const SimulateFlags& f, const Model& model, const Copter& c, rt::
   if (free_base) {
     std::printf("max position error        %8.4f m\n", m.max_position_error);
     std::printf("max z error               %8.4f m\n", m.max_z_error);
+    std::printf("RMS position error        %8.4f m\n", m.rms_position_error);
   }
   std::printf("max attitude error        %8.3f deg\n", m.max_attitude_error / kDeg);
   std::printf("RMS attitude error        %8.3f deg\n", m.rms_attitude_error / kDeg);
   std::printf("max arm error (vs IK)     %8.3f deg\n", m.max_arm_error / kDeg);
   std::printf("set-point roughness       %8.3f deg/s^2\n", m.setpoint_roughness / kDeg);
-  std::printf("%-10s %12s %12s %12s %12s\n", "joint", "peak (N m)", "applied", "limit", "saturated s");
+  std::printf("%-10s %12s %12s %12s %12s %12s\n", "joint", "peak (N m)", "applied", "limit", "saturated s", "chatter");
   for (int i = L::kBase; i < N; ++i)
-    std::printf("%-10s %12.4f %12.4f %12.4f %12.3f\n", c.coordinates[static_cast<size_t>(i)].c_str(), m.peak_torque[i],
-                m.peak_torque_applied[i], c.torque_limit[static_cast<size_t>(i)], m.saturated_s[i]);
+    std::printf("%-10s %12.4f %12.4f %12.4f %12.3f %11.2f%%\n", c.coordinates[static_cast<size_t>(i)].c_str(),
+                m.peak_torque[i], m.peak_torque_applied[i], c.torque_limit[static_cast<size_t>(i)], m.saturated_s[i],
+                100.0 * m.torque_chatter[i]);
+  std::printf("(chatter: the RMS of the commanded torque above %g Hz, of the limit)\n", kChatterHz);
   std::printf("bounded                   %s\n", m.bounded() ? "yes" : "NO");
   int bounded_runs = 0;
   MonteCarloRun worst;
@@ -382,8 +390,8 @@ int run_copter(const SimulateFlags& f, const Model& model, const Copter& c, rt::
   }
   if (!mc.empty()) {
     std::printf("\nMonte Carlo: %zu runs, parameters scaled by U[%g, %g] (seeds %u-%zu), each after a %g s hover%s\n",
-                mc.size(), 1 - f.perturb, 1 + f.perturb, f.seed, f.seed + mc.size() - 1, kMonteCarloSettleS,
-                f.noise ? ", sensor noise" : "");
+                mc.size(), 1 - f.perturb, 1 + f.perturb, f.seed, f.seed + mc.size() - 1,
+                std::max(o.settle_s, kMonteCarloSettleS), f.noise ? ", sensor noise" : o.realistic ? ", realistic profile" : "");
     std::printf("bounded runs              %d of %zu\n", bounded_runs, mc.size());
     std::printf("worst position error      %8.4f m\n", worst.max_position_error);
     std::printf("worst z error             %8.4f m\n", worst.max_z_error);
@@ -402,12 +410,14 @@ int run_copter(const SimulateFlags& f, const Model& model, const Copter& c, rt::
                     {"plant", plant}, {"reference", f.reference}, {"model", f.model},
                     {"params", model.parameter_set.name}, {"arms", Arms},
                     {"controller_params", f.controller_params},
-                    {"controller_rules", f.controller_rules}, {"allocation", f.allocation}, {"integrator", "rk4"},
+                    {"controller_rules", f.controller_rules}, {"allocation", f.allocation}, {"profile", f.profile},
+                    {"integrator", "rk4"},
                     {"plant_rate_hz", o.plant_hz}, {"controller_rate_hz", o.controller_hz},
                     {"duration_s", e.duration}, {"simulated_s", r.simulated_s}};
   if (free_base) {
     j["max_position_error_m"] = finite(m.max_position_error);
     j["max_z_error_m"] = finite(m.max_z_error);
+    j["rms_position_error_m"] = finite(m.rms_position_error);
   }
   j.update(ordered_json{{"max_attitude_error_deg", finite(m.max_attitude_error / kDeg)},
                         {"rms_attitude_error_deg", finite(m.rms_attitude_error / kDeg)},
@@ -417,12 +427,14 @@ int run_copter(const SimulateFlags& f, const Model& model, const Copter& c, rt::
                         {"peak_torque", per_joint(m.peak_torque)},
                         {"peak_torque_applied", per_joint(m.peak_torque_applied)},
                         {"torque_limit", per_joint(c.torque_limit.data())},
-                        {"saturated_s", per_joint(m.saturated_s)}, {"bounded", m.bounded()},
+                        {"saturated_s", per_joint(m.saturated_s)},
+                        {"torque_chatter", per_joint(m.torque_chatter)}, {"chatter_above_hz", kChatterHz},
+                        {"bounded", m.bounded()},
                         {"wall_s", wall}, {"compile_s", compile_s}, {"setup_s", eqs.setup_s}, {"csv", csv}, {"png", pngs}});
   if (f.noise) j["sensor_noise"] = true;
   if (!mc.empty())
     j["monte_carlo"] = {{"runs", mc.size()}, {"bounded_runs", bounded_runs}, {"perturb", f.perturb}, {"seed", f.seed},
-                        {"noise", f.noise}, {"settle_s", kMonteCarloSettleS},
+                        {"noise", f.noise}, {"settle_s", std::max(o.settle_s, kMonteCarloSettleS)},
                         {"worst", {{"max_position_error_m", finite(worst.max_position_error)},
                                    {"max_z_error_m", finite(worst.max_z_error)},
                                    {"max_attitude_error_deg", finite(worst.max_attitude_error / kDeg)}}},
@@ -457,6 +469,11 @@ int run_cli(const SimulateFlags& f) {
   require_member("--reference", f.reference, {"thesis", "full", "printed"});
   require_member("--controller-rules", f.controller_rules, {"thesis", "thesis-ch3", "exact"});
   require_member("--allocation", f.allocation, {"thesis", "robust"});
+  require_member("--profile", f.profile, {"ideal", "realistic"});
+  if (f.profile == "realistic" && f.noise)
+    throw InputError("--noise: the realistic profile has its own sensors (docs/CONTROL.md); drop --noise");
+  if (f.profile == "realistic" && f.controller_hz != 1000.0)
+    throw InputError("--controller-hz: the realistic profile's sensors run at 1000 Hz, the controller's rate");
   const rt::ArmIk ik = f.allocation == "robust" ? rt::ArmIk::Robust : rt::ArmIk::Atan;
   require_plant_params(f);
   loop_rates(f);

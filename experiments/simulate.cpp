@@ -316,6 +316,9 @@ int run(const Flags& f) {
   require_member("--controller", f.controller, {"siso", "mimo"});
   require_member("--plant", f.plant, {"exact", "exact-cad", "simplified"});
   require_member("--reference", f.reference, {"thesis", "full"});
+  if (f.profile != "ideal")
+    throw InputError("--profile: '" + f.profile + "': the one-arm experiments fly the ideal profile only (the realistic "
+                     "one's estimator is the spherical and free copters')");
   require_plant_params(f);
   loop_rates(f);
   OutputDir out(f.out);  // checked before the run; filled only if it succeeds
@@ -422,6 +425,11 @@ Command add_simulate_command(CLI::App& app) {
   cmd->add_flag("--noise", f->noise,
                 "--variant spherical|full: white sensor noise on what the controller measures (attitude.hpp's "
                 "SensorNoise)");
+  cmd->add_option("--profile", f->profile,
+                  "--variant spherical|full: ideal (the controller reads the true state, its torques act at once) | "
+                  "realistic (a state estimator on an IMU, motion capture, encoders and ESC telemetry; the motors' "
+                  "drives and one period of delay; docs/CONTROL.md)")
+      ->capture_default_str();
   cmd->add_option("--controller-hz", f->controller_hz, "controller rate (zero-order hold)")->capture_default_str();
   return {cmd, [f] {
             try {

@@ -20,6 +20,7 @@ struct SimulateFlags {
   double perturb = 0.2;  // their relative spread
   unsigned seed = 1;     // run i's seed is seed + i
   bool noise = false;    // sensor noise (attitude.hpp's SensorNoise)
+  std::string profile = "ideal";  // ideal | realistic (attitude.hpp's Options::realistic)
 };
 
 // An InputError naming the flag unless value is one of allowed.

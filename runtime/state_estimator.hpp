@@ -147,7 +147,9 @@ struct EstimatorConfig {
   T initial_accel_bias_sigma = T(0.2);    // m/s^2 (20 mg)
   // The arms' alpha-beta trackers: the bandwidth trades the encoders' quantization noise on the
   // rate (~bandwidth^1.5) against its lag in an acceleration a (~1.4 a / bandwidth).
-  T joint_bandwidth = T(60);            // rad/s
+  // 120 rad/s: the arms' computed-torque laws cancel the propellers' gyroscopic coupling with these
+  // rates, and at 60 rad/s the tracker's lag left the free copter's arms unstable in closed loop.
+  T joint_bandwidth = T(120);           // rad/s
   T propeller_time_constant = T(0.005);  // s, of the ESC speed's low-pass
 };
 
