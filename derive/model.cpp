@@ -1,4 +1,4 @@
-// Loading and validating a model file (format: models/twist_tilt.yaml, documented there).
+// Loading and validating a model file (format: docs/MODEL_FORMAT.md).
 #include "model.hpp"
 
 #include <openssl/evp.h>
@@ -29,16 +29,20 @@ struct Context {
   }
 };
 
+// "a, b, c"
+template <typename Names>
+std::string joined(const Names& names) {
+  std::string list;
+  for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+  return list;
+}
+
 void check_keys(const Context& ctx, const YAML::Node& node, const std::string& key,
                 const std::set<std::string>& allowed) {
   if (!node.IsMap()) ctx.fail(key, "expected a mapping");
   for (const auto& kv : node) {
     const std::string k = kv.first.Scalar();  // check_tree made every key a scalar
-    if (!allowed.count(k)) {
-      std::string list;
-      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-      ctx.fail(key + "." + k, "unknown key (expected one of: " + list + ")");
-    }
+    if (!allowed.count(k)) ctx.fail(key + "." + k, "unknown key (expected one of: " + joined(allowed) + ")");
   }
 }
 
@@ -352,50 +356,6 @@ std::string read_file(const std::string& path) {
   return os.str();
 }
 
-// Gathers the parameter names used anywhere in the file's expressions and the sets' values.
-std::map<std::string, std::map<std::string, double>> read_parameter_sets(const Context& ctx,
-                                                                           const YAML::Node& root) {
-  const YAML::Node sets = require(ctx, root, "", "parameter_sets");
-  if (!sets.IsMap() || sets.size() == 0) ctx.fail("parameter_sets", "expected a mapping of named sets");
-  std::map<std::string, std::map<std::string, double>> raw;
-  std::map<std::string, std::string> inherit;
-  for (const auto& kv : sets) {
-    const std::string set = kv.first.Scalar();
-    if (!kv.second.IsMap()) ctx.fail("parameter_sets." + set, "expected a mapping name: value");
-    for (const auto& p : kv.second) {
-      const std::string name = p.first.Scalar();
-      const std::string key = "parameter_sets." + set + "." + name;
-      if (name == "inherit") {
-        inherit[set] = str(ctx, p.second, key);
-        continue;
-      }
-      require_identifier(ctx, key, name, " as parameter name");
-      const double v = number(ctx, p.second, key, "a finite number");
-      // The emitted code compiles for float too: a value beyond its range would be inf there.
-      if (std::abs(v) > std::numeric_limits<float>::max())
-        ctx.fail(key, "expected a number within the range of float (the generated code's smallest scalar), got '" +
-                          p.second.Scalar() + "'");
-      raw[set][name] = v;
-    }
-  }
-  // Resolve inheritance (a set overrides what it inherits).
-  std::map<std::string, std::map<std::string, double>> resolved;
-  std::function<std::map<std::string, double>(const std::string&, int)> resolve =
-      [&](const std::string& set, int depth) {
-        if (depth > 8) ctx.fail("parameter_sets." + set + ".inherit", "inheritance cycle");
-        std::map<std::string, double> values;
-        if (inherit.count(set)) {
-          if (!raw.count(inherit[set]) && !inherit.count(inherit[set]))
-            ctx.fail("parameter_sets." + set + ".inherit", "unknown set '" + inherit[set] + "'");
-          values = resolve(inherit[set], depth + 1);
-        }
-        for (const auto& [k, v] : raw[set]) values[k] = v;
-        return values;
-      };
-  for (const auto& kv : sets) resolved[kv.first.Scalar()] = resolve(kv.first.Scalar(), 0);
-  return resolved;
-}
-
 void check_inertia(const Context& ctx, const std::string& key, const Mat3& I,
                    const GiNaC::exmap& values) {
   Eigen::Matrix3d m;
@@ -459,19 +419,202 @@ std::vector<double> check_expression(const Context& ctx, const std::string& key,
   return values;
 }
 
+// The text in, its document out: YAML parsed, every key a unique scalar, the top-level and
+// `defaults` keys known.
+YAML::Node read_document(const Context& ctx, const std::string& text) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(ctx.file + ": malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  if (!root.IsMap()) ctx.fail("(top level)", "expected a mapping");
+  long budget = 100000;
+  check_tree(ctx, root, "", budget);
+  check_keys(ctx, root, "(top level)",
+             {"name", "gravity", "base_body", "bodies", "templates", "instances", "variants",
+              "parameter_sets", "defaults"});
+  if (const YAML::Node defaults = root["defaults"]) check_keys(ctx, defaults, "defaults", {"variant", "params"});
+  return root;
+}
+
+// The document in, the model's name out.
+std::string model_name(const Context& ctx, const YAML::Node& root) {
+  const std::string name = str(ctx, require(ctx, root, "", "name"), "name");
+  require_identifier(ctx, "name", name, "");
+  return name;
+}
+
+// The names declared and the one requested (empty: the file's `defaults`, else the first declared)
+// in, the chosen name out. `option` is both the command-line flag and the `defaults` key.
+std::string chosen_name(const Context& ctx, const YAML::Node& root, const std::string& option, const std::string& what,
+                        const std::vector<std::string>& declared, const std::string& requested) {
+  const auto is_declared = [&](const std::string& n) {
+    return std::find(declared.begin(), declared.end(), n) != declared.end();
+  };
+  std::string name = requested;
+  const YAML::Node defaults = root["defaults"];
+  if (name.empty() && defaults && defaults[option]) {
+    const std::string key = "defaults." + option;
+    if (!defaults[option].IsScalar()) ctx.fail(key, "expected a name");
+    name = defaults[option].Scalar();
+    if (!is_declared(name)) ctx.fail(key, "'" + name + "' is not declared in the file");
+  } else if (name.empty()) {
+    name = declared.front();
+  }
+  if (!is_declared(name))
+    throw InputError(ctx.file + ": " + what + " '" + name + "' is not defined (--" + option +
+                     " expects one of: " + joined(declared) + ")");
+  return name;
+}
+
+// The document in, every set's values out, each with what it inherits (a set overrides those).
+std::map<std::string, std::map<std::string, double>> read_parameter_sets(const Context& ctx,
+                                                                           const YAML::Node& root) {
+  const YAML::Node sets = require(ctx, root, "", "parameter_sets");
+  if (!sets.IsMap() || sets.size() == 0) ctx.fail("parameter_sets", "expected a mapping of named sets");
+  std::map<std::string, std::map<std::string, double>> raw;
+  std::map<std::string, std::string> inherit;
+  for (const auto& kv : sets) {
+    const std::string set = kv.first.Scalar();
+    if (!kv.second.IsMap()) ctx.fail("parameter_sets." + set, "expected a mapping name: value");
+    for (const auto& p : kv.second) {
+      const std::string name = p.first.Scalar();
+      const std::string key = "parameter_sets." + set + "." + name;
+      if (name == "inherit") {
+        inherit[set] = str(ctx, p.second, key);
+        continue;
+      }
+      require_identifier(ctx, key, name, " as parameter name");
+      const double v = number(ctx, p.second, key, "a finite number");
+      // The emitted code compiles for float too: a value beyond its range would be inf there.
+      if (std::abs(v) > std::numeric_limits<float>::max())
+        ctx.fail(key, "expected a number within the range of float (the generated code's smallest scalar), got '" +
+                          p.second.Scalar() + "'");
+      raw[set][name] = v;
+    }
+  }
+  // Resolve inheritance (a set overrides what it inherits).
+  std::map<std::string, std::map<std::string, double>> resolved;
+  std::function<std::map<std::string, double>(const std::string&, int)> resolve =
+      [&](const std::string& set, int depth) {
+        if (depth > 8) ctx.fail("parameter_sets." + set + ".inherit", "inheritance cycle");
+        std::map<std::string, double> values;
+        if (inherit.count(set)) {
+          if (!raw.count(inherit[set]) && !inherit.count(inherit[set]))
+            ctx.fail("parameter_sets." + set + ".inherit", "unknown set '" + inherit[set] + "'");
+          values = resolve(inherit[set], depth + 1);
+        }
+        for (const auto& [k, v] : raw[set]) values[k] = v;
+        return values;
+      };
+  for (const auto& kv : sets) resolved[kv.first.Scalar()] = resolve(kv.first.Scalar(), 0);
+  return resolved;
+}
+
+// The parameters as declared: every name a set gives a value to, every set's values, the chosen set.
+struct Parameters {
+  std::map<std::string, realsymbol> symbols;
+  std::vector<std::string> order;      // first appearance in the file (deterministic output)
+  std::vector<std::string> set_names;  // declaration order; the first is the default
+  ParameterSet chosen;
+  SetValues set_values;                // every set's values as a substitution, the chosen set first
+};
+
+// The document and the requested set in, the parameters out, every set giving each a value.
+Parameters read_parameters(const Context& ctx, const YAML::Node& root, const std::string& requested_set) {
+  const auto sets = read_parameter_sets(ctx, root);
+  Parameters parameters;
+  for (const auto& kv : root["parameter_sets"]) {
+    const std::string set = kv.first.Scalar();
+    require_identifier(ctx, "parameter_sets." + set, set, " as set name");
+    parameters.set_names.push_back(set);
+  }
+  const std::string chosen = chosen_name(ctx, root, "params", "parameter set", parameters.set_names, requested_set);
+  for (const auto& kv : root["parameter_sets"])
+    for (const auto& p : kv.second) {
+      const std::string name = p.first.Scalar();
+      if (name != "inherit" && !parameters.symbols.count(name)) {
+        parameters.symbols.emplace(name, realsymbol(name));
+        parameters.order.push_back(name);
+      }
+    }
+  for (const std::string& set : parameters.set_names)
+    for (const std::string& name : parameters.order)
+      if (!sets.at(set).count(name)) ctx.fail("parameter_sets." + set + "." + name, "missing value");
+  parameters.chosen = ParameterSet{chosen, sets.at(chosen)};
+  for (const std::string& set : parameters.set_names) {
+    GiNaC::exmap values;
+    for (const auto& [name, v] : sets.at(set)) values[parameters.symbols.at(name)] = exact_decimal(v);
+    if (set == chosen) parameters.set_values.insert(parameters.set_values.begin(), {set, values});
+    else parameters.set_values.emplace_back(set, values);
+  }
+  return parameters;
+}
+
+// The file's expressions, read over the declared parameters and each checked in every parameter
+// set (check_expression); it remembers the parameters they read.
+class Expressions {
+ public:
+  Expressions(const Context& ctx, const Parameters& parameters)
+      : ctx_(ctx), parse_(ctx, parameters.symbols), set_values_(parameters.set_values) {}
+  ex expr(const YAML::Node& n, const std::string& key) const {
+    const ex e = parse_.expr(n, key);
+    check(key, e);
+    return e;
+  }
+  Vec3 vec3(const YAML::Node& n, const std::string& key) const {
+    if (!n || !n.IsSequence() || n.size() != 3) ctx_.fail(key, "expected a list of 3 entries");
+    Vec3 v;
+    for (int i = 0; i < 3; ++i) v[i] = expr(n[i], key + "[" + std::to_string(i) + "]");
+    return v;
+  }
+  // An inertia tensor: its entries are read one by one, and checked as the tensor's key.
+  Mat3 inertia(const YAML::Node& n, const std::string& key) const {
+    const Mat3 I = parse_.mat3(n, key);
+    for (const auto& row : I)
+      for (const ex& e : row) check(key, e);
+    return I;
+  }
+  // The values of an expression read, in the order of set_values().
+  std::vector<double> check(const std::string& key, const ex& e) const {
+    return check_expression(ctx_, key, e, set_values_);
+  }
+  const SetValues& set_values() const { return set_values_; }
+  const std::set<std::string>& used() const { return parse_.used(); }
+
+ private:
+  const Context& ctx_;
+  const Parser parse_;
+  const SetValues& set_values_;
+};
+
 // One body of the file as read, before a variant keeps or removes it.
 struct BodyEntry {
   Body body;
-  std::string key, parent;
+  std::string parent;  // a body's name, or world
   std::optional<Coordinate> coordinate;  // a revolute or prismatic joint's coordinate
 };
 using BodyNode = std::pair<YAML::Node, std::string>;  // a body's node, its key path for messages
+
+// Every body of the file as read, whatever a variant keeps.
+struct Bodies {
+  std::vector<BodyEntry> entries;          // file order, parents before children
+  std::map<std::string, int> index;        // body name -> entry
+  std::set<std::string> coordinate_names;  // every joint's
+  std::string base;                        // `base_body`, empty if none
+};
+
 struct VariantSpec {
   std::set<std::string> fixed;  // coordinates locked at 0
   std::vector<bool> removed;    // per body entry: removed (itself or an ancestor named in `remove`)
 };
+struct Variants {
+  std::vector<std::string> names;  // declaration order; the first is the default
+  std::map<std::string, VariantSpec> specs;
+};
 
-// Stage 1 of loading, the bodies' nodes: the plain list, then template instances appended in
+// The document in, the bodies' nodes out: the plain list, then template instances appended in
 // order, each with its key path for messages.
 std::vector<BodyNode> body_nodes_of(const Context& ctx, const YAML::Node& root) {
   std::vector<BodyNode> body_nodes;
@@ -506,61 +649,200 @@ std::vector<BodyNode> body_nodes_of(const Context& ctx, const YAML::Node& root) 
   return body_nodes;
 }
 
-// Stage 3, the variants: fixed coordinates and removed subtrees, every variant checked against the
-// bodies; names in declaration order into variant_names.
-std::map<std::string, VariantSpec> read_variants(const Context& ctx, const YAML::Node& root,
-                                                 const std::vector<BodyEntry>& entries,
-                                                 const std::map<std::string, int>& entry_index,
-                                                 const std::set<std::string>& coordinate_names, const std::string& base,
-                                                 std::vector<std::string>& variant_names) {
-    const YAML::Node variants = require(ctx, root, "", "variants");
+// A joint's `type` in, its JointType out.
+JointType joint_type(const Context& ctx, const YAML::Node& joint, const std::string& jkey) {
+  const std::string type = str(ctx, require(ctx, joint, jkey, "type"), jkey + ".type");
+  if (type == "revolute") return JointType::Revolute;
+  if (type == "prismatic") return JointType::Prismatic;
+  if (type == "fixed") return JointType::Fixed;
+  ctx.fail(jkey + ".type", "expected revolute, prismatic or fixed, got '" + type + "'");
+}
+
+// A joint's `axis` in, its unit vector out.
+std::array<double, 3> joint_axis(const Context& ctx, const YAML::Node& joint, const std::string& jkey) {
+  const YAML::Node axis = require(ctx, joint, jkey, "axis");
+  if (!axis.IsSequence() || axis.size() != 3) ctx.fail(jkey + ".axis", "expected a list of 3 numbers");
+  std::array<double, 3> a{};
+  double norm = 0;
+  for (int i = 0; i < 3; ++i) {
+    a[i] = number(ctx, axis[i], jkey + ".axis[" + std::to_string(i) + "]", "a finite number");
+    norm += a[i] * a[i];
+  }
+  // Axes along a frame axis keep the rotation exact; others must be unit vectors.
+  if (std::abs(norm - 1.0) > 1e-12) ctx.fail(jkey + ".axis", "expected a unit vector");
+  return a;
+}
+
+// A body's node with a revolute or prismatic joint in, the joint's coordinate out: a name no earlier
+// coordinate nor any parameter has, its flags, torque limit, spin and range.
+Coordinate read_coordinate(const Context& ctx, const YAML::Node& node, const std::string& key, JointType type,
+                           const Bodies& earlier, const Parameters& parameters) {
+  const YAML::Node joint = node["joint"];
+  const std::string jkey = key + ".joint";
+  const std::string cname = str(ctx, require(ctx, joint, jkey, "coordinate"), jkey + ".coordinate");
+  require_identifier(ctx, jkey + ".coordinate", cname, "");
+  if (collides_with_generated(cname))
+    ctx.fail(jkey + ".coordinate", "expected a C++ identifier not of the forms t<k>, s_*, c_*, *_dot, *_ddot, subtree<k>_*, got '" + cname + "'");
+  if (earlier.coordinate_names.count(cname) || parameters.symbols.count(cname))
+    ctx.fail(jkey + ".coordinate", "duplicate name '" + cname + "'");
+  Coordinate c;
+  c.name = cname;
+  c.type = type;
+  c.q = realsymbol(cname), c.qd = realsymbol(cname + "_dot"), c.qdd = realsymbol(cname + "_ddot");
+  c.s = realsymbol("s_" + cname), c.c = realsymbol("c_" + cname);
+  c.actuated = joint["actuated"] && flag(ctx, joint["actuated"], jkey + ".actuated");
+  c.fast = joint["fast"] && flag(ctx, joint["fast"], jkey + ".fast");
+  if (joint["torque_limit"]) {
+    c.torque_limit = str(ctx, joint["torque_limit"], jkey + ".torque_limit");
+    if (!parameters.symbols.count(c.torque_limit))
+      ctx.fail(jkey + ".torque_limit", "unknown parameter '" + c.torque_limit + "'" +
+                                           closest_name_hint(c.torque_limit, parameters.symbols));
+  }
+  if (node["spin"]) {
+    const std::string spin = str(ctx, node["spin"], key + ".spin");
+    if (spin != "1" && spin != "+1" && spin != "-1") ctx.fail(key + ".spin", "expected +1 or -1, got '" + spin + "'");
+    c.spin = spin == "-1" ? -1 : 1;
+  }
+  c.range = type == JointType::Revolute ? std::array<double, 2>{-M_PI, M_PI} : std::array<double, 2>{-1.0, 1.0};
+  if (joint["range"]) {
+    const YAML::Node r = joint["range"];
+    const std::string rkey = jkey + ".range";
+    if (!r.IsSequence() || r.size() != 2) ctx.fail(rkey, "expected [low, high]");
+    c.range = {number(ctx, r[0], rkey + "[0]", "a finite number"), number(ctx, r[1], rkey + "[1]", "a finite number")};
+    if (!(c.range[0] < c.range[1])) ctx.fail(rkey, "expected [low, high] with low < high");
+  }
+  return c;
+}
+
+// A body's `propeller` in, its coefficients out: on a revolute joint, non-negative in every set.
+Propeller read_propeller(const Context& ctx, const YAML::Node& p, const std::string& pkey, JointType joint,
+                         const Expressions& expressions) {
+  check_keys(ctx, p, pkey, {"thrust", "drag"});
+  if (joint != JointType::Revolute) ctx.fail(pkey, "a propeller needs a revolute joint");
+  const Propeller propeller{expressions.expr(require(ctx, p, pkey, "thrust"), pkey + ".thrust"),
+                            expressions.expr(require(ctx, p, pkey, "drag"), pkey + ".drag")};
+  for (const ex& k : {propeller.thrust, propeller.drag})
+    for (const double v : expressions.check(pkey, k))
+      if (v < 0) ctx.fail(pkey, "expected non-negative thrust and drag coefficients");
+  return propeller;
+}
+
+// A body's node and the bodies before it in, the body as read and checked in every set out.
+BodyEntry read_body(const Context& ctx, const YAML::Node& node, const std::string& key, const Bodies& earlier,
+                    const Parameters& parameters, const Expressions& expressions) {
+  check_keys(ctx, node, key,
+             {"name", "parent", "origin", "mount_yaw_deg", "joint", "mass", "com", "inertia", "propeller", "spin"});
+  BodyEntry entry;
+  Body& body = entry.body;
+  body.name = str(ctx, require(ctx, node, key, "name"), key + ".name");
+  require_identifier(ctx, key + ".name", body.name, "");
+  if (earlier.index.count(body.name)) ctx.fail(key + ".name", "duplicate body name '" + body.name + "'");
+  entry.parent = str(ctx, require(ctx, node, key, "parent"), key + ".parent");
+  if (entry.parent == body.name) ctx.fail(key + ".parent", "a body cannot be its own parent");
+  if (entry.parent != "world" && !earlier.index.count(entry.parent))
+    ctx.fail(key + ".parent", "unknown body '" + entry.parent + "' (parents must come before children)");
+  body.origin = node["origin"] ? expressions.vec3(node["origin"], key + ".origin") : Vec3{0, 0, 0};
+  double yaw = 0;
+  if (node["mount_yaw_deg"]) {
+    yaw = number(ctx, node["mount_yaw_deg"], key + ".mount_yaw_deg", "a finite number of degrees");
+    if (std::abs(yaw) > 360) ctx.fail(key + ".mount_yaw_deg", "expected a number of degrees in [-360, 360]");
+  }
+  body.R_parent_mount = rotation_z_degrees(yaw);
+
+  const YAML::Node joint = require(ctx, node, key, "joint");
+  const std::string jkey = key + ".joint";
+  check_keys(ctx, joint, jkey, {"type", "axis", "coordinate", "actuated", "fast", "torque_limit", "range"});
+  body.joint = joint_type(ctx, joint, jkey);
+  if (body.joint != JointType::Fixed) {
+    body.axis = joint_axis(ctx, joint, jkey);
+    entry.coordinate = read_coordinate(ctx, node, key, body.joint, earlier, parameters);
+  }
+
+  if (node["mass"]) {
+    body.massless = false;
+    body.mass = expressions.expr(node["mass"], key + ".mass");
+    body.com = expressions.vec3(require(ctx, node, key, "com"), key + ".com");
+    body.inertia = expressions.inertia(require(ctx, node, key, "inertia"), key + ".inertia");
+    for (const auto& [set, values] : expressions.set_values()) {
+      const ex m = body.mass.subs(values).evalf();  // real and finite: checked above
+      if (GiNaC::ex_to<numeric>(m).to_double() <= 0)
+        ctx.fail(key + ".mass", "expected a positive mass in parameter set '" + set + "', got " + show(m));
+      check_inertia(ctx, key + ".inertia", body.inertia, values);
+    }
+  } else if (node["com"] || node["inertia"]) {
+    ctx.fail(key + ".mass", "missing key (a body with com/inertia needs a mass)");
+  }
+  if (node["propeller"]) body.propeller = read_propeller(ctx, node["propeller"], key + ".propeller", body.joint, expressions);
+  return entry;
+}
+
+// The body nodes in, every body read and checked out (whatever a variant keeps), with the base body.
+Bodies read_bodies(const Context& ctx, const YAML::Node& root, const std::vector<BodyNode>& nodes,
+                   const Parameters& parameters, const Expressions& expressions) {
+  Bodies bodies;
+  for (const auto& [node, key] : nodes) {
+    BodyEntry entry = read_body(ctx, node, key, bodies, parameters, expressions);
+    if (entry.coordinate) bodies.coordinate_names.insert(entry.coordinate->name);
+    bodies.index[entry.body.name] = static_cast<int>(bodies.entries.size());
+    bodies.entries.push_back(std::move(entry));
+  }
+  bodies.base = root["base_body"] ? str(ctx, root["base_body"], "base_body") : "";
+  if (!bodies.base.empty() && !bodies.index.count(bodies.base)) ctx.fail("base_body", "unknown body '" + bodies.base + "'");
+  return bodies;
+}
+
+// The document and the bodies in, every variant out (fixed coordinates, removed subtrees), each
+// checked against the bodies.
+Variants read_variants(const Context& ctx, const YAML::Node& root, const Bodies& bodies) {
+  const YAML::Node variants = require(ctx, root, "", "variants");
   if (!variants.IsMap()) ctx.fail("variants", "expected a mapping");
-  std::map<std::string, VariantSpec> variant_specs;
+  Variants out;
   for (const auto& kv : variants) {
     const std::string name = kv.first.Scalar();
     const std::string vkey = "variants." + name;
     // Variant and parameter-set names become part of generated file and namespace names.
     require_identifier(ctx, vkey, name, " as variant name");
-    variant_names.push_back(name);
+    out.names.push_back(name);
     check_keys(ctx, kv.second, vkey, {"fixed", "remove"});
     std::set<std::string> fixed, remove;
     for (const auto& f : name_list(ctx, kv.second["fixed"], vkey + ".fixed")) {
-      if (!coordinate_names.count(f)) ctx.fail(vkey + ".fixed", "unknown coordinate '" + f + "'");
+      if (!bodies.coordinate_names.count(f)) ctx.fail(vkey + ".fixed", "unknown coordinate '" + f + "'");
       fixed.insert(f);
     }
     for (const auto& r : name_list(ctx, kv.second["remove"], vkey + ".remove")) {
-      if (!entry_index.count(r)) ctx.fail(vkey + ".remove", "unknown body '" + r + "'");
+      if (!bodies.index.count(r)) ctx.fail(vkey + ".remove", "unknown body '" + r + "'");
       remove.insert(r);
     }
-    std::vector<bool> removed(entries.size(), false);
+    std::vector<bool> removed(bodies.entries.size(), false);
     int left = 0;
-    for (size_t b = 0; b < entries.size(); ++b) {
-      const BodyEntry& e = entries[b];
-      removed[b] = remove.count(e.body.name) || (e.parent != "world" && removed[entry_index.at(e.parent)]);
+    for (size_t b = 0; b < bodies.entries.size(); ++b) {
+      const BodyEntry& e = bodies.entries[b];
+      removed[b] = remove.count(e.body.name) || (e.parent != "world" && removed[bodies.index.at(e.parent)]);
       if (!removed[b] && e.coordinate && !fixed.count(e.coordinate->name)) ++left;
       // The propeller rules and forces act through the spin coordinate: a locked propeller has none.
       if (e.body.propeller && e.coordinate && fixed.count(e.coordinate->name))
         ctx.fail(vkey + ".fixed", "'" + e.coordinate->name + "' is the joint of propeller '" + e.body.name +
                                       "' and cannot be fixed (remove the body instead)");
     }
-    if (!base.empty() && removed[entry_index.at(base)])
-      ctx.fail(vkey + ".remove", "removes the base body '" + base + "'");
+    if (!bodies.base.empty() && removed[bodies.index.at(bodies.base)])
+      ctx.fail(vkey + ".remove", "removes the base body '" + bodies.base + "'");
     if (left == 0) ctx.fail(vkey, "the variant leaves no coordinates");
-    variant_specs[name] = {fixed, removed};
+    out.specs[name] = {fixed, removed};
   }
-  return variant_specs;
+  return out;
 }
 
-// Stage 4, the chosen variant's tree into the model: kept bodies in file order, parents before
-// children, a fixed coordinate's joint locked at 0.
-void add_tree(const std::vector<BodyEntry>& entries, const VariantSpec& variant, const std::string& base, Model& model) {
+// The bodies and the chosen variant in, its tree added to the model: kept bodies in file order,
+// parents before children, a fixed coordinate's joint locked at 0.
+void add_tree(const Bodies& bodies, const VariantSpec& variant, Model& model) {
   const auto& [fixed, removed] = variant;
   std::map<std::string, int> body_index;
-  for (size_t b = 0; b < entries.size(); ++b) {
+  for (size_t b = 0; b < bodies.entries.size(); ++b) {
     if (removed[b]) continue;
-    Body body = entries[b].body;
-    body.parent = entries[b].parent == "world" ? -1 : body_index.at(entries[b].parent);
-    if (const auto& c = entries[b].coordinate) {
+    const BodyEntry& entry = bodies.entries[b];
+    Body body = entry.body;
+    body.parent = entry.parent == "world" ? -1 : body_index.at(entry.parent);
+    if (const auto& c = entry.coordinate) {
       if (fixed.count(c->name)) {
         body.joint = JointType::Fixed;  // locked at 0
       } else {
@@ -571,11 +853,20 @@ void add_tree(const std::vector<BodyEntry>& entries, const VariantSpec& variant,
     body_index[body.name] = static_cast<int>(model.bodies.size());
     model.bodies.push_back(body);
   }
-  if (!base.empty()) model.base_body = body_index.at(base);
+  if (!bodies.base.empty()) model.base_body = body_index.at(bodies.base);
 }
 
-// Stage 5: a value no expression reads is a mistake (a misspelled name, a leftover), named with
-// the closest name an expression does read.
+// The expressions and the bodies in, the parameters the file reads out: in its expressions, and
+// as joints' torque limits (whether or not the variant keeps the joint).
+std::set<std::string> used_parameters(const Expressions& expressions, const Bodies& bodies) {
+  std::set<std::string> used = expressions.used();
+  for (const BodyEntry& e : bodies.entries)
+    if (e.coordinate && !e.coordinate->torque_limit.empty()) used.insert(e.coordinate->torque_limit);
+  return used;
+}
+
+// The document and the parameters read in, nothing out: a value no expression reads is a mistake
+// (a misspelled name, a leftover), named with the closest name an expression does read.
 void require_every_parameter_used(const Context& ctx, const YAML::Node& root, const std::set<std::string>& used) {
   for (const auto& kv : root["parameter_sets"])
     for (const auto& p : kv.second) {
@@ -589,8 +880,8 @@ void require_every_parameter_used(const Context& ctx, const YAML::Node& root, co
     }
 }
 
-// Stage 6: the chosen set's structural zeros folded in once, here: every later stage sees the ideal
-// geometry's products of inertia and offsets as plain zeros, and never substitutes again.
+// The assembled model in, folded: the chosen set's structural zeros substituted once, here, so every
+// later stage sees the ideal geometry's products of inertia and offsets as plain zeros.
 void fold_structural_zeros(Model& model) {
   const GiNaC::exmap zeros = model.structural_zeros();
   for (Body& body : model.bodies) {
@@ -673,221 +964,29 @@ Model load_model(const std::string& path, const std::string& requested_variant, 
 Model load_model_text(const std::string& text, const std::string& path, const std::string& requested_variant,
                       const std::string& requested_set) {
   const Context ctx{path};
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(path + ": malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
-  if (!root.IsMap()) ctx.fail("(top level)", "expected a mapping");
-  long budget = 100000;
-  check_tree(ctx, root, "", budget);
-  check_keys(ctx, root, "(top level)",
-             {"name", "gravity", "base_body", "bodies", "templates", "instances", "variants",
-              "parameter_sets", "defaults"});
-  // What an empty --variant / --params chooses: `defaults`, else the first declared.
-  const YAML::Node defaults = root["defaults"];
-  if (defaults) check_keys(ctx, defaults, "defaults", {"variant", "params"});
-  const auto default_of = [&](const char* key, const std::vector<std::string>& declared) {
-    if (defaults && defaults[key]) {
-      if (!defaults[key].IsScalar()) ctx.fail(std::string("defaults.") + key, "expected a name");
-      const std::string name = defaults[key].as<std::string>();
-      if (std::find(declared.begin(), declared.end(), name) == declared.end())
-        ctx.fail(std::string("defaults.") + key, "'" + name + "' is not declared in the file");
-      return name;
-    }
-    return declared.front();
-  };
+  const YAML::Node root = read_document(ctx, text);
+  const std::string name = model_name(ctx, root);
+  const Parameters parameters = read_parameters(ctx, root, requested_set);
+  const Expressions expressions(ctx, parameters);
+  const ex gravity = expressions.expr(require(ctx, root, "", "gravity"), "gravity");
+  const Bodies bodies = read_bodies(ctx, root, body_nodes_of(ctx, root), parameters, expressions);
+  const Variants variants = read_variants(ctx, root, bodies);
+  const std::string variant = chosen_name(ctx, root, "variant", "variant", variants.names, requested_variant);
+  require_every_parameter_used(ctx, root, used_parameters(expressions, bodies));
 
+  // The whole file is checked: the model of the chosen variant and set.
   Model model;
+  model.name = name;
   model.file = path;
   model.file_hash = sha256_hex(text);
-  model.name = str(ctx, require(ctx, root, "", "name"), "name");
-  require_identifier(ctx, "name", model.name, "");
-
-  // Parameters: every name a set gives a value to. All sets must define the same names.
-  const auto sets = read_parameter_sets(ctx, root);
-  for (const auto& kv : root["parameter_sets"]) {  // declaration order: the first is the default
-    const std::string set = kv.first.Scalar();
-    require_identifier(ctx, "parameter_sets." + set, set, " as set name");
-    model.parameter_set_names.push_back(set);
-  }
-  const std::string set_name = requested_set.empty() ? default_of("params", model.parameter_set_names) : requested_set;
-  if (!sets.count(set_name))
-    throw InputError(path + ": parameter set '" + set_name + "' is not defined (--params expects one of: " +
-                     [&] { std::string s; for (auto& n : model.parameter_set_names) s += (s.empty() ? "" : ", ") + n; return s; }() + ")");
-  // The parameters are every name any set gives a value to; each set must give all of them.
-  // Declaration order: first appearance in the file.
-  for (const auto& kv : root["parameter_sets"]) {
-    for (const auto& p : kv.second) {
-      const std::string name = p.first.Scalar();
-      if (name != "inherit" && !model.parameters.count(name)) {
-        model.parameters.emplace(name, realsymbol(name));
-        model.parameter_order.push_back(name);
-      }
-    }
-  }
-  for (const auto& kv : root["parameter_sets"]) {
-    const std::string set = kv.first.Scalar();
-    for (const auto& name : model.parameter_order)
-      if (!sets.at(set).count(name)) ctx.fail("parameter_sets." + set + "." + name, "missing value");
-  }
-  model.parameter_set = ParameterSet{set_name, sets.at(set_name)};
-  // Every set's values, the chosen one first: the whole file is checked in every set.
-  SetValues set_values;
-  for (const std::string& s : model.parameter_set_names) {
-    GiNaC::exmap m;
-    for (const auto& [name, v] : sets.at(s)) m[model.parameters.at(name)] = exact_decimal(v);
-    if (s == set_name) set_values.insert(set_values.begin(), {s, m});
-    else set_values.emplace_back(s, m);
-  }
-  const Parser parse(ctx, model.parameters);
-  const auto expr = [&](const YAML::Node& n, const std::string& key) {
-    const ex e = parse.expr(n, key);
-    check_expression(ctx, key, e, set_values);
-    return e;
-  };
-  const auto vec3 = [&](const YAML::Node& n, const std::string& key) {
-    if (!n || !n.IsSequence() || n.size() != 3) ctx.fail(key, "expected a list of 3 entries");
-    Vec3 v;
-    for (int i = 0; i < 3; ++i) v[i] = expr(n[i], key + "[" + std::to_string(i) + "]");
-    return v;
-  };
-  model.gravity = expr(require(ctx, root, "", "gravity"), "gravity");
-
-  const std::vector<BodyNode> body_nodes = body_nodes_of(ctx, root);
-
-  // Every body is read and checked, whatever the variant keeps.
-  std::vector<BodyEntry> entries;
-  std::map<std::string, int> entry_index;
-  std::set<std::string> coordinate_names, torque_limits;  // torque_limits: the names joints give, in every variant
-  for (const auto& [node, key] : body_nodes) {
-    check_keys(ctx, node, key,
-               {"name", "parent", "origin", "mount_yaw_deg", "joint", "mass", "com", "inertia",
-                "propeller", "spin"});
-    BodyEntry entry;
-    entry.key = key;
-    Body& body = entry.body;
-    body.name = str(ctx, require(ctx, node, key, "name"), key + ".name");
-    require_identifier(ctx, key + ".name", body.name, "");
-    if (entry_index.count(body.name)) ctx.fail(key + ".name", "duplicate body name '" + body.name + "'");
-    entry.parent = str(ctx, require(ctx, node, key, "parent"), key + ".parent");
-    if (entry.parent == body.name) ctx.fail(key + ".parent", "a body cannot be its own parent");
-    if (entry.parent != "world" && !entry_index.count(entry.parent))
-      ctx.fail(key + ".parent", "unknown body '" + entry.parent + "' (parents must come before children)");
-    body.origin = node["origin"] ? vec3(node["origin"], key + ".origin") : Vec3{0, 0, 0};
-    double yaw = 0;
-    if (node["mount_yaw_deg"]) {
-      yaw = number(ctx, node["mount_yaw_deg"], key + ".mount_yaw_deg", "a finite number of degrees");
-      if (std::abs(yaw) > 360) ctx.fail(key + ".mount_yaw_deg", "expected a number of degrees in [-360, 360]");
-    }
-    body.R_parent_mount = rotation_z_degrees(yaw);
-
-    const YAML::Node joint = require(ctx, node, key, "joint");
-    const std::string jkey = key + ".joint";
-    check_keys(ctx, joint, jkey, {"type", "axis", "coordinate", "actuated", "fast", "torque_limit", "range"});
-    const std::string type = str(ctx, require(ctx, joint, jkey, "type"), jkey + ".type");
-    if (type == "revolute") body.joint = JointType::Revolute;
-    else if (type == "prismatic") body.joint = JointType::Prismatic;
-    else if (type == "fixed") body.joint = JointType::Fixed;
-    else ctx.fail(jkey + ".type", "expected revolute, prismatic or fixed, got '" + type + "'");
-    if (body.joint != JointType::Fixed) {
-      const YAML::Node axis = require(ctx, joint, jkey, "axis");
-      if (!axis.IsSequence() || axis.size() != 3) ctx.fail(jkey + ".axis", "expected a list of 3 numbers");
-      double norm = 0;
-      for (int i = 0; i < 3; ++i) {
-        body.axis[i] = number(ctx, axis[i], jkey + ".axis[" + std::to_string(i) + "]", "a finite number");
-        norm += body.axis[i] * body.axis[i];
-      }
-      // Axes along a frame axis keep the rotation exact; others must be unit vectors.
-      if (std::abs(norm - 1.0) > 1e-12) ctx.fail(jkey + ".axis", "expected a unit vector");
-      const std::string cname = str(ctx, require(ctx, joint, jkey, "coordinate"), jkey + ".coordinate");
-      require_identifier(ctx, jkey + ".coordinate", cname, "");
-      if (collides_with_generated(cname))
-        ctx.fail(jkey + ".coordinate", "expected a C++ identifier not of the forms t<k>, s_*, c_*, *_dot, *_ddot, subtree<k>_*, got '" + cname + "'");
-      if (coordinate_names.count(cname) || model.parameters.count(cname))
-        ctx.fail(jkey + ".coordinate", "duplicate name '" + cname + "'");
-      coordinate_names.insert(cname);
-      Coordinate c;
-      c.name = cname;
-      c.type = body.joint;
-      c.q = realsymbol(cname), c.qd = realsymbol(cname + "_dot"), c.qdd = realsymbol(cname + "_ddot");
-      c.s = realsymbol("s_" + cname), c.c = realsymbol("c_" + cname);
-      c.actuated = joint["actuated"] && flag(ctx, joint["actuated"], jkey + ".actuated");
-      c.fast = joint["fast"] && flag(ctx, joint["fast"], jkey + ".fast");
-      if (joint["torque_limit"]) {
-        c.torque_limit = str(ctx, joint["torque_limit"], jkey + ".torque_limit");
-        if (!model.parameters.count(c.torque_limit))
-          ctx.fail(jkey + ".torque_limit", "unknown parameter '" + c.torque_limit + "'" +
-                                               closest_name_hint(c.torque_limit, model.parameters));
-        torque_limits.insert(c.torque_limit);  // used, whether or not the variant keeps the joint
-      }
-      if (node["spin"]) {
-        const std::string spin = str(ctx, node["spin"], key + ".spin");
-        if (spin != "1" && spin != "+1" && spin != "-1") ctx.fail(key + ".spin", "expected +1 or -1, got '" + spin + "'");
-        c.spin = spin == "-1" ? -1 : 1;
-      }
-      c.range = body.joint == JointType::Revolute ? std::array<double, 2>{-M_PI, M_PI} : std::array<double, 2>{-1.0, 1.0};
-      if (joint["range"]) {
-        const YAML::Node r = joint["range"];
-        const std::string rkey = jkey + ".range";
-        if (!r.IsSequence() || r.size() != 2) ctx.fail(rkey, "expected [low, high]");
-        c.range = {number(ctx, r[0], rkey + "[0]", "a finite number"), number(ctx, r[1], rkey + "[1]", "a finite number")};
-        if (!(c.range[0] < c.range[1])) ctx.fail(rkey, "expected [low, high] with low < high");
-      }
-      entry.coordinate = c;
-    }
-
-    if (node["mass"]) {
-      body.massless = false;
-      body.mass = expr(node["mass"], key + ".mass");
-      body.com = vec3(require(ctx, node, key, "com"), key + ".com");
-      body.inertia = parse.mat3(require(ctx, node, key, "inertia"), key + ".inertia");
-      for (const auto& row : body.inertia)
-        for (int j = 0; j < 3; ++j) check_expression(ctx, key + ".inertia", row[j], set_values);
-      for (const auto& [set, values] : set_values) {
-        const ex m = body.mass.subs(values).evalf();  // real and finite: checked above
-        if (GiNaC::ex_to<numeric>(m).to_double() <= 0)
-          ctx.fail(key + ".mass", "expected a positive mass in parameter set '" + set + "', got " + show(m));
-        check_inertia(ctx, key + ".inertia", body.inertia, values);
-      }
-    } else if (node["com"] || node["inertia"]) {
-      ctx.fail(key + ".mass", "missing key (a body with com/inertia needs a mass)");
-    }
-    if (node["propeller"]) {
-      const YAML::Node p = node["propeller"];
-      const std::string pkey = key + ".propeller";
-      check_keys(ctx, p, pkey, {"thrust", "drag"});
-      if (body.joint != JointType::Revolute) ctx.fail(pkey, "a propeller needs a revolute joint");
-      body.propeller = Propeller{expr(require(ctx, p, pkey, "thrust"), pkey + ".thrust"),
-                                 expr(require(ctx, p, pkey, "drag"), pkey + ".drag")};
-      for (const ex& k : {body.propeller->thrust, body.propeller->drag})
-        for (const double v : check_expression(ctx, pkey, k, set_values))
-          if (v < 0) ctx.fail(pkey, "expected non-negative thrust and drag coefficients");
-    }
-    entry_index[body.name] = static_cast<int>(entries.size());
-    entries.push_back(entry);
-  }
-
-  const std::string base = root["base_body"] ? str(ctx, root["base_body"], "base_body") : "";
-  if (!base.empty() && !entry_index.count(base)) ctx.fail("base_body", "unknown body '" + base + "'");
-
-  const std::map<std::string, VariantSpec> variant_specs =
-      read_variants(ctx, root, entries, entry_index, coordinate_names, base, model.variant_names);
-  const std::string variant_name = requested_variant.empty() ? default_of("variant", model.variant_names) : requested_variant;
-  if (!variant_specs.count(variant_name)) {
-    std::string list;
-    for (const auto& v : model.variant_names) list += (list.empty() ? "" : ", ") + v;
-    throw InputError(path + ": variant '" + variant_name + "' is not defined (--variant expects one of: " + list + ")");
-  }
-  model.variant = variant_name;
-
-  add_tree(entries, variant_specs.at(variant_name), base, model);
-
-  std::set<std::string> used = parse.used();
-  used.insert(torque_limits.begin(), torque_limits.end());
-  require_every_parameter_used(ctx, root, used);
-
+  model.gravity = gravity;
+  model.parameters = parameters.symbols;
+  model.parameter_order = parameters.order;
+  model.parameter_set_names = parameters.set_names;
+  model.parameter_set = parameters.chosen;
+  model.variant_names = variants.names;
+  model.variant = variant;
+  add_tree(bodies, variants.specs.at(variant), model);
   fold_structural_zeros(model);
   return model;
 }
