@@ -59,6 +59,7 @@ std::vector<std::vector<double>> generated_values(const State& s, const Extra&..
   return r;
 }
 
+// The largest relative_error over the six equations: the generated values (a) against GiNaC's (b).
 double worst_relative(const std::vector<std::vector<double>>& a, const std::vector<std::vector<double>>& b) {
   double worst = 0;
   for (size_t k = 0; k < a.size(); ++k) {

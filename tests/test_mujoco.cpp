@@ -7,12 +7,14 @@
 //       c_p gd^2 along the propeller joint axis applied at the hub site, drag torque
 //       -c_t gd |gd| about it (mj_applyFT; xfrc_applied would act at the CoM, not the hub),
 // plus the body frames (our R_NB, p_NB against MuJoCo's xmat, xpos).
-// Errors are relative to the largest absolute entry of our matrix/vector at that state.
+// Errors are relative to the largest absolute entry of MuJoCo's matrix/vector at that state
+// (relative_error of test_support.hpp).
 #include "derivation.hpp"
 #include "mjcf.hpp"
 #include "mujoco_model.hpp"
 #include "program.hpp"
 #include "spatial.hpp"
+#include "test_support.hpp"
 
 #include <gtest/gtest.h>
 #include <mujoco/mujoco.h>
@@ -26,6 +28,8 @@
 #include <vector>
 
 namespace {
+
+using ttgen::test::relative_error;
 
 // Per quantity, about 10x the largest error measured over every model file, variant and set:
 // M agrees to round-off; C qd + g carries MuJoCo's own round-off in its RNE pass.
@@ -95,12 +99,6 @@ class Evaluator {
   bool symmetric_;
   ttgen::CompiledProgram program_;
 };
-
-double relative_error(const Eigen::VectorXd& ours, const Eigen::VectorXd& theirs) {
-  const double scale = ours.cwiseAbs().maxCoeff();
-  const double diff = (ours - theirs).cwiseAbs().maxCoeff();
-  return scale > 0 ? diff / scale : diff;
-}
 
 class MujocoEquivalence : public testing::TestWithParam<Case> {};
 
