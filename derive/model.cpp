@@ -796,6 +796,7 @@ Bodies read_bodies(const Context& ctx, const YAML::Node& root, const std::vector
 Variants read_variants(const Context& ctx, const YAML::Node& root, const Bodies& bodies) {
   const YAML::Node variants = require(ctx, root, "", "variants");
   if (!variants.IsMap()) ctx.fail("variants", "expected a mapping");
+  if (variants.size() == 0) ctx.fail("variants", "expected at least one variant (the first is the default)");
   Variants out;
   for (const auto& kv : variants) {
     const std::string name = kv.first.Scalar();

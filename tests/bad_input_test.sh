@@ -190,6 +190,14 @@ replace '  quarter:   {fixed' '  quarter-1: {fixed'
 derive_bad "${BASE_ARGS[@]}"
 expect_error "$MODEL" "variants.quarter-1" "expected a C++ identifier"
 
+new_case no_variants
+replace 'variants:
+  full:      {}                                            # 18 DOF free flight (chapter 5)
+  spherical: {fixed: [x, y, z]}                            # 15 DOF on a spherical joint (chapter 4)
+  quarter:   {fixed: [x, y, z, psi, theta, phi], remove: [arc2, arc3, arc4]}   # one arm, base fixed (chapter 3)' 'variants: {}'
+derive_bad "${BASE_ARGS[@]}"
+expect_error "$MODEL" "variants" "expected at least one variant"
+
 new_case parameter_set_name_not_identifier
 replace '  ideal:                    #' '  "ideal set":              #'
 derive_bad "${BASE_ARGS[@]}"
