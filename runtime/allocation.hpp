@@ -13,10 +13,18 @@
 // its four arms at 90 deg; here r_i and the mount axes are data (ArmGeometry), filled by the host
 // from the model file. The least-norm thrust vectors are t = A^+ u, A^+ = A^T (A A^T)^-1 (2.27).
 //
+// A failed arm (a stopped propeller: no thrust, no drag) has zero columns in A, so A^+ gives it
+// exactly zero thrust and t = A^+ u is the least-norm solution over the remaining arms, which
+// must then still span the wrench (rank 6: a hexacopter without any one arm does, hovering with
+// every thrust within 6 deg of b3; the thesis's quad without one arm does, but hovers with the
+// opposite arm's thrust 78 deg off b3; without two opposite arms it does not).
+//
 // Heap-free, exception-free, no Eigen: plain arrays, templated on the scalar (firmware).
 #pragma once
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
 
 namespace ttgen::runtime {
 
@@ -81,10 +89,13 @@ class Allocation {
  public:
   static constexpr int kArms = NArms;
   static constexpr int kCols = 3 * NArms;
+  static_assert(NArms <= 32, "one bit per arm in the failed-arm mask");
 
-  // Builds A and A^+; false (and the mapper unusable) if A does not have full row rank 6.
-  bool configure(const ArmGeometry<T> (&arms)[NArms], T c_p, T c_t) {
+  // Builds A and A^+ with the arms whose bits are set in failed_arms (bit i: arm i) left out;
+  // false (and A^+ zero: no thrust at all) if A does not have full row rank 6.
+  bool configure(const ArmGeometry<T> (&arms)[NArms], T c_p, T c_t, std::uint32_t failed_arms = 0) {
     c_p_ = c_p;
+    failed_arms_ = failed_arms;
     for (int i = 0; i < NArms; ++i) {
       const ArmGeometry<T>& g = arms[i];
       for (int r = 0; r < 3; ++r)
@@ -100,28 +111,41 @@ class Allocation {
         linalg::cross(g.pivot, e, x);
         for (int r = 0; r < 3; ++r) A_[3 + r][3 * i + c] += c_p * x[r];
       }
+      if (failed(i))
+        for (int r = 0; r < 6; ++r)
+          for (int c = 0; c < 3; ++c) A_[r][3 * i + c] = T(0);
     }
-    T G[6][6];
+    T G[6][6], diagonal[6];
     for (int r = 0; r < 6; ++r)
       for (int c = 0; c < 6; ++c) {
         T s = T(0);
         for (int k = 0; k < kCols; ++k) s += A_[r][k] * A_[c][k];
         G[r][c] = s;
       }
+    for (int r = 0; r < 6; ++r) diagonal[r] = G[r][r];
     ok_ = linalg::cholesky(G);
-    if (!ok_) return false;
+    // Rank 6 to round-off: pivot j of the Cholesky factor, squared and over G_jj, is sin^2 of the
+    // angle between row j of A and the span of rows 0..j-1; it is at round-off level (-2e-16 in
+    // double for the quad without two opposite arms) where the rows are dependent, and 0.67 for
+    // the quad without one arm.
+    const T rank_tolerance = T(1000) * std::numeric_limits<T>::epsilon();
+    for (int r = 0; ok_ && r < 6; ++r) ok_ = G[r][r] * G[r][r] > rank_tolerance * diagonal[r];
     // A^+ = A^T G^-1: row k of A^+ is G^-1 (row k of A^T), G symmetric.
     for (int k = 0; k < kCols; ++k) {
-      T x[6];
-      for (int r = 0; r < 6; ++r) x[r] = A_[r][k];
-      linalg::cholesky_solve(G, x);
+      T x[6] = {};
+      if (ok_) {
+        for (int r = 0; r < 6; ++r) x[r] = A_[r][k];
+        linalg::cholesky_solve(G, x);
+      }
       for (int r = 0; r < 6; ++r) pinv_[k][r] = x[r];
     }
-    return true;
+    return ok_;
   }
 
   bool ok() const { return ok_; }
   T c_p() const { return c_p_; }
+  bool failed(int arm) const { return (failed_arms_ >> arm) & 1u; }
+  std::uint32_t failed_arms() const { return failed_arms_; }
   T A(int r, int c) const { return A_[r][c]; }
   T pinv(int r, int c) const { return pinv_[r][c]; }
 
@@ -146,6 +170,7 @@ class Allocation {
   T A_[6][kCols] = {};
   T pinv_[kCols][6] = {};
   T c_p_ = T(0);
+  std::uint32_t failed_arms_ = 0;
   bool ok_ = false;
 };
 

@@ -51,6 +51,26 @@
 //  - full: also every acceleration: qdd_B,d, the set-points' accelerations (step 6) and the
 //    reaction M_BA qdd_A,d of the arms' commanded accelerations on the base rows.
 //
+// A failed arm (set_arm_failed: its propeller stopped, detected by the caller; the twist and tilt
+// servos still work):
+//  - the allocation leaves it out (zero columns of A): the remaining arms make the whole wrench,
+//    least-norm over them, and set_arm_failed returns false if they cannot (rank < 6; a
+//    hexacopter without any one arm can, so can the thesis's quad without one, not without two
+//    opposite ones); the robust allocation neither gives it thrust nor moves its set-points;
+//  - its set-points: the twist and tilt hold their last values (rates and accelerations 0), the
+//    propeller's speed is 0 (the IK's case |t| = 0, and the robust allocation's failed arm);
+//  - its torques: the twist and tilt servos hold the set-points by the law of step 7, so the arm
+//    stays where the rest of the law expects it (a limp arm, 0.61 kg, would swing with the base
+//    and disturb it); the propeller's torque is 0 and no acceleration is asked of it (its motor is
+//    dead: it coasts);
+//  - the model's thrust f and drag d are evaluated with its propeller's speed 0 (it may still turn,
+//    so C qd keeps the measured speed): in the generated headers f and d depend on q and the
+//    propellers' speeds gd_i only, through c_p gd_i^2 and c_t gd_i |gd_i|, so this removes exactly
+//    that propeller's thrust and drag from the base's acceleration a_B (step 6's path) and from
+//    the law of step 7.
+// Failures survive configure(). With no arm failed the outputs are bit for bit those of the law
+// without this logic, at the cost of a few branches.
+//
 // Heap-free and exception-free (fixed-size arrays on the stack and in the object), templated on
 // the scalar and on the model Gen: a generated header's Equations (baked parameters) or anything
 // with its static-or-member functions mass_matrix, coriolis_times_qd, thrust, drag, gravity and kSize.
@@ -61,6 +81,7 @@
 #include "robust_allocation.hpp"
 
 #include <cmath>
+#include <cstdint>
 
 namespace ttgen::runtime {
 
@@ -149,12 +170,22 @@ class HierarchicalController {
   HierarchicalController() = default;
   explicit HierarchicalController(Gen model) : model_(model) {}
 
-  // False if the arms' allocation matrix does not have rank 6.
+  // False if the working arms' allocation matrix does not have rank 6. Failed arms stay failed.
   bool configure(const Config& c) {
     cfg_ = c;
     started_ = false;
-    return alloc_.configure(cfg_.arms, cfg_.c_p, cfg_.c_t);
+    return alloc_.configure(cfg_.arms, cfg_.c_p, cfg_.c_t, alloc_.failed_arms());
   }
+  // Arm `arm` (0-based, the model's order) failed or working again, from the next compute() on.
+  // False if the working arms cannot make every wrench (rank < 6; the allocation then gives no
+  // thrust) or `arm` is out of range (nothing changes).
+  bool set_arm_failed(int arm, bool failed) {
+    if (arm < 0 || arm >= NArms) return false;
+    const std::uint32_t bit = std::uint32_t(1) << arm;
+    const std::uint32_t mask = failed ? alloc_.failed_arms() | bit : alloc_.failed_arms() & ~bit;
+    return alloc_.configure(cfg_.arms, cfg_.c_p, cfg_.c_t, mask);
+  }
+  bool arm_failed(int arm) const { return arm >= 0 && arm < NArms && alloc_.failed(arm); }
   const Config& config() const { return cfg_; }
   void set_ablation(const HierarchicalAblation& a) { ablation_ = a; }
   const Allocation<T, NArms>& allocation() const { return alloc_; }
@@ -291,6 +322,8 @@ class HierarchicalController {
     desired(r, set_, q, out.q_d, out.qd_d, out.qdd_d);
     for (int k = 0; k < kSize; ++k)
       v[k] = out.qdd_d[k] + cfg_.kp[k] * (out.q_d[k] - q[k]) + cfg_.kd[k] * (out.qd_d[k] - qd[k]);
+    for (int i = 0; i < NArms; ++i)
+      if (alloc_.failed(i)) v[arm(i) + 2] = T(0);  // a dead motor's propeller coasts
     for (int k = kBase; k < kSize; ++k) arm_accel_[k] = v[k];
     if (ablation_.arm_rows_underactuated_base) {
       // qdd_B = a_B - M_BB^-1 M_BA v_A: the base's response to the arms' commanded accelerations.
@@ -310,6 +343,8 @@ class HierarchicalController {
       for (int c = 0; c < kSize; ++c) s += e.M[row * kSize + c] * v[c];
       out.tau[row] = s;
     }
+    for (int i = 0; i < NArms; ++i)
+      if (alloc_.failed(i)) out.tau[arm(i) + 2] = T(0);
     for (int k = 0; k < kRot; ++k) out.tau[k] = inertial_force(b.vB[k], k);
     for (int k = 0; k < 3; ++k) out.tau[kRot + k] = b.tauB[k];
   }
@@ -367,11 +402,20 @@ class HierarchicalController {
     started_ = true;
   }
 
+  // The model at the measured state; the thrust and drag with the failed propellers' speeds 0.
   void evaluate(const T* q, const T* qd, Eval& e) const {
     model_.mass_matrix(q, qd, e.M);
     model_.coriolis_times_qd(q, qd, e.cqd);
-    model_.thrust(q, qd, e.f);
-    model_.drag(q, qd, e.d);
+    const T* qd_for_thrust = qd;
+    T qd_failed_stopped[kSize];
+    if (alloc_.failed_arms()) {
+      for (int k = 0; k < kSize; ++k) qd_failed_stopped[k] = qd[k];
+      for (int i = 0; i < NArms; ++i)
+        if (alloc_.failed(i)) qd_failed_stopped[arm(i) + 2] = T(0);
+      qd_for_thrust = qd_failed_stopped;
+    }
+    model_.thrust(q, qd_for_thrust, e.f);
+    model_.drag(q, qd_for_thrust, e.d);
     model_.gravity(q, qd, e.g);
   }
 

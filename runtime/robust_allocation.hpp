@@ -27,6 +27,8 @@
 //   - each angle step is clamped to max_step per call (a trust region: damping bounds a step only
 //     by |e| / (2 sqrt(rho)), and a reversed thrust makes e large).
 // The set-points are continuous by construction: every call starts from the previous ones.
+// A failed arm (Allocation::failed) has w = 0 and its angles are not stepped: it makes no thrust
+// and its twist and tilt stay where they were (A's zero columns leave them out of the wrench).
 //
 // Heap-free, exception-free, no Eigen: plain arrays, templated on the scalar.
 #pragma once
@@ -62,7 +64,7 @@ inline void robust_allocation(const Allocation<T, NArms>& alloc, const ArmGeomet
   for (int i = 0; i < NArms; ++i) {
     x[i][0] = from[i].alpha;
     x[i][1] = from[i].beta;
-    x[i][2] = from[i].gamma_dot * from[i].gamma_dot;
+    x[i][2] = alloc.failed(i) ? T(0) : from[i].gamma_dot * from[i].gamma_dot;
   }
   const T ws = p.w_scale;
   const T step_limit = p.max_step / T(p.iterations > 0 ? p.iterations : 1);
@@ -114,6 +116,7 @@ inline void robust_allocation(const Allocation<T, NArms>& alloc, const ArmGeomet
     if (!linalg::cholesky<T, n>(H)) break;  // H >= I: only a non-finite input gets here
     linalg::cholesky_solve<T, n>(H, g);
     for (int i = 0; i < NArms; ++i) {
+      if (alloc.failed(i)) continue;
       x[i][0] += clamp(g[3 * i]);
       x[i][1] += clamp(g[3 * i + 1]);
       x[i][2] += ws * g[3 * i + 2];

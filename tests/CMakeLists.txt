@@ -87,6 +87,8 @@ ttgen_test(test_flight)
 target_link_libraries(test_flight PRIVATE ttgen_committed_models mujoco)
 ttgen_test(test_realistic)  # the realistic profile: sensors, estimator, drives, delay
 target_link_libraries(test_realistic PRIVATE ttgen_committed_models mujoco)
+ttgen_test(test_rotor_failure)  # flying on without a failed arm: allocation, robust allocation, controller
+target_link_libraries(test_rotor_failure PRIVATE ttgen_committed_models)
 # The fused functions (dynamics, inverse_dynamics, forward_dynamics) of the committed headers, and
 # of two other model files' headers, derived at build time (into the build tree): the arms at 45 deg
 # (x_twist_tilt) and a hexacopter's six at 60 deg (hexa_twist_tilt), whose repeated subtrees run in

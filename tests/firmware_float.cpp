@@ -112,6 +112,27 @@ static bool flight_controller_runs() {
   return ok;
 }
 
+// The same with arm 2's propeller failed: the remaining three arms are fully actuated, the failed
+// propeller's torque and thrust are 0 and everything else is finite; without arm 0 too (opposite
+// to arm 2) the rank loss is seen in float.
+static bool flight_controller_runs_without_an_arm() {
+  namespace fw = ttgen::firmware;
+  fw::FlightController c;
+  if (!c.configure(fw::flight_controller_config()) || !c.set_arm_failed(2, true) || !c.arm_failed(2)) return false;
+  fw::FlightController::BaseReference r;
+  float q[18], qd[18];
+  fw::flight_test_state(r, q, qd);
+  fw::FlightController::Output out;
+  c.compute(r, q, qd, out);
+  c.compute(r, q, qd, out);
+  bool ok = out.tau[6 + 3 * 2 + 2] == 0.0f && out.qd_d[6 + 3 * 2 + 2] == 0.0f;
+  for (int j = 0; j < 3; ++j) ok = ok && out.thrust[3 * 2 + j] == 0.0f;
+  for (float v : out.tau) ok = ok && std::isfinite(v);
+  for (float v : out.thrust) ok = ok && std::isfinite(v);
+  for (float v : out.q_d) ok = ok && std::isfinite(v);
+  return ok && !c.set_arm_failed(0, true);
+}
+
 // The state estimator in float, both bases: 100 IMU periods of a copter at rest, tilted, with its
 // propellers spinning and a fix every 10 periods, 10 ms old; the estimate must be finite and at
 // the pose.
@@ -149,7 +170,7 @@ int main() {
                   finite_outputs<gen::twist_tilt_full_thesis_ideal::Equations>() &&
                   finite_outputs<gen::twist_tilt_quarter_thesis_ch3_ideal_runtime::Equations>(
                       gen::twist_tilt_quarter_thesis_ch3_ideal_runtime::default_params<float>()) &&
-                  attitude_controller_runs() && flight_controller_runs() &&
+                  attitude_controller_runs() && flight_controller_runs() && flight_controller_runs_without_an_arm() &&
                   estimator_runs<3>() && estimator_runs<6>();
   std::printf(ok ? "1 passed, 0 failed\n" : "0 passed, 1 failed\n");
   return ok ? 0 : 1;
