@@ -51,7 +51,7 @@ target_link_libraries(ttgen_control_design INTERFACE ttgen_runtime)
 
 # experiments/: subcommands around the pipeline (MJCF export, closed-loop simulation, validation).
 add_library(ttgen_experiments STATIC experiments/mjcf_command.cpp experiments/simulate.cpp experiments/compare.cpp
-  experiments/trajectory.cpp experiments/torque_comparison.cpp experiments/report.cpp experiments/output_dir.cpp
+  experiments/trajectory.cpp experiments/torque_comparison.cpp experiments/report.cpp experiments/profile_file.cpp experiments/output_dir.cpp
   experiments/mujoco_model.cpp experiments/attitude.cpp experiments/attitude_simulate.cpp experiments/compiled_equations.cpp
   experiments/cache_command.cpp)
 target_include_directories(ttgen_experiments PUBLIC experiments)

@@ -161,7 +161,8 @@ void MujocoPlant::step(double* q, double* qd, const double* tau, int n, double h
 
 const std::vector<std::string>& experiment_names(bool free_base) {
   static const std::vector<std::string> spherical = {"yaw-pitch", "yaw-roll", "roll-90"};
-  static const std::vector<std::string> free = {"yaw-pitch", "yaw-roll", "level-square", "roll-90"};
+  static const std::vector<std::string> free = {"yaw-pitch", "yaw-roll", "level-square", "roll-90", "payload",
+                                                "rotor-failure"};
   return free_base ? free : spherical;
 }
 
@@ -174,6 +175,18 @@ Experiment make_experiment(const std::string& name, bool shortened, bool free_ba
   const int rot = free_base ? 3 : 0;  // the first angle's path
   e.path.resize(static_cast<size_t>(rot + 3));
   const auto path = [&](int k) -> std::vector<Move>& { return e.path[static_cast<size_t>(k)].moves; };
+  if (name == "payload" || name == "rotor-failure") {
+    // Hover on the spot; the event at 20 s (5 s shortened), 20 s (7 s) to recover from it.
+    e.event.t_s = shortened ? 5.0 : 20.0;
+    e.duration = e.event.t_s + (shortened ? 7.0 : 20.0);
+    if (name == "payload") {
+      e.event.payload_fraction = 0.2;
+      e.event.payload_r_B[0] = 0.05;  // 5 cm off the centre, in the base's plane
+    } else {
+      e.event.failed_arm = 0;
+    }
+    return e;
+  }
   if (name == "roll-90") {
     // Through the IK's singularity: at 90 deg roll the weight is along the base's y axis, so arms
     // 2 and 4 (twist axes along y) must tilt to 90 deg, where the twist no longer moves p3.

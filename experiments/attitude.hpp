@@ -19,6 +19,7 @@
 #include "closed_loop.hpp"
 #include "model.hpp"
 #include "position_gains.hpp"
+#include "payload.hpp"
 #include "sensors.hpp"
 #include "actuators.hpp"
 #include "experiment.hpp"
@@ -154,6 +155,8 @@ struct SampleN {
 };
 
 constexpr double kChatterHz = 50.0;
+constexpr double kRecoveredM = 0.01;
+constexpr double kReallocationS = 2.0;
 // The RMS of x's content above fc (Hz), x sampled at fs (Hz): x less its zero-phase low-pass.
 double rms_above(const std::vector<double>& x, double fs, double fc);
 
@@ -167,6 +170,9 @@ struct MetricsN {
   double max_z_error = 0;         // m: max over time of |z - z_d| (free copter)
   double peak_torque[N] = {}, peak_torque_applied[N] = {}, saturated_s[N] = {};
   double setpoint_roughness = 0;  // rad/s^2: RMS of the set-points' second difference / dt^2
+  // An experiment with an event: from it until the position error stays within kRecoveredM (s;
+  // NaN if it never does before the end).
+  double recovery_s = NAN;
   // Per motor: the RMS of its commanded torque's content above kChatterHz, over its limit (NaN
   // where it has none): what a drive would have to follow beyond any servo's bandwidth.
   double torque_chatter[N] = {};
@@ -198,17 +204,8 @@ typename Controller<Gen, Arms>::Config controller_config(const Copter& c, rt::At
   cfg.mass = c.mass;
   cfg.weight = c.mass * c.g0;
   rt::AttitudeWeights w;
-  // The free copter under `full`: the twists critically damped, ch. 3's twist-rate weight 0.1
-  // raised to 2 (k_d = sqrt(2 k_p + Q / R) = 2 sqrt(k_p) = 6.32 instead of 4.58, zeta 1 instead of
-  // 0.72). The base pitches and rolls against the arms twisting about the same axis (1.57 kg m^2
-  // each against I_B = 0.14 kg m^2), a 0.8 Hz mode that the twist loops' damping carries; with Monte
-  // Carlo seed 14's parameters it grew until the arms left the envelope (docs/CONTROL.md). `thesis` and
-  // `printed` keep the thesis's weights, as do the spherical copter and the firmware's `thesis` table.
-  // And its tilts a quarter of ch. 3's tilt-torque weight R (k_p 200 instead of 100, k_d 28.3
-  // instead of 17.3, zeta 1 instead of 0.87): rolled far, the base's roll torque comes from the tilts
-  // of the arms whose twist axes are along y, so the tilt loops sit inside the attitude loop; with
-  // ch. 3's tilt gains `roll-90` with the robust allocation grew a 1.7 Hz oscillation of those tilts
-  // in its hold at 90 deg and left the envelope at 12.3 s (docs/CONTROL.md).
+  // The free copter under `full`: the twists and tilts critically damped (docs/CONTROL.md,
+  // "Tuning decisions": the base-twist mode and the tilts inside the attitude loop when rolled far).
   if (L::kRot > 0 && reference == rt::AttitudeReference::Full) {
     w.arm.Q[3] = 2.0;
     w.arm.R[1] = 2.5e-4;
@@ -225,12 +222,9 @@ typename Controller<Gen, Arms>::Config controller_config(const Copter& c, rt::At
     cfg.ki[k] = pg.K3 / c.mass;
   }
   cfg.reference = reference;
-  // `full`: 0.2 s lag on the base's acceleration feedforward, so that the twist set-points' rate
-  // does not step where a cycloid starts or ends (docs/CONTROL.md). Measured on yaw-pitch: 0.05 s
-  // asks the twists for more than their limit and diverges, 0.1-0.3 s give the same errors.
+  // `full`: lags on the acceleration feedforward, so that the set-points' rates do not step where
+  // a cycloid starts or ends (docs/CONTROL.md, "Tuning decisions").
   cfg.feedforward_lag = 0.2;
-  // The free copter's x, y, z: 0.1 s (level-square: 0.286 deg of attitude error; 0 gives 0.265 with
-  // twice the set-point roughness, 0.01-0.05 s spike the twists' accelerations, 0.2-1 s 0.33-0.49).
   cfg.position_feedforward_lag = 0.1;
   // The robust allocation (--allocation robust): a change of w by the hover w weighs like a radian;
   // an arm's angle columns never weaker than at a tenth of it (robust_allocation.hpp).
@@ -249,6 +243,10 @@ constexpr double kMonteCarloSettleS = 10.0;
 // The realistic profile's hover before t = 0 (unlogged): the estimator's biases settle from their
 // priors (the gyro's within ~1 s, docs/ESTIMATION.md).
 constexpr double kRealisticSettleS = 3.0;
+// The realistic profile's controller observes the force its model does not explain (an unknown
+// payload, its parameters' errors; HierarchicalController::Config) at this bandwidth (rad/s; the
+// choice in docs/CONTROL.md, "Tuning decisions").
+constexpr double kObserverBandwidth = 20.0;
 
 // Monte Carlo run `seed`'s plant (--monte-carlo, --seed): each of `values` whose `scaled` is true
 // multiplied by its own factor from U[1 - perturb, 1 + perturb], drawn in order from
@@ -343,6 +341,23 @@ class Measurement {
   V q_, qd_, qd_last_;
 };
 
+// Switches the plant at the experiment's event; only the exact plant's Disturbed model can be.
+template <class Model>
+bool apply_event(const RigidPlant<Disturbed<Model>>& plant, const Event& event, const Copter& c, int base) {
+  if (event.payload_fraction > 0) {
+    plant.model.payload = {event.payload_fraction * c.mass, {}, c.g0};
+    for (int k = 0; k < 3; ++k) plant.model.payload.r_B[k] = event.payload_r_B[k];
+    plant.model.base_size = base;
+    plant.model.attached = true;
+  }
+  if (event.failed_arm >= 0) plant.model.failed_propeller = base + 3 * event.failed_arm + 2;
+  return true;
+}
+template <class Plant>
+bool apply_event(const Plant&, const Event&, const Copter&, int) {
+  return false;
+}
+
 template <class Plant, class Gen, int Arms>
 ResultN<Gen::kSize> simulate(const Plant& plant, Controller<Gen, Arms>& controller, const Experiment& e, const Copter& c,
                              const Options& o) {
@@ -364,9 +379,19 @@ ResultN<Gen::kSize> simulate(const Plant& plant, Controller<Gen, Arms>& controll
   std::vector<bool> servo(N), motor(N);
   for (int i = 0; i < N; ++i) servo[i] = L::arm_angle(i), motor[i] = i >= L::kBase;
   const ActuatedPlant<Plant> drives(plant, o.actuators, servo, motor, c.torque_limit);
+  bool event_done = !std::isfinite(e.event.t_s);
+  const int failed_propeller = e.event.failed_arm >= 0 ? L::kBase + 3 * e.event.failed_arm + 2 : -1;
   // The envelope: attitude and arm errors below kEnvelope, position error below kPositionEnvelope.
   const auto sample = [&](long k, double t, const V& q, const V& qd, V& tau) {
     const auto ref = e.at<typename Controller<Gen, Arms>::BaseReference>(t);
+    if (!event_done && k >= 0 && t >= e.event.t_s) {
+      if (!apply_event(plant, e.event, c, L::kBase))
+        throw std::invalid_argument("experiment " + e.name + ": its event needs the exact plant (not MuJoCo's)");
+      if (e.event.failed_arm >= 0 && !controller.set_arm_failed(e.event.failed_arm, true))
+        throw std::invalid_argument("experiment " + e.name + ": without arm " + std::to_string(e.event.failed_arm + 1) +
+                                    " the copter is not fully actuated");
+      event_done = true;
+    }
     measured.read(k - first, q, qd);
     controller.compute(ref, measured.q().data(), measured.qd().data(), out);
     tau.setZero();  // the motors' torques (arm rows); the base has no actuator
@@ -376,10 +401,14 @@ ResultN<Gen::kSize> simulate(const Plant& plant, Controller<Gen, Arms>& controll
       tau = pending.front();
       pending.erase(pending.begin());
     }
+    if (event_done && failed_propeller >= 0) tau(failed_propeller) = 0.0;  // its motor is dead
     if (k < 0) return true;  // settling: applied, not logged
     SampleN<N> s{};
     s.t = t;
     bool inside = true;
+    // The arms' set-points jump where the allocation drops a failed arm: the arms get kReallocationS
+    // to reach them before their errors count against the envelope (the base's still do).
+    const bool reallocating = e.event.failed_arm >= 0 && t >= e.event.t_s && t < e.event.t_s + kReallocationS;
     double position_error = 0;
     for (int i = 0; i < L::kBase; ++i) {
       s.ref[i] = ref.q[i];
@@ -393,7 +422,7 @@ ResultN<Gen::kSize> simulate(const Plant& plant, Controller<Gen, Arms>& controll
       s.q_d[i] = out.q_d[i];
       s.qd_d[i] = out.qd_d[i];
       s.tau_cmd[i] = out.tau[i];
-      if (L::arm_angle(i)) inside = inside && std::abs(q(i) - out.q_d[i]) < kEnvelope;
+      if (L::arm_angle(i) && !reallocating) inside = inside && std::abs(q(i) - out.q_d[i]) < kEnvelope;
       s.tau[i] = o.realistic ? drives.applied()[static_cast<size_t>(i)] : tau(i);
     }
     for (int i = 0; i < 6; ++i) s.wrench[i] = out.wrench[i];
@@ -409,6 +438,15 @@ ResultN<Gen::kSize> simulate(const Plant& plant, Controller<Gen, Arms>& controll
   res.metrics = compute_metrics<N>(res.log, c, o.controller_hz);
   res.metrics.finite = finite;
   res.metrics.in_envelope = inside;
+  if (std::isfinite(e.event.t_s) && inside) {
+    double last_out = e.event.t_s;
+    for (const SampleN<N>& s : res.log) {
+      double p = 0;
+      for (int i = 0; i < L::kRot; ++i) p += (s.q[i] - s.ref[i]) * (s.q[i] - s.ref[i]);
+      if (s.t >= e.event.t_s && std::sqrt(p) > kRecoveredM) last_out = s.t;
+    }
+    res.metrics.recovery_s = last_out < res.log.back().t ? last_out - e.event.t_s : NAN;
+  }
   return res;
 }
 

@@ -2,6 +2,7 @@
 // copter's attitude control (thesis 4.9, Figs. 4.5-4.8) and the free copter's 6-DOF flight (5.3,
 // Figs. 5.3-5.11). Writes DIR/<experiment>_hierarchical_<reference>_<plant>[...].csv, the gnuplot
 // script and PNGs laid out like the figures, prints a table and, last, one JSON line.
+#include "profile_file.hpp"
 #include "report.hpp"
 #include "attitude.hpp"
 #include "commands.hpp"
@@ -196,7 +197,8 @@ std::vector<MonteCarloRun> monte_carlo(const Experiment& e, const Copter& c, con
   const auto worker = [&] {
     for (int i = next++; i < runs; i = next++) {
       const unsigned s = seed + static_cast<unsigned>(i);
-      RigidPlant<LoadedModel<N>> plant{nominal};
+      RigidPlant<Disturbed<LoadedModel<N>>> plant;
+      static_cast<LoadedModel<N>&>(plant.model) = nominal;
       const std::vector<double> factors = perturb_values(plant.model.params, scaled, s, perturb);
       Controller<LoadedModel<N>, Arms> controller(control);
       controller.configure(cfg);
@@ -274,10 +276,12 @@ int run_copter(const SimulateFlags& f, const Model& model, const Copter& c, rt::
   o.noise_seed = f.seed;
   o.realistic = f.profile == "realistic";
   if (o.realistic) o.settle_s = kRealisticSettleS;
+  if (!f.hardware.empty()) read_hardware_file(f.hardware, o.sensors, o.actuators);
   const auto t0 = std::chrono::steady_clock::now();
   Gen control;
   control.eq = eqs.control;
-  const auto cfg = controller_config<Gen, Arms>(c, o.reference, o.controller_hz, ik);
+  auto cfg = controller_config<Gen, Arms>(c, o.reference, o.controller_hz, ik);
+  if (o.realistic) cfg.disturbance_observer_bandwidth = kObserverBandwidth;
   Controller<Gen, Arms> controller(control);
   if (!controller.configure(cfg))
     throw InputError(f.model + ": variants." + model.variant + ": the arms' allocation matrix does not have rank 6: " +
@@ -299,7 +303,7 @@ int run_copter(const SimulateFlags& f, const Model& model, const Copter& c, rt::
   if (f.plant == "mujoco") {
     r = simulate(MujocoPlant(model, 1.0 / o.plant_hz), controller, e, c, o);
   } else {
-    RigidPlant<Gen> exact;
+    RigidPlant<Disturbed<Gen>> exact;
     exact.model.eq = eqs.exact;
     r = simulate(exact, controller, e, c, o);
   }
@@ -379,6 +383,11 @@ int run_copter(const SimulateFlags& f, const Model& model, const Copter& c, rt::
                 m.peak_torque[i], m.peak_torque_applied[i], c.torque_limit[static_cast<size_t>(i)], m.saturated_s[i],
                 100.0 * m.torque_chatter[i]);
   std::printf("(chatter: the RMS of the commanded torque above %g Hz, of the limit)\n", kChatterHz);
+  if (std::isfinite(e.event.t_s))
+    std::printf("event at %g s: %s; back within %g cm %s\n", e.event.t_s,
+                e.event.payload_fraction > 0 ? "a payload attached (the plant's only)" : "a propeller stopped",
+                100 * kRecoveredM, std::isfinite(m.recovery_s) ? ("after " + std::to_string(m.recovery_s).substr(0, 5) + " s").c_str()
+                                                               : "never");
   std::printf("bounded                   %s\n", m.bounded() ? "yes" : "NO");
   int bounded_runs = 0;
   MonteCarloRun worst;
@@ -432,6 +441,10 @@ int run_copter(const SimulateFlags& f, const Model& model, const Copter& c, rt::
                         {"bounded", m.bounded()},
                         {"wall_s", wall}, {"compile_s", compile_s}, {"setup_s", eqs.setup_s}, {"csv", csv}, {"png", pngs}});
   if (f.noise) j["sensor_noise"] = true;
+  if (std::isfinite(e.event.t_s)) {
+    j["event_s"] = e.event.t_s;
+    j["recovery_s"] = finite(m.recovery_s);
+  }
   if (!mc.empty())
     j["monte_carlo"] = {{"runs", mc.size()}, {"bounded_runs", bounded_runs}, {"perturb", f.perturb}, {"seed", f.seed},
                         {"noise", f.noise}, {"settle_s", std::max(o.settle_s, kMonteCarloSettleS)},
@@ -470,6 +483,13 @@ int run_cli(const SimulateFlags& f) {
   require_member("--controller-rules", f.controller_rules, {"thesis", "thesis-ch3", "exact"});
   require_member("--allocation", f.allocation, {"thesis", "robust"});
   require_member("--profile", f.profile, {"ideal", "realistic"});
+  if (!f.hardware.empty() && f.profile != "realistic")
+    throw InputError("--hardware: the sensors and drives of --profile realistic; add --profile realistic");
+  if (!f.hardware.empty()) {
+    SensorSpec sensors;
+    ActuatorSpec actuators;
+    read_hardware_file(f.hardware, sensors, actuators);  // its errors before anything is compiled
+  }
   if (f.profile == "realistic" && f.noise)
     throw InputError("--noise: the realistic profile has its own sensors (docs/CONTROL.md); drop --noise");
   if (f.profile == "realistic" && f.controller_hz != 1000.0)

@@ -58,10 +58,20 @@ template <class R>
 struct has_jerk<R, std::void_t<decltype(R{}.qddd[0]), decltype(R{}.qdddd[0])>> : std::true_type {};
 }  // namespace detail
 
+// What happens to the plant, and not to the controller's model, during a run: at t_s a point mass
+// of payload_fraction of the copter's mass is attached at payload_r_B (base frame), or arm
+// failed_arm's propeller stops (no thrust, no drag, no motor torque; the controller is told).
+struct Event {
+  double t_s = INFINITY;
+  double payload_fraction = 0.0, payload_r_B[3] = {0.0, 0.0, 0.0};
+  int failed_arm = -1;
+};
+
 struct Experiment {
   std::string name;
   double duration = 0.0;  // s
   std::vector<Path> path;  // one per commanded coordinate, in the reference's order
+  Event event;             // none by default
 
   // The reference at t, into any struct with arrays q, qd, qdd (and qddd, qdddd if it has them).
   template <class Reference>

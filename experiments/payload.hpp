@@ -23,6 +23,7 @@
 // mass, its weight acting off the base's centre) is an unknown disturbance its loops must reject.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -93,13 +94,17 @@ inline void add_payload(const PointMass& payload, int base_size, const double* q
   }
 }
 
-// A model (the five functions RigidPlant calls, attitude_plant.hpp) carrying the payload once
-// `attached`: dM in mass_matrix, dbias + dg in gravity (the plant subtracts only their sum).
+// A model (the five functions RigidPlant calls, attitude_plant.hpp) meeting an experiment's event
+// in the plant only: once `attached`, the payload (dM in mass_matrix, dbias + dg in gravity: the
+// plant subtracts only their sum); once `failed_propeller` (a coordinate) is set, that propeller's
+// thrust and drag are gone (both are functions of its speed alone, zero at rest: evaluated with it 0).
+// The flags are the run's state, switched by the closed loop at the event.
 template <class Model>
-struct WithPayload : Model {
-  PointMass payload{};
-  int base_size = 6;
-  bool attached = false;
+struct Disturbed : Model {
+  mutable PointMass payload{};
+  mutable int base_size = 6;
+  mutable bool attached = false;
+  mutable int failed_propeller = -1;
   void mass_matrix(const double* q, const double* qd, double* M) const {
     Model::mass_matrix(q, qd, M);
     if (attached) add_payload(payload, base_size, q, qd, Model::kSize, M, nullptr);
@@ -108,6 +113,17 @@ struct WithPayload : Model {
     Model::gravity(q, qd, g);
     if (attached) add_payload(payload, base_size, q, qd, Model::kSize, nullptr, g);
   }
+  void thrust(const double* q, const double* qd, double* f) const { Model::thrust(q, without_failed(qd), f); }
+  void drag(const double* q, const double* qd, double* d) const { Model::drag(q, without_failed(qd), d); }
+
+ private:
+  const double* without_failed(const double* qd) const {
+    if (failed_propeller < 0) return qd;
+    std::copy(qd, qd + Model::kSize, stopped_);
+    stopped_[failed_propeller] = 0.0;
+    return stopped_;
+  }
+  mutable double stopped_[Model::kSize] = {};
 };
 
 }  // namespace ttgen::experiments

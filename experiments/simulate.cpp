@@ -430,6 +430,9 @@ Command add_simulate_command(CLI::App& app) {
                   "realistic (a state estimator on an IMU, motion capture, encoders and ESC telemetry; the motors' "
                   "drives and one period of delay; docs/CONTROL.md)")
       ->capture_default_str();
+  cmd->add_option("--hardware", f->hardware,
+                  "--profile realistic: a YAML file of the sensors' and drives' figures that differ from the defaults "
+                  "(sensors: {fix_latency: 0.02, ...}, actuators: {delay_periods: 2, ...}; docs/ESTIMATION.md)");
   cmd->add_option("--controller-hz", f->controller_hz, "controller rate (zero-order hold)")->capture_default_str();
   return {cmd, [f] {
             try {

@@ -21,6 +21,7 @@ struct SimulateFlags {
   unsigned seed = 1;     // run i's seed is seed + i
   bool noise = false;    // sensor noise (attitude.hpp's SensorNoise)
   std::string profile = "ideal";  // ideal | realistic (attitude.hpp's Options::realistic)
+  std::string hardware;           // the realistic profile's sensors and drives (profile_file.hpp)
 };
 
 // An InputError naming the flag unless value is one of allowed.

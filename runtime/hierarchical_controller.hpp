@@ -153,6 +153,12 @@ class HierarchicalController {
     // which stays smooth through a tilt of 90 deg and a vanishing thrust.
     ArmIk ik_method = ArmIk::Atan;
     RobustAllocationParameters<T> robust{};
+    // A disturbance observer on the free base's x, y, z (0: none): the acceleration the model does
+    // not explain (an unknown payload's weight, a parameter error), estimated through a first-order
+    // filter of this bandwidth (rad/s) from the measured velocity and the model's acceleration, and
+    // taken off v_B (see observe()). Not on the angles: there, with the realistic profile's delay
+    // and drives, it destabilized the loop at 2 rad/s already (docs/CONTROL.md).
+    T disturbance_observer_bandwidth = T(0);
   };
   // The base's desired coordinates ((x, y, z in N,) psi, theta, phi) and their derivatives; jerk
   // and snap are used by the `full` reference only.
@@ -199,6 +205,7 @@ class HierarchicalController {
     arm_setpoints({q, qd, b.aB, b.tauB, b.tauB_dot, b.tauB_ddot, b.vB, b.vB_dot, b.vB_ddot}, out);  // 3-6
     joint_torques(r, q, qd, e, b, out);                            // step 7
     advance(r, q);
+    observe(qd, b.a_model);
   }
 
  private:
@@ -220,6 +227,7 @@ class HierarchicalController {
   // force tau_B of its angle rows with the same two derivatives.
   struct BaseDemand {
     T aB[kBase], vB[kBase], vB_dot[kBase], vB_ddot[kBase];
+    T a_model[kBase];  // the model's base acceleration now (whatever aB is made of)
     T tauB[3], tauB_dot[3], tauB_ddot[3];
   };
 
@@ -229,6 +237,7 @@ class HierarchicalController {
     // The base's acceleration now, from the model at the measured state: the thrusts and drags of
     // the measured arms and propellers, with the arms accelerating as last commanded.
     base_acceleration(e, b.aB);
+    for (int k = 0; k < kBase; ++k) b.a_model[k] = b.aB[k];
     // `full`: the base's acceleration feedforward and its two derivatives (Config::feedforward_lag).
     T ff[kBase], ff_dot[kBase], ff_ddot[kBase];
     feedforward(r, ff, ff_dot, ff_ddot);
@@ -239,7 +248,8 @@ class HierarchicalController {
       const bool position = k < kRot;
       error[k] = (printed && position ? T(0) : r.q[k]) - q[k];
       error_rate[k] = (printed ? T(0) : r.qd[k]) - qd[k];
-      b.vB[k] = ff[k] + cfg_.kp[k] * error[k] + cfg_.kd[k] * error_rate[k] + cfg_.ki[k] * integral_[k];
+      b.vB[k] = ff[k] + cfg_.kp[k] * error[k] + cfg_.kd[k] * error_rate[k] + cfg_.ki[k] * integral_[k] -
+                disturbance_[k];
     }
     if (ablation_.base_accel_mode == 0)
       for (int k = 0; k < kBase; ++k) b.aB[k] = b.vB[k];
@@ -356,6 +366,20 @@ class HierarchicalController {
     for (int k = 0; k < kRot; ++k) integral_[k] += cfg_.dt * (r.q[k] - q[k]);
     for (int k = 0; k < kBase; ++k)
       if (full && lag(k) > T(0)) qdd_ff_[k] += (T(1) - std::exp(-cfg_.dt / lag(k))) * (r.qdd[k] - qdd_ff_[k]);
+  }
+
+  // The disturbance observer: d = K (qd_B - z), z' = a_model + d, so that d follows the base's
+  // measured acceleration less the model's, a first-order filter of bandwidth K, without
+  // differencing the measured velocity.
+  void observe(const T* qd, const T* a_model) {
+    const T K = cfg_.disturbance_observer_bandwidth;
+    if (!(K > T(0))) return;
+    for (int k = 0; k < kRot; ++k) {
+      if (!observer_started_) observer_z_[k] = qd[k];
+      observer_z_[k] += cfg_.dt * (a_model[k] + disturbance_[k]);
+      disturbance_[k] = K * (qd[k] - observer_z_[k]);
+    }
+    observer_started_ = true;
   }
 
   static constexpr int arm(int i) { return kBase + 3 * i; }
@@ -534,6 +558,8 @@ class HierarchicalController {
   T arm_accel_[kSize] = {};  // the last commanded accelerations (arm rows)
   bool started_ = false;
   T qdd_ff_[kBase] = {};    // the lagged base acceleration of feedforward()
+  T disturbance_[kBase] = {}, observer_z_[kBase] = {};  // the observer's estimate and state (x, y, z)
+  bool observer_started_ = false;
   T integral_[kBase] = {};  // e_i of 5.21 (x, y, z; the angles' entries stay 0)
 };
 

@@ -554,6 +554,31 @@ new_case simulate_monte_carlo_negative
 run simulate --model "$MODEL" --variant full --experiment level-square --controller hierarchical --monte-carlo -3 --out "$OUT"
 expect_error "--monte-carlo" "-3" "expected a number of runs"
 
+# The realistic profile's hardware file (--hardware): its errors name the file and the key.
+new_case simulate_hardware_unknown_key
+printf 'sensors:\n  gyro_noise: 1e-4\n' > "$CASE_DIR/hw.yaml"
+run simulate --model "$MODEL" --variant full --experiment level-square --controller hierarchical --profile realistic --hardware "$CASE_DIR/hw.yaml" --out "$OUT"
+expect_error "hw.yaml: sensors.gyro_noise: unknown" "gyro_noise_density"
+
+new_case simulate_hardware_not_a_number
+printf 'actuators:\n  delay_periods: two\n' > "$CASE_DIR/hw.yaml"
+run simulate --model "$MODEL" --variant full --experiment level-square --controller hierarchical --profile realistic --hardware "$CASE_DIR/hw.yaml" --out "$OUT"
+expect_error "hw.yaml: actuators.delay_periods: expected an integer >= 0"
+
+new_case simulate_hardware_fix_rate
+printf 'sensors:\n  fix_hz: 300\n' > "$CASE_DIR/hw.yaml"
+run simulate --model "$MODEL" --variant full --experiment level-square --controller hierarchical --profile realistic --hardware "$CASE_DIR/hw.yaml" --out "$OUT"
+expect_error "hw.yaml: sensors.fix_hz: expected a divisor of the sensors' 1000 Hz"
+
+new_case simulate_hardware_needs_realistic
+printf 'sensors: {}\n' > "$CASE_DIR/hw.yaml"
+run simulate --model "$MODEL" --variant full --experiment level-square --controller hierarchical --hardware "$CASE_DIR/hw.yaml" --out "$OUT"
+expect_error "--hardware" "add --profile realistic"
+
+new_case simulate_realistic_one_arm
+run simulate --model "$MODEL" --experiment square --controller mimo --profile realistic --out "$OUT"
+expect_error "--profile" "'realistic'" "ideal profile only"
+
 new_case simulate_monte_carlo_not_on_mujoco
 run simulate --model "$MODEL" --variant full --experiment level-square --controller hierarchical --monte-carlo 4 --plant mujoco --out "$OUT"
 expect_error "--monte-carlo" "exact plant" "--plant mujoco"

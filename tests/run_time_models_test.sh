@@ -91,4 +91,16 @@ a=$(json_key max_attitude_error_deg < "$WORK/hexa.out")
 python3 -c "import sys; sys.exit(0 if $arms == 6 and $p < 0.02 and $a < 0.5 else 1)" &&
   ok "the hexa flies level-square ($p m, $a deg)" || fail "the hexa: $arms arms, $p m, $a deg"
 
+# The hexacopter loses arm 1's propeller at 20 s and flies on five: bounded, within 10 cm and 3 deg
+# (measured 9.9 cm, 1.87 deg), and back within 1 cm (after 6.3 s). Nominal model, perfect sensing.
+"$TTGEN" simulate --model "$SRC/models/hexa_twist_tilt.yaml" --variant full --experiment rotor-failure \
+  --controller hierarchical --reference full --out "$WORK/failure" > "$WORK/failure.out" \
+  2> "$WORK/fly_err" || fail "the rotor failure: $(cat "$WORK/fly_err")"
+p=$(json_key max_position_error_m < "$WORK/failure.out")
+a=$(json_key max_attitude_error_deg < "$WORK/failure.out")
+r=$(json_key recovery_s < "$WORK/failure.out")
+python3 -c "import sys; sys.exit(0 if $p < 0.1 and $a < 3 and $r is not None else 1)" 2>/dev/null &&
+  ok "the hexa flies on after a rotor failure ($p m, $a deg, back within 1 cm after $r s)" ||
+  fail "the rotor failure: $p m, $a deg, recovery $r"
+
 finish

@@ -137,7 +137,7 @@ TEST(Payload, PlantAcceleratesAsTheDerivedModelOnceAttached) {
   constexpr int n = 8;
   const DerivedEquations with(kFree.with_payload, "with_payload"), without(kFree.without, "without_payload");
   ASSERT_EQ(with.size(), n);
-  experiments::attitude::RigidPlant<experiments::WithPayload<DerivedModel<n>>> carrying;
+  experiments::attitude::RigidPlant<experiments::Disturbed<DerivedModel<n>>> carrying;
   carrying.model.equations = &without;
   carrying.model.payload = payload_of(with.model);
   const experiments::attitude::RigidPlant<DerivedModel<n>> derived_without{{&without}}, derived_with{{&with}};
