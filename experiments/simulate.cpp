@@ -401,7 +401,7 @@ Command add_simulate_command(CLI::App& app) {
                   "and the arms' set-points together, by damped least squares from the previous set-points: smooth "
                   "through a 90 deg tilt and a vanishing thrust)")
       ->capture_default_str();
-  cmd->add_option("--experiment", f->experiment, "square | step-propeller | step-tilt | step-twist (one arm); yaw-pitch | yaw-roll | roll-90 (--variant spherical|full); level-square (--variant full)")
+  cmd->add_option("--experiment", f->experiment, "square | step-propeller | step-tilt | step-twist (one arm); yaw-pitch | yaw-roll | roll-90 (--variant spherical|full); level-square | payload | rotor-failure (--variant full)")
       ->required();
   cmd->add_option("--controller", f->controller, "siso | mimo (one arm); hierarchical (--variant spherical|full)")->required();
   cmd->add_option("--out", f->out, "output directory (created if missing)")->required();

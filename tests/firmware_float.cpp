@@ -90,6 +90,17 @@ static bool attitude_controller_runs() {
   return ok;
 }
 
+// Every number a flight-controller step outputs is finite.
+static bool finite_output(const ttgen::firmware::FlightController::Output& out) {
+  bool ok = true;
+  for (float v : out.tau) ok = ok && std::isfinite(v);
+  for (float v : out.wrench) ok = ok && std::isfinite(v);
+  for (float v : out.thrust) ok = ok && std::isfinite(v);
+  for (int k = 0; k < 18; ++k)
+    ok = ok && std::isfinite(out.q_d[k]) && std::isfinite(out.qd_d[k]) && std::isfinite(out.qdd_d[k]);
+  return ok;
+}
+
 // The free copter's whole controller step in float (firmware/flight_controller.hpp: the 18-DOF
 // thesis/ideal model, host-designed gains): two calls at a tilted, spinning, displaced state with a
 // position reference away from it (the first call initialises the set-points and the integral).
@@ -103,13 +114,7 @@ static bool flight_controller_runs() {
   fw::FlightController::Output out;
   c.compute(r, q, qd, out);
   c.compute(r, q, qd, out);
-  bool ok = true;
-  for (float v : out.tau) ok = ok && std::isfinite(v);
-  for (float v : out.wrench) ok = ok && std::isfinite(v);
-  for (float v : out.thrust) ok = ok && std::isfinite(v);
-  for (int k = 0; k < 18; ++k)
-    ok = ok && std::isfinite(out.q_d[k]) && std::isfinite(out.qd_d[k]) && std::isfinite(out.qdd_d[k]);
-  return ok;
+  return finite_output(out);
 }
 
 // The same with arm 2's propeller failed: the remaining three arms are fully actuated, the failed
@@ -127,10 +132,7 @@ static bool flight_controller_runs_without_an_arm() {
   c.compute(r, q, qd, out);
   bool ok = out.tau[6 + 3 * 2 + 2] == 0.0f && out.qd_d[6 + 3 * 2 + 2] == 0.0f;
   for (int j = 0; j < 3; ++j) ok = ok && out.thrust[3 * 2 + j] == 0.0f;
-  for (float v : out.tau) ok = ok && std::isfinite(v);
-  for (float v : out.thrust) ok = ok && std::isfinite(v);
-  for (float v : out.q_d) ok = ok && std::isfinite(v);
-  return ok && !c.set_arm_failed(0, true);
+  return ok && finite_output(out) && !c.set_arm_failed(0, true);
 }
 
 // The state estimator in float, both bases: 100 IMU periods of a copter at rest, tilted, with its
